@@ -1,0 +1,357 @@
+"""The batched simulator: the one place where the rules of DESIGN §3 live.
+
+All state is held batch-first, ``(n_envs, n_uavs, ...)`` like VMAS, and one :meth:`UAVSim.step`
+advances every env by one slot with array operations only (no Python loop over UAVs or envs).
+The PettingZoo env and both VecEnv backends are thin faces on this class.
+
+Turn order
+    Every slot each env draws a fresh uniformly random order of its UAVs. To keep that draw
+    vectorised *and* identical whether an env runs alone or inside a batch, the order is the
+    argsort of a counter-based hash (splitmix64) of ``(episode key, slot, uav)``; the episode
+    key itself is drawn at reset from the env's own seeded ``numpy.random.Generator``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uavsb3.config import ScenarioConfig
+from uavsb3.core.geometry import MOVES, Geometry, geometry_for
+
+__all__ = ["UAVSim", "SlotResult", "REST", "SERVE", "CHARGE", "N_ACTIONS", "ACTION_NAMES",
+           "N_OBS_CHANNELS", "CLUSTER_PEAK", "clustered_demand"]
+
+REST, SERVE, CHARGE = 0, 1, 2
+N_ACTIONS = 11
+ACTION_NAMES = ("rest", "serve", "charge", "fly_n", "fly_ne", "fly_e", "fly_se", "fly_s",
+                "fly_sw", "fly_w", "fly_nw")
+#: Observation channels (DESIGN §4): remaining demand, free slots, mask, own battery.
+N_OBS_CHANNELS = 4
+#: Peak demand at a cluster centre for ``demand="clustered"`` (paper §VI-A: "zero to seven").
+CLUSTER_PEAK = 7
+_N_CLUSTERS = 2
+
+_U64 = np.uint64
+_GOLDEN = _U64(0x9E3779B97F4A7C15)
+_MIX1 = _U64(0xBF58476D1CE4E5B9)
+_MIX2 = _U64(0x94D049BB133111EB)
+
+
+def _splitmix64(x: np.ndarray) -> np.ndarray:
+    z = x + _GOLDEN
+    z = (z ^ (z >> _U64(30))) * _MIX1
+    z = (z ^ (z >> _U64(27))) * _MIX2
+    return z ^ (z >> _U64(31))
+
+
+def clustered_demand(rows: int, cols: int, centres: np.ndarray) -> np.ndarray:
+    """Two-cluster demand: ``d_a = max_k max(0, 7 - ceil(dist(a, c_k)))``, dist in cells.
+
+    Peak 7 at each centre, 6 at the four neighbours, falling by about one per cell.
+    """
+    r, c = np.divmod(np.arange(rows * cols), cols)
+    cr, cc = np.divmod(np.asarray(centres), cols)
+    dist = np.hypot(r[:, None] - cr[None, :], c[:, None] - cc[None, :])
+    d = np.maximum(0, CLUSTER_PEAK - np.ceil(dist - 1e-9)).max(axis=1)
+    return d.astype(np.int64)
+
+
+@dataclass
+class SlotResult:
+    """What one slot produced, for every env of the batch.
+
+    :ivar rewards: ``(E, U)`` float64 per-UAV rewards.
+    :ivar ssl: ``(E,)`` slot service satisfaction level, sum_a z_a^t.
+    :ivar z: ``(E, n_cells)`` z_a^t (either 0 or d_a).
+    :ivar truncated: ``(E,)`` True where the episode reached ``horizon``.
+    :ivar served: ``(E, U)`` effective SERVE; ``charged``: effective CHARGE; ``moved``: legal FLY.
+    :ivar no_energy, off_grid, charge_fail: ``(E, U)`` failure flags.
+    """
+
+    rewards: np.ndarray
+    ssl: np.ndarray
+    z: np.ndarray
+    truncated: np.ndarray
+    served: np.ndarray
+    charged: np.ndarray
+    moved: np.ndarray
+    no_energy: np.ndarray
+    off_grid: np.ndarray
+    charge_fail: np.ndarray
+
+
+class UAVSim:
+    """``n_envs`` independent copies of one scenario, stepped together.
+
+    :param config: the scenario.
+    :param n_envs: number of independent envs in the batch.
+    """
+
+    def __init__(self, config: ScenarioConfig, n_envs: int = 1):
+        if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
+            raise ValueError(f"n_envs: expected an integer >= 1, got {n_envs!r}")
+        self.config = config
+        self.n_envs = E = int(n_envs)
+        self.n_uavs = U = config.n_uavs
+        self.geometry: Geometry = geometry_for(config)
+        n = config.n_cells
+        self.rngs = [np.random.default_rng() for _ in range(E)]
+        self.row_col = np.zeros((E, U, 2), dtype=np.int64)
+        self.battery = np.zeros((E, U), dtype=np.float64)
+        self.demand = np.zeros((E, n), dtype=np.int64)
+        self.slots = np.zeros((E, n), dtype=np.int64)
+        self.servers_last = np.zeros((E, n), dtype=np.int64)
+        self.chargers_last = np.zeros((E, n), dtype=np.int64)
+        self.t = np.zeros(E, dtype=np.int64)
+        self.turn_key = np.zeros(E, dtype=np.uint64)
+        self.needs_reset = np.ones(E, dtype=bool)
+        # Episode accumulators for the metrics of DESIGN §5.
+        self.ssl_sum = np.zeros(E, dtype=np.float64)
+        self.battery_ratio_sum = np.zeros(E, dtype=np.float64)
+        self.action_counts = np.zeros((E, 4), dtype=np.int64)  # rest, serve, charge, fly
+        self.fail_counts = np.zeros((E, 3), dtype=np.int64)  # no_energy, off_grid, charge_fail
+        self._uav_counter = np.arange(U, dtype=np.uint64)
+        self._tril = np.tri(U, k=-1, dtype=bool)  # [k, j]: turn j comes before turn k
+        self._demand_fixed = config.demand_array()
+        if self._demand_fixed is not None:
+            self._demand_fixed = self._demand_fixed.ravel()
+
+    # ------------------------------------------------------------------ reset
+    def seed(self, env: int, seed: int | None) -> None:
+        self.rngs[env] = np.random.default_rng(seed)
+
+    def reset(self, envs: np.ndarray | list[int] | None = None,
+              seeds: list[int | None] | None = None) -> None:
+        """Reset the given envs (all by default); a non-None seed re-seeds that env first."""
+        envs = range(self.n_envs) if envs is None else [int(e) for e in envs]
+        for i, e in enumerate(envs):
+            if seeds is not None and seeds[i] is not None:
+                self.seed(e, seeds[i])
+            self._reset_one(e)
+
+    def _reset_one(self, e: int) -> None:
+        cfg, rng, n = self.config, self.rngs[e], self.config.n_cells
+        rows, cols = cfg.grid
+        # Draw order is part of the reproducibility contract: stations, demand, cells, batteries,
+        # turn-order key.
+        self.slots[e] = 0
+        if cfg.stations is None:
+            cells = rng.choice(n, size=cfg.n_stations, replace=False)
+            self.slots[e, cells] = rng.integers(cfg.slots[0], cfg.slots[1] + 1,
+                                                size=cfg.n_stations)
+        else:
+            for r, c, s in cfg.stations:
+                self.slots[e, r * cols + c] = s
+        if self._demand_fixed is not None:
+            self.demand[e] = self._demand_fixed
+        else:
+            centres = rng.choice(n, size=_N_CLUSTERS, replace=False)
+            self.demand[e] = clustered_demand(rows, cols, centres)
+        if cfg.initial_positions == "random":
+            flat = rng.integers(0, n, size=self.n_uavs)
+            self.row_col[e] = np.stack(np.divmod(flat, cols), axis=1)
+        else:
+            self.row_col[e] = np.asarray(cfg.initial_positions, dtype=np.int64)
+        if cfg.initial_battery == "full":
+            self.battery[e] = cfg.battery_kj
+        elif cfg.initial_battery == "random":
+            self.battery[e] = rng.uniform(0.5, 1.0, size=self.n_uavs) * cfg.battery_kj
+        else:
+            self.battery[e] = float(cfg.initial_battery) * cfg.battery_kj
+        self.turn_key[e] = np.uint64(rng.integers(0, 2**63, dtype=np.int64))
+        self.servers_last[e] = 0
+        self.chargers_last[e] = 0
+        self.t[e] = 0
+        self.needs_reset[e] = False
+        self.ssl_sum[e] = 0.0
+        self.battery_ratio_sum[e] = 0.0
+        self.action_counts[e] = 0
+        self.fail_counts[e] = 0
+
+    # ------------------------------------------------------------------ derived state
+    @property
+    def cell(self) -> np.ndarray:
+        """``(E, U)`` flat cell index of every UAV."""
+        return self.row_col[..., 0] * self.config.grid[1] + self.row_col[..., 1]
+
+    def turn_rank(self) -> np.ndarray:
+        """``(E, U)`` position of each UAV in this slot's turn order (0 acts first)."""
+        counter = self.t.astype(np.uint64)[:, None] * _U64(self.n_uavs) + self._uav_counter
+        keys = _splitmix64(_splitmix64(self.turn_key[:, None] ^ _GOLDEN) + counter)
+        order = np.argsort(keys, axis=1, kind="stable")
+        rank = np.empty_like(order)
+        np.put_along_axis(rank, order, np.arange(self.n_uavs)[None, :], axis=1)
+        return rank
+
+    # ------------------------------------------------------------------ step
+    def check_actions(self, actions: np.ndarray) -> np.ndarray:
+        actions = np.asarray(actions)
+        want = (self.n_envs, self.n_uavs)
+        if actions.shape != want:
+            raise ValueError(f"actions: expected shape {want}, got {actions.shape}")
+        if not np.issubdtype(actions.dtype, np.integer):
+            if not (np.issubdtype(actions.dtype, np.floating)
+                    and np.array_equal(actions, np.round(actions))):
+                raise ValueError(f"actions: expected integer action ids, got {actions.dtype}")
+        if actions.size and (actions.min() < 0 or actions.max() >= N_ACTIONS):
+            bad = actions[(actions < 0) | (actions >= N_ACTIONS)].ravel()[0]
+            raise ValueError(f"actions: expected ids in [0, {N_ACTIONS - 1}], got {bad}")
+        if self.needs_reset.any():
+            envs = np.flatnonzero(self.needs_reset).tolist()
+            raise RuntimeError(f"step() called on env(s) {envs} that need reset() "
+                               "(episode truncated at horizon, or never reset)")
+        return actions.astype(np.int64)
+
+    def step(self, actions: np.ndarray) -> SlotResult:
+        """Advance every env by one slot (DESIGN §3). ``actions``: ``(E, U)`` ids in [0, 10]."""
+        a = self.check_actions(actions)
+        cfg, rw = self.config, self.config.rewards
+        b = self.battery
+        cell = self.cell
+        rank = self.turn_rank()
+
+        serve = a == SERVE
+        fly = a >= 3
+        charge = a == CHARGE
+        serve_ok = serve & (b >= cfg.serve_kj)
+        fly_energy = fly & (b >= cfg.fly_kj)
+        no_energy = (serve & ~serve_ok) | (fly & ~fly_energy)
+
+        # FLY (eq. 8): a move off the grid leaves the UAV where it is and spends nothing.
+        delta = MOVES[np.clip(a - 3, 0, 7)] * fly_energy[..., None]
+        target = self.row_col + delta
+        rows, cols = cfg.grid
+        inside = ((target[..., 0] >= 0) & (target[..., 0] < rows)
+                  & (target[..., 1] >= 0) & (target[..., 1] < cols))
+        moved = fly_energy & inside
+        off_grid = fly_energy & ~inside
+
+        charged, charge_fail = self._charge(charge, cell, rank, b)
+        serve_reward, z, n_servers = self._serve(serve_ok, cell, rank)
+
+        rewards = (rw.serve_scale * serve_reward
+                   + rw.fly * moved + rw.off_grid * off_grid + rw.no_energy * no_energy
+                   + np.where(charged, rw.charge * (1.0 - b / cfg.battery_kj), 0.0)
+                   + rw.charge_fail * charge_fail)
+
+        # Energy, eq. (9), with 0 <= b <= b_max: SERVE/FLY only happen when b covers them.
+        b_new = (b + charged * cfg.charge_kj - serve_ok * cfg.serve_kj - moved * cfg.fly_kj)
+        np.minimum(b_new, cfg.battery_kj, out=b_new)
+        self.battery = b_new
+        self.row_col = np.where(moved[..., None], target, self.row_col)
+        self.servers_last = n_servers
+        self.chargers_last = self._count_per_cell(cell, charged)
+        self.t += 1
+
+        ssl = z.sum(axis=1).astype(np.float64)
+        self.ssl_sum += ssl
+        self.battery_ratio_sum += b_new.mean(axis=1) / cfg.battery_kj
+        kinds = np.stack([a == REST, serve, charge, fly], axis=-1)
+        self.action_counts += kinds.sum(axis=1)
+        self.fail_counts += np.stack([no_energy, off_grid, charge_fail], axis=-1).sum(axis=1)
+        truncated = self.t >= cfg.horizon
+        self.needs_reset |= truncated
+        return SlotResult(rewards, ssl, z, truncated, serve_ok, charged, moved, no_energy,
+                          off_grid, charge_fail)
+
+    def _charge(self, charge: np.ndarray, cell: np.ndarray, rank: np.ndarray,
+                b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Constraint (3)/(7): free slots go to eligible chargers in turn order."""
+        slots_here = np.take_along_axis(self.slots, cell, axis=1)
+        eligible = charge & (slots_here > 0) & (b < self.config.battery_kj)
+        # earlier[e, u] = eligible chargers in u's cell whose turn comes before u's.
+        same_cell = cell[:, :, None] == cell[:, None, :]
+        before = rank[:, None, :] < rank[:, :, None]
+        earlier = (same_cell & before & eligible[:, None, :]).sum(axis=2)
+        charged = eligible & (earlier < slots_here)
+        return charged, charge & ~charged
+
+    def _serve(self, serve_ok: np.ndarray, cell: np.ndarray,
+               rank: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """z_a (eq. 1) and each server's reward: d_a of every satisfied subarea it serves
+        where it is among the first d_a servers in turn order (paper §V-A)."""
+        E, U = serve_ok.shape
+        order = np.argsort(rank, axis=1)
+        cell_ord = np.take_along_axis(cell, order, axis=1)
+        serve_ord = np.take_along_axis(serve_ok, order, axis=1)
+        covers = self.geometry.serve_table[cell_ord] & serve_ord[..., None]  # (E, U, n) turn order
+        upto = np.cumsum(covers, axis=1, dtype=np.int32)
+        n_servers = upto[:, -1, :].astype(np.int64)
+        d = self.demand
+        satisfied = (n_servers >= d) & (d > 0)
+        z = np.where(satisfied, d, 0)
+        # A server is among the first d_a servers of a when fewer than d_a came before it.
+        first = covers & ((upto - covers) < d[:, None, :]) & satisfied[:, None, :]
+        reward_ord = (first * d[:, None, :]).sum(axis=2)
+        reward = np.take_along_axis(reward_ord, rank, axis=1).astype(np.float64)
+        return reward, z, n_servers
+
+    def _count_per_cell(self, cell: np.ndarray, flags: np.ndarray) -> np.ndarray:
+        n = self.config.n_cells
+        idx = (np.arange(self.n_envs)[:, None] * n + cell)[flags]
+        return np.bincount(idx, minlength=self.n_envs * n).reshape(self.n_envs, n)
+
+    # ------------------------------------------------------------------ observation
+    def remaining_demand(self) -> np.ndarray:
+        """``(E, n_cells)`` d'_a = max(0, d_a - servers of a in the last slot)."""
+        return np.maximum(0, self.demand - self.servers_last)
+
+    def free_slots(self) -> np.ndarray:
+        """``(E, n_cells)`` l'_m = slots - UAVs that charged there in the last slot."""
+        return self.slots - self.chargers_last
+
+    def observe(self) -> np.ndarray:
+        """``(E, U, C, W, W)`` float32 observations (DESIGN §4)."""
+        g = self.geometry
+        E, U, W = self.n_envs, self.n_uavs, g.window
+        max_d = np.maximum(1, self.demand.max(axis=1, keepdims=True))
+        max_l = np.maximum(1, self.slots.max(axis=1, keepdims=True))
+        maps = np.stack([self.remaining_demand() / max_d, self.free_slots() / max_l],
+                        axis=1).astype(np.float32)  # (E, 2, n)
+        padded = np.zeros((E, 2, g.rows + 2 * g.half, g.cols + 2 * g.half), dtype=np.float32)
+        padded[:, :, g.half:g.half + g.rows, g.half:g.half + g.cols] = maps.reshape(
+            E, 2, g.rows, g.cols)
+        idx = g.pad_index[self.cell]  # (E, U, W*W)
+        flat = padded.reshape(E, 2, -1)
+        obs = np.empty((E, U, N_OBS_CHANNELS, W * W), dtype=np.float32)
+        env = np.arange(E)[:, None, None]
+        mask = g.pad_exists[idx] * g.disk.ravel()
+        obs[:, :, 0] = flat[env, 0, idx] * mask
+        obs[:, :, 1] = flat[env, 1, idx] * mask
+        obs[:, :, 2] = mask
+        obs[:, :, 3] = (self.battery / self.config.battery_kj)[..., None]
+        return obs.reshape(E, U, N_OBS_CHANNELS, W, W)
+
+    # ------------------------------------------------------------------ metrics
+    def episode_metrics(self, e: int) -> dict[str, float | int]:
+        """DESIGN §5 metrics of env ``e``'s episode so far (final at truncation)."""
+        t = max(1, int(self.t[e]))
+        total_demand = float(self.demand[e].sum())
+        counts = self.action_counts[e]
+        n_acts = max(1, int(counts.sum()))
+        return {
+            "coverage_ratio": self.ssl_sum[e] / (t * total_demand) if total_demand else 0.0,
+            "residual_energy_ratio": self.battery_ratio_sum[e] / t,
+            "share_rest": counts[0] / n_acts,
+            "share_serve": counts[1] / n_acts,
+            "share_charge": counts[2] / n_acts,
+            "share_fly": counts[3] / n_acts,
+            "no_energy_count": int(self.fail_counts[e, 0]),
+            "off_grid_count": int(self.fail_counts[e, 1]),
+            "charge_fail_count": int(self.fail_counts[e, 2]),
+            "episode_slots": int(self.t[e]),
+        }
+
+    def full_state(self, e: int) -> dict[str, np.ndarray | int]:
+        """Complete information of env ``e`` (for the complete-information baselines)."""
+        return {
+            "row_col": self.row_col[e].copy(),
+            "battery_kj": self.battery[e].copy(),
+            "demand": self.demand[e].copy(),
+            "remaining_demand": self.remaining_demand()[e],
+            "slots": self.slots[e].copy(),
+            "free_slots": self.free_slots()[e],
+            "t": int(self.t[e]),
+        }
