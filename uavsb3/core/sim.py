@@ -191,10 +191,11 @@ class UAVSim:
         want = (self.n_envs, self.n_uavs)
         if actions.shape != want:
             raise ValueError(f"actions: expected shape {want}, got {actions.shape}")
-        if not np.issubdtype(actions.dtype, np.integer):
-            if not (np.issubdtype(actions.dtype, np.floating)
-                    and np.array_equal(actions, np.round(actions))):
-                raise ValueError(f"actions: expected integer action ids, got {actions.dtype}")
+        floating = np.issubdtype(actions.dtype, np.floating)
+        integral = np.issubdtype(actions.dtype, np.integer) or (
+            floating and np.array_equal(actions, np.round(actions)))
+        if not integral:
+            raise ValueError(f"actions: expected integer action ids, got {actions.dtype}")
         if actions.size and (actions.min() < 0 or actions.max() >= N_ACTIONS):
             bad = actions[(actions < 0) | (actions >= N_ACTIONS)].ravel()[0]
             raise ValueError(f"actions: expected ids in [0, {N_ACTIONS - 1}], got {bad}")
@@ -332,12 +333,12 @@ class UAVSim:
         counts = self.action_counts[e]
         n_acts = max(1, int(counts.sum()))
         return {
-            "coverage_ratio": self.ssl_sum[e] / (t * total_demand) if total_demand else 0.0,
-            "residual_energy_ratio": self.battery_ratio_sum[e] / t,
-            "share_rest": counts[0] / n_acts,
-            "share_serve": counts[1] / n_acts,
-            "share_charge": counts[2] / n_acts,
-            "share_fly": counts[3] / n_acts,
+            "coverage_ratio": float(self.ssl_sum[e] / (t * total_demand)) if total_demand else 0.0,
+            "residual_energy_ratio": float(self.battery_ratio_sum[e] / t),
+            "share_rest": float(counts[0] / n_acts),
+            "share_serve": float(counts[1] / n_acts),
+            "share_charge": float(counts[2] / n_acts),
+            "share_fly": float(counts[3] / n_acts),
             "no_energy_count": int(self.fail_counts[e, 0]),
             "off_grid_count": int(self.fail_counts[e, 1]),
             "charge_fail_count": int(self.fail_counts[e, 2]),

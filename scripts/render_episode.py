@@ -1,0 +1,71 @@
+"""Write a GIF of one episode under a scheduler.
+
+    python scripts/render_episode.py --preset paper-uniform --n-uavs 12 --slots 60 \
+        --scheduler random --out results/demo/episode.gif
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import imageio.v2 as imageio
+import numpy as np
+
+from uavsb3 import ScenarioConfig
+from uavsb3.core import UAVSim
+from uavsb3.envs.render import render_ansi, render_rgb
+
+
+def main(argv: list[str] | None = None) -> Path:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--preset", default="paper-uniform")
+    p.add_argument("--n-uavs", type=int, default=12)
+    p.add_argument("--charge-kj", type=float, default=1.0)
+    p.add_argument("--slots", type=int, default=60, help="slots to render")
+    p.add_argument("--every", type=int, default=1, help="render every k-th slot")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--scheduler", default="random",
+                   help="random | serve | any name uavsb3.schedulers knows (e.g. greedy, epg)")
+    p.add_argument("--fps", type=float, default=5.0)
+    p.add_argument("--out", type=Path, default=Path("results/demo/episode.gif"))
+    p.add_argument("--ansi", action="store_true", help="also print the last frame as text")
+    args = p.parse_args(argv)
+    if args.slots < 1 or args.every < 1:
+        p.error("--slots and --every must be >= 1")
+
+    config = ScenarioConfig.preset(args.preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)
+    sim = UAVSim(config, n_envs=1)
+    sim.reset(seeds=[args.seed])
+    act = _scheduler(args.scheduler, sim, args.seed)
+    frames = [render_rgb(sim)]
+    for t in range(min(args.slots, config.horizon)):
+        sim.step(act(sim.observe()))
+        if (t + 1) % args.every == 0:
+            frames.append(render_rgb(sim))
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.out.with_suffix(".tmp.gif")
+    imageio.mimsave(tmp, frames, duration=1000.0 / args.fps, loop=0)
+    tmp.replace(args.out)  # a failed write never destroys an earlier GIF
+    if args.ansi:
+        print(render_ansi(sim))
+    print(f"wrote {args.out} ({len(frames)} frames)")
+    return args.out
+
+
+def _scheduler(name: str, sim: UAVSim, seed: int):
+    rng = np.random.default_rng(seed)
+    shape = (sim.n_envs, sim.n_uavs)
+    if name == "random":
+        return lambda obs: rng.integers(0, 11, size=shape)
+    if name == "serve":
+        return lambda obs: np.ones(shape, dtype=np.int64)
+    from uavsb3 import schedulers  # lands with the baselines
+
+    sched = schedulers.make(name, sim.config, seed=seed)
+    sched.reset(sim.n_envs)
+    return lambda obs: sched.act(obs, sim)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,176 @@
+"""UAV serving-and-charging swarm as a PettingZoo ``ParallelEnv``.
+
+| | |
+|---|---|
+| Import | ``from uavsb3 import parallel_env`` |
+| Actions | Discrete(11): 0 REST, 1 SERVE, 2 CHARGE, 3..10 FLY N, NE, E, SE, S, SW, W, NW |
+| Parallel API | Yes |
+| Agents | ``agents = ["uav_0", ..., "uav_{U-1}"]`` (U = ``config.n_uavs``, 12 by default) |
+| Action shape | ``()`` |
+| Observation shape | ``(4, 9, 9)`` with the default radii |
+| Observation values | [0, 1] |
+
+A swarm of UAVs acts as aerial base stations over a grid of subareas with uneven demand
+(paper §III). Every slot each UAV chooses to rest, serve the subareas around it, charge at a
+station, or fly to a neighbouring cell; the UAVs act in a fresh random turn order each slot,
+which decides who counts among the first d_a servers of a subarea and who gets a free charging
+slot (DESIGN §3). A subarea is satisfied (z_a = d_a) when at least d_a UAVs serve it.
+
+Observation (DESIGN §4), centred on the UAV: channel 0 remaining demand d'_a / max d, channel 1
+free charging slots / max slots, channel 2 mask of existing cells within ``obs_radius_m``,
+channel 3 own battery b / b_max broadcast. Nothing outside the observation disk leaks in.
+
+Rewards (paper §V-A): a server earns the sum of d_a over satisfied subareas it serves where it is
+among the first d_a servers; FLY earns ``rewards.fly`` (``rewards.off_grid`` off the field);
+SERVE/FLY without energy earn ``rewards.no_energy``; a successful CHARGE earns
+``rewards.charge * (1 - b/b_max)``, a failed one ``rewards.charge_fail``.
+
+Episodes never terminate early; every agent is truncated together at ``horizon``.
+Infos carry per agent ``battery_kj``, ``position`` and the slot SSL ``ssl``; at truncation also
+``coverage_ratio``, ``residual_energy_ratio``, action shares and failure counts, and
+``TimeLimit.truncated = True`` so SB3 bootstraps truncated episodes on every backend.
+
+Arguments: ``parallel_env(config=None, render_mode=None, **overrides)`` where ``config`` is a
+:class:`~uavsb3.ScenarioConfig`, a preset name or None (``paper-uniform``), and ``overrides``
+are ``ScenarioConfig`` fields. ``render_mode`` is ``"rgb_array"``, ``"ansi"`` or None.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from uavsb3.config import ScenarioConfig
+from uavsb3.core.sim import N_ACTIONS, N_OBS_CHANNELS, UAVSim
+
+__all__ = ["UAVParallelEnv", "parallel_env", "resolve_config", "uav_infos"]
+
+RENDER_MODES = ("rgb_array", "ansi")
+
+
+def resolve_config(config: ScenarioConfig | str | None = None,
+                   **overrides: Any) -> ScenarioConfig:
+    """A config object from a config, a preset name or None (``paper-uniform``) + overrides."""
+    if config is None:
+        config = "paper-uniform"
+    if isinstance(config, str):
+        return ScenarioConfig.preset(config, **overrides)
+    if not isinstance(config, ScenarioConfig):
+        raise ValueError(f"config: expected a ScenarioConfig, a preset name or None, got "
+                         f"{type(config).__name__}")
+    return config.replace(**overrides) if overrides else config
+
+
+def uav_infos(battery: np.ndarray, row_col: np.ndarray, ssl: float,
+              final: dict[str, Any] | None = None) -> list[dict[str, Any]]:
+    """Per-UAV info dicts of one env after a step (the one builder every face uses).
+
+    :param battery: ``(U,)`` batteries after the step; ``row_col``: ``(U, 2)`` cells.
+    :param ssl: the slot's SSL; ``final``: episode metrics when the episode just ended.
+    """
+    infos = [{"battery_kj": b, "position": (r, c), "ssl": ssl}
+             for b, (r, c) in zip(battery.tolist(), row_col.tolist())]
+    if final is not None:
+        for info in infos:
+            info.update(final)
+            info["TimeLimit.truncated"] = True
+    return infos
+
+
+class UAVParallelEnv(ParallelEnv):
+    """PettingZoo face of :class:`~uavsb3.core.sim.UAVSim` (one env, U agents)."""
+
+    metadata = {"render_modes": list(RENDER_MODES), "name": "uavsb3_v0",
+                "is_parallelizable": True, "render_fps": 5}
+
+    def __init__(self, config: ScenarioConfig | None = None, render_mode: str | None = None):
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ValueError(f"render_mode: expected one of {RENDER_MODES} or None, "
+                             f"got {render_mode!r}")
+        self.config = config if config is not None else ScenarioConfig()
+        self.render_mode = render_mode
+        self.sim = UAVSim(self.config, n_envs=1)
+        self.possible_agents = [f"uav_{u}" for u in range(self.config.n_uavs)]
+        self.agents: list[str] = []
+        self._index = {agent: u for u, agent in enumerate(self.possible_agents)}
+        w = self.sim.geometry.window
+        self._obs_space = spaces.Box(0.0, 1.0, (N_OBS_CHANNELS, w, w), np.float32)
+        self._act_space = spaces.Discrete(N_ACTIONS)
+        self._last_slot = None
+
+    def observation_space(self, agent: str) -> spaces.Box:
+        return self._obs_space
+
+    def action_space(self, agent: str) -> spaces.Discrete:
+        return self._act_space
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        self.sim.reset(seeds=[seed])
+        self.agents = self.possible_agents[:]
+        self._last_slot = None
+        return self._observations(), {agent: {} for agent in self.agents}
+
+    def step(self, actions: dict[str, Any]):
+        if not self.agents:
+            raise RuntimeError("step() called after the episode was truncated; call reset()")
+        unknown = set(actions) - set(self.agents)
+        if unknown:
+            raise ValueError(f"actions: unknown agent(s) {sorted(unknown)}; "
+                             f"expected keys {self.agents}")
+        missing = [agent for agent in self.agents if agent not in actions]
+        if missing:
+            raise ValueError(f"actions: missing action for agent(s) {missing}")
+        acts = np.array([[int(np.asarray(actions[a]).item()) if np.ndim(actions[a]) == 0
+                          else _bad_action(a, actions[a]) for a in self.possible_agents]])
+        result = self.sim.step(acts)
+        self._last_slot = result
+        obs = self._observations()
+        rewards = {a: float(result.rewards[0, u]) for a, u in self._index.items()}
+        truncated = bool(result.truncated[0])
+        terminations = dict.fromkeys(self.possible_agents, False)
+        truncations = dict.fromkeys(self.possible_agents, truncated)
+        final = self.sim.episode_metrics(0) if truncated else None
+        infos = dict(zip(self.possible_agents, uav_infos(
+            self.sim.battery[0], self.sim.row_col[0], float(result.ssl[0]), final)))
+        if truncated:
+            self.agents = []
+        return obs, rewards, terminations, truncations, infos
+
+    def _observations(self) -> dict[str, np.ndarray]:
+        obs = self.sim.observe()[0]
+        return {agent: obs[u] for agent, u in self._index.items()}
+
+    def state(self) -> dict[str, Any]:
+        """Complete information (positions, batteries, demand, slots) of the current slot."""
+        return self.sim.full_state(0)
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        from uavsb3.envs.render import render_ansi, render_rgb
+
+        if self.render_mode == "ansi":
+            return render_ansi(self.sim, 0)
+        return render_rgb(self.sim, 0)
+
+    def close(self) -> None:
+        pass
+
+
+def _bad_action(agent: str, value: Any) -> int:
+    raise ValueError(f"actions[{agent!r}]: expected one integer action id in [0, "
+                     f"{N_ACTIONS - 1}], got {value!r}")
+
+
+def parallel_env(config: ScenarioConfig | str | None = None, render_mode: str | None = None,
+                 **overrides: Any) -> UAVParallelEnv:
+    """Build the PettingZoo env.
+
+    :param config: a :class:`ScenarioConfig`, a preset name, or None for ``paper-uniform``.
+    :param render_mode: ``"rgb_array"``, ``"ansi"`` or None.
+    :param overrides: ``ScenarioConfig`` fields to change (e.g. ``n_uavs=4``).
+    """
+    return UAVParallelEnv(resolve_config(config, **overrides), render_mode=render_mode)

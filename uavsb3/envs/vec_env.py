@@ -1,0 +1,221 @@
+"""SB3 ``VecEnv`` faces of the simulator, with parameter sharing: one sub-env per UAV.
+
+Sub-env ``i = e * U + u`` is UAV ``u`` of physical env ``e``. Two backends build the same thing:
+
+- ``"native"`` (:class:`UAVVecEnv`) steps the batched :class:`~uavsb3.core.sim.UAVSim` directly;
+- ``"supersuit"`` builds it the PettingZoo way, ``pettingzoo_env_to_vec_env_v1`` +
+  ``concat_vec_envs_v1``, over :class:`~uavsb3.envs.parallel.UAVParallelEnv` copies.
+
+Seeding: ``seed(s)`` (or ``make_vec_env(..., seed=s)``) makes physical env ``e`` reset with seed
+``s + e`` at the next ``reset()``, on both backends (SuperSuit's ``ConcatVecEnv`` convention), so
+the same seed and actions give the same observations, rewards, dones and infos.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from stable_baselines3.common.vec_env import VecEnv
+
+from uavsb3.config import ScenarioConfig
+from uavsb3.core.sim import N_ACTIONS, N_OBS_CHANNELS, UAVSim
+from uavsb3.envs.parallel import parallel_env, resolve_config, uav_infos
+
+__all__ = ["UAVVecEnv", "make_vec_env", "BACKENDS"]
+
+BACKENDS = ("native", "supersuit")
+
+
+class _StepInfos(Sequence):
+    """The per-sub-env info dicts of one step, built on first access.
+
+    SB3 wants a list of dicts; building ``n_envs * U`` dicts every slot would cost more than the
+    physics, so each env's dicts are made only when something reads them.
+    """
+
+    def __init__(self, sim: UAVSim, ssl: np.ndarray, done: np.ndarray, terminal: np.ndarray):
+        # Captured now: the caller auto-resets finished envs right after.
+        self._battery = sim.battery.copy()
+        self._row_col = sim.row_col.copy()
+        self._ssl = ssl
+        self._terminal = terminal
+        self._final = {int(e): sim.episode_metrics(int(e)) for e in np.flatnonzero(done)}
+        self._built: dict[int, list[dict[str, Any]]] = {}
+        self._U = sim.n_uavs
+        self._len = sim.n_envs * sim.n_uavs
+
+    def __len__(self) -> int:
+        return self._len
+
+    def _env_infos(self, e: int) -> list[dict[str, Any]]:
+        if e not in self._built:
+            infos = uav_infos(self._battery[e], self._row_col[e], float(self._ssl[e]),
+                              self._final.get(e))
+            if e in self._final:
+                for u, info in enumerate(infos):
+                    info["terminal_observation"] = self._terminal[e, u]
+            self._built[e] = infos
+        return self._built[e]
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(self._len))]
+        if i < 0:
+            i += self._len
+        if not 0 <= i < self._len:
+            raise IndexError(i)
+        return self._env_infos(i // self._U)[i % self._U]
+
+
+class UAVVecEnv(VecEnv):
+    """Native batched ``VecEnv``: ``n_envs`` physical envs × ``n_uavs`` UAV sub-envs.
+
+    :param config: the scenario.
+    :param n_envs: number of physical envs stepped together.
+    :param seed: seed of physical env 0 at the first reset (env e gets ``seed + e``).
+    :param render_mode: ``"rgb_array"``, ``"ansi"`` or None (renders physical env 0).
+    """
+
+    metadata = {"render_modes": ["rgb_array", "ansi"]}
+
+    def __init__(self, config: ScenarioConfig, n_envs: int = 1, seed: int | None = None,
+                 render_mode: str | None = None):
+        self.config = config
+        self.sim = UAVSim(config, n_envs)
+        self.n_physical = n_envs
+        self.n_uavs = config.n_uavs
+        w = self.sim.geometry.window
+        obs_space = spaces.Box(0.0, 1.0, (N_OBS_CHANNELS, w, w), np.float32)
+        self.render_mode = render_mode  # read back by VecEnv.__init__ through get_attr
+        super().__init__(n_envs * config.n_uavs, obs_space, spaces.Discrete(N_ACTIONS))
+        self._pending_seeds: list[int | None] = [None] * n_envs
+        if seed is not None:
+            self.seed(seed)
+        self._actions: np.ndarray | None = None
+
+    # --------------------------------------------------------------- VecEnv API
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        if seed is None:
+            seed = int(np.random.randint(0, 2**31 - 1))
+        self._pending_seeds = [seed + e for e in range(self.n_physical)]
+        return [seed + e for e in range(self.n_physical) for _ in range(self.n_uavs)]
+
+    def reset(self) -> np.ndarray:
+        self.sim.reset(seeds=self._pending_seeds)
+        self._pending_seeds = [None] * self.n_physical
+        self.reset_infos = [{} for _ in range(self.num_envs)]
+        return self._flat_obs(self.sim.observe())
+
+    def step_async(self, actions: np.ndarray) -> None:
+        actions = np.asarray(actions)
+        if actions.shape not in ((self.num_envs,), (self.num_envs, 1)):
+            raise ValueError(f"actions: expected shape ({self.num_envs},), got {actions.shape}")
+        self._actions = actions.reshape(self.n_physical, self.n_uavs)
+
+    def step_wait(self):
+        if self._actions is None:
+            raise RuntimeError("step_wait() called without step_async()")
+        result = self.sim.step(self._actions)
+        self._actions = None
+        obs = self.sim.observe()
+        done = result.truncated
+        infos = _StepInfos(self.sim, result.ssl, done, terminal=obs)
+        if done.any():
+            envs = np.flatnonzero(done)
+            self.sim.reset(envs)  # auto-reset, continuing each env's generator
+            obs = obs.copy()
+            obs[envs] = self.sim.observe()[envs]
+        rewards = result.rewards.astype(np.float32).ravel()
+        dones = np.repeat(done, self.n_uavs)
+        return self._flat_obs(obs), rewards, dones, infos
+
+    def _flat_obs(self, obs: np.ndarray) -> np.ndarray:
+        return obs.reshape(self.num_envs, *obs.shape[2:])
+
+    def close(self) -> None:
+        pass
+
+    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+        return [getattr(self, attr_name)] * len(self._get_indices(indices))
+
+    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        raise AttributeError(f"set_attr({attr_name!r}): UAVVecEnv sub-envs share one "
+                             "simulator; attributes cannot be set per sub-env")
+
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs):
+        raise AttributeError(f"env_method({method_name!r}): UAVVecEnv has no per-sub-env "
+                             "gymnasium envs")
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
+        return [False] * len(self._get_indices(indices))
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        from uavsb3.envs.render import render_rgb
+
+        return [render_rgb(self.sim, e) for e in range(self.n_physical)]
+
+    def render(self, mode: str | None = None):
+        from uavsb3.envs.render import render_ansi, render_rgb
+
+        mode = mode or self.render_mode
+        if mode == "ansi":
+            return render_ansi(self.sim, 0)
+        if mode == "rgb_array":
+            return render_rgb(self.sim, 0)
+        return None
+
+
+def _supersuit_vec_env(config: ScenarioConfig, n_envs: int, seed: int | None) -> VecEnv:
+    import supersuit as ss
+    from supersuit.vector.sb3_vector_wrapper import SB3VecEnvWrapper
+
+    class SuperSuitVecEnv(SB3VecEnvWrapper):
+        """SuperSuit's SB3 wrapper, with SB3's ``seed()`` → next ``reset()`` contract.
+
+        SuperSuit's wrapper forwards ``seed`` to gymnasium's vector env, which has no ``seed``
+        method in gymnasium 1.x; here the seed is kept and given to ``ConcatVecEnv.reset``.
+        """
+
+        def __init__(self, venv, seed: int | None):
+            super().__init__(venv)
+            self._pending_seed = seed
+
+        def seed(self, seed: int | None = None):
+            self._pending_seed = seed
+            return [None if seed is None else seed + e for e in range(n_envs)
+                    for _ in range(config.n_uavs)]
+
+        def reset(self):
+            obs, self.reset_infos = self.venv.reset(seed=self._pending_seed)
+            self._pending_seed = None
+            return obs
+
+    markov = ss.pettingzoo_env_to_vec_env_v1(parallel_env(config))
+    concat = ss.concat_vec_envs_v1(markov, n_envs, num_cpus=0, base_class="gymnasium")
+    return SuperSuitVecEnv(concat, seed)
+
+
+def make_vec_env(config: ScenarioConfig | str | None = None, n_envs: int = 1,
+                 backend: str = "native", seed: int | None = None,
+                 render_mode: str | None = None, **overrides: Any) -> VecEnv:
+    """An SB3 ``VecEnv`` with ``n_envs * n_uavs`` sub-envs, one per UAV (parameter sharing).
+
+    :param config: a :class:`ScenarioConfig`, a preset name, or None for ``paper-uniform``.
+    :param n_envs: number of independent physical envs (fields).
+    :param backend: ``"native"`` (batched core) or ``"supersuit"`` (PettingZoo + SuperSuit).
+    :param seed: physical env ``e`` resets with ``seed + e`` at the first ``reset()``.
+    :param render_mode: native backend only: ``"rgb_array"``, ``"ansi"`` or None.
+    :param overrides: ``ScenarioConfig`` fields to change.
+    """
+    config = resolve_config(config, **overrides)
+    if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
+        raise ValueError(f"n_envs: expected an integer >= 1, got {n_envs!r}")
+    if backend == "native":
+        return UAVVecEnv(config, int(n_envs), seed=seed, render_mode=render_mode)
+    if backend == "supersuit":
+        return _supersuit_vec_env(config, int(n_envs), seed)
+    raise ValueError(f"backend: expected one of {BACKENDS}, got {backend!r}")
+
