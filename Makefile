@@ -1,0 +1,36 @@
+# Two entry points for a fresh machine with Python 3.11: `make demo` and `make test`.
+PYTHON ?= python3.11
+VENV ?= .venv
+BIN := $(VENV)/bin
+
+.PHONY: install demo test test-slow test-long lint bench clean
+
+$(BIN)/.installed: setup.cfg pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip setuptools wheel
+	# torch is pinned to ==2.13.0 in setup.cfg: the CPU build on disk (a looser pin pulls CUDA).
+	$(BIN)/pip install --quiet -e '.[test]'
+	touch $@
+
+install: $(BIN)/.installed
+
+demo: install
+	$(BIN)/python scripts/demo.py --out results/demo
+
+test: install
+	$(BIN)/pytest -q
+
+test-slow: install
+	$(BIN)/pytest -q -m slow
+
+test-long: install
+	$(BIN)/pytest -q --hypothesis-profile=long
+
+lint: install
+	$(BIN)/ruff check uavsb3 scripts tests
+
+bench: install
+	$(BIN)/python scripts/bench_env.py --out results/bench_env.md
+
+clean:
+	rm -rf $(VENV) *.egg-info .pytest_cache .hypothesis
