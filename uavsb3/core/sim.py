@@ -117,6 +117,12 @@ class UAVSim:
         self._demand_fixed = config.demand_array()
         if self._demand_fixed is not None:
             self._demand_fixed = self._demand_fixed.ravel()
+        # Observation scales are config constants, not maxima of the drawn field: a per-field
+        # maximum would leak what lies outside the observation disk (DESIGN §4).
+        self.demand_scale = max(1, CLUSTER_PEAK if self._demand_fixed is None
+                                else int(self._demand_fixed.max()))
+        self.slot_scale = (config.slots[1] if config.stations is None
+                           else max([s for _, _, s in config.stations], default=1))
 
     # ------------------------------------------------------------------ reset
     def seed(self, env: int, seed: int | None) -> None:
@@ -307,10 +313,8 @@ class UAVSim:
         """``(E, U, C, W, W)`` float32 observations (DESIGN §4)."""
         g = self.geometry
         E, U, W = self.n_envs, self.n_uavs, g.window
-        max_d = np.maximum(1, self.demand.max(axis=1, keepdims=True))
-        max_l = np.maximum(1, self.slots.max(axis=1, keepdims=True))
-        maps = np.stack([self.remaining_demand() / max_d, self.free_slots() / max_l],
-                        axis=1).astype(np.float32)  # (E, 2, n)
+        maps = np.stack([self.remaining_demand() / self.demand_scale,
+                         self.free_slots() / self.slot_scale], axis=1).astype(np.float32)
         padded = np.zeros((E, 2, g.rows + 2 * g.half, g.cols + 2 * g.half), dtype=np.float32)
         padded[:, :, g.half:g.half + g.rows, g.half:g.half + g.cols] = maps.reshape(
             E, 2, g.rows, g.cols)
