@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from helpers import demand_map, hand_sim
+
 from uavsb3 import ScenarioConfig
 from uavsb3.core import UAVSim
 from uavsb3.core.sim import REST, SERVE

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
-
 from reference import reference_slot
+
 from uavsb3 import RewardConfig, ScenarioConfig
 from uavsb3.core import UAVSim
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from helpers import hand_sim
+
 from uavsb3.core import UAVSim, disk_offsets, geometry_for
 from uavsb3.core.sim import CHARGE, REST, SERVE
 

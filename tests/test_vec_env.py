@@ -59,7 +59,7 @@ def test_layout_seeding_and_terminal_observation():
     assert not np.array_equal(obs, other)
     venv.seed(5)
     assert np.array_equal(venv.reset(), obs)  # SB3's seed() -> next reset() contract
-    for t in range(3):
+    for _ in range(3):
         venv.step_async(np.ones(8, dtype=int))
         obs, rew, done, infos = venv.step_wait()
     assert done.all()
