@@ -1,0 +1,206 @@
+"""Shared trajectory replay of A2C-LSTM (paper §V-A/§V-C): whole UAV trajectories, stored with
+the LSTM state of every step, sampled as random fixed-length segments.
+
+Layout
+    ``n_trajectories`` (the paper's ``C``) slots, each holding one trajectory of one sub-env (one
+    UAV under parameter sharing) of at most ``max_length`` transitions. Slot ``s`` stores
+    ``obs[s, 0..n]`` (``n + 1`` observations: ``obs[s, t + 1]`` is the next observation of
+    transition ``t``; at an episode end it is the ``terminal_observation``), and per transition
+    ``actions``, ``rewards``, ``terminated`` and the *input* recurrent state of step ``t`` (the
+    ``(h, c)`` the policy had before reading ``obs[s, t]``; zeros at an episode start), for the
+    actor and for the critic.
+
+    Every sub-env writes into its own current slot; when its episode ends (or the slot is full)
+    it moves on to the oldest slot no other sub-env is writing, which is then cleared, so the
+    replay is first-in-first-out in whole trajectories. A slot never holds two episodes, so a
+    segment drawn inside one slot never crosses an episode boundary. An episode longer than
+    ``max_length`` continues in a fresh slot whose first stored state is the carried state.
+
+Sampling
+    A segment is ``P`` consecutive transitions ``t0 .. t0 + P - 1`` of one slot plus the next
+    observation of the last one, drawn uniformly over every valid ``(slot, t0)`` with
+    ``t0 + P <= n``, including slots still being filled (so training can run before the
+    1000-slot episode is over: every transition of such a segment, its next observation and its
+    stored state already exist).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from gymnasium import spaces
+
+__all__ = ["TrajectoryReplayBuffer", "SegmentBatch"]
+
+
+class SegmentBatch(NamedTuple):
+    """``B`` segments of ``P`` transitions, numpy arrays, batch-first.
+
+    :ivar observations: ``(B, P + 1, *obs_shape)``; index ``k + 1`` is the next obs of step k.
+    :ivar actions: ``(B, P, *action_shape)``.
+    :ivar rewards: ``(B, P)`` float32.
+    :ivar terminated: ``(B, P)`` float32, 1 where the step ended the episode *without* a
+        bootstrap (true termination; a time-limit truncation keeps 0).
+    :ivar pi_states: ``(h, c)`` stored actor state at ``t0``, each ``(n_layers, B, hidden)``.
+    :ivar vf_states: the same for the critic.
+    :ivar slots: ``(B,)`` slot of each segment; ``starts``: ``(B,)`` its ``t0``.
+    """
+
+    observations: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    terminated: np.ndarray
+    pi_states: tuple[np.ndarray, np.ndarray]
+    vf_states: tuple[np.ndarray, np.ndarray]
+    slots: np.ndarray
+    starts: np.ndarray
+
+
+class TrajectoryReplayBuffer:
+    """FIFO replay of ``n_trajectories`` trajectories with their recurrent states.
+
+    :param n_trajectories: capacity C, in trajectories (one sub-env's episode each).
+    :param max_length: transitions per trajectory slot (the episode horizon T).
+    :param observation_space: a ``Box`` observation space.
+    :param action_space: the action space.
+    :param pi_state_shape: ``(n_layers, hidden)`` of the actor's recurrent state.
+    :param vf_state_shape: ``(n_layers, hidden)`` of the critic's recurrent state.
+    :param n_envs: number of sub-envs writing into the replay (must be <= ``n_trajectories``).
+    """
+
+    def __init__(self, n_trajectories: int, max_length: int, observation_space: spaces.Space,
+                 action_space: spaces.Space, pi_state_shape: tuple[int, int],
+                 vf_state_shape: tuple[int, int], n_envs: int):
+        for name, value in (("n_trajectories", n_trajectories), ("max_length", max_length),
+                            ("n_envs", n_envs)):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"{name}: expected an integer >= 1, got {value!r}")
+        if n_envs > n_trajectories:
+            raise ValueError(f"buffer_size: expected at least one trajectory slot per sub-env "
+                             f"(>= {n_envs}), got {n_trajectories}")
+        if not isinstance(observation_space, spaces.Box):
+            raise ValueError(f"observation_space: expected a gymnasium Box, got "
+                             f"{type(observation_space).__name__}")
+        C, L = int(n_trajectories), int(max_length)
+        self.n_trajectories, self.max_length, self.n_envs = C, L, int(n_envs)
+        self.obs_shape = tuple(observation_space.shape)
+        self.action_shape = tuple(action_space.shape or ())
+        # np.zeros maps pages lazily, so an unused capacity costs address space, not memory.
+        self.observations = np.zeros((C, L + 1, *self.obs_shape), dtype=observation_space.dtype)
+        action_dtype = np.int64 if isinstance(action_space, spaces.Discrete) else np.float32
+        self.actions = np.zeros((C, L, *self.action_shape), dtype=action_dtype)
+        self.rewards = np.zeros((C, L), dtype=np.float32)
+        self.terminated = np.zeros((C, L), dtype=np.float32)
+        self.pi_h = np.zeros((C, L, *pi_state_shape), dtype=np.float32)
+        self.pi_c = np.zeros_like(self.pi_h)
+        self.vf_h = np.zeros((C, L, *vf_state_shape), dtype=np.float32)
+        self.vf_c = np.zeros_like(self.vf_h)
+        #: transitions stored in each slot
+        self.lengths = np.zeros(C, dtype=np.int64)
+        #: slot each sub-env is writing, and whether a slot is being written
+        self.env_slot = np.arange(self.n_envs, dtype=np.int64)
+        self.in_use = np.zeros(C, dtype=bool)
+        self.in_use[self.env_slot] = True
+        self._next = self.n_envs % C
+        #: trajectories whose episode (or slot) has been closed since creation
+        self.n_closed = 0
+
+    # ------------------------------------------------------------------ writing
+    def _allocate(self) -> int:
+        for _ in range(self.n_trajectories):
+            slot = self._next
+            self._next = (self._next + 1) % self.n_trajectories
+            if not self.in_use[slot]:
+                self.in_use[slot] = True
+                self.lengths[slot] = 0
+                return slot
+        raise RuntimeError("no free trajectory slot (cannot happen with n_envs <= capacity)")
+
+    def _close(self, envs: np.ndarray) -> None:
+        """Sub-envs ``envs`` finished their trajectory: each moves on to a fresh slot."""
+        envs = np.asarray(envs, dtype=np.int64)
+        if envs.size == 0:
+            return
+        # Release first, then allocate: with capacity == n_envs the released slots are reused.
+        self.in_use[self.env_slot[envs]] = False
+        self.n_closed += int(envs.size)
+        for i in envs:
+            self.env_slot[i] = self._allocate()
+
+    def start_new_trajectories(self) -> None:
+        """Every sub-env restarts (the env was reset): keep what is stored, open fresh slots."""
+        self._close(np.arange(self.n_envs))
+
+    def add(self, obs: np.ndarray, next_obs: np.ndarray, actions: np.ndarray,
+            rewards: np.ndarray, terminated: np.ndarray, dones: np.ndarray,
+            pi_states: tuple[np.ndarray, np.ndarray],
+            vf_states: tuple[np.ndarray, np.ndarray]) -> None:
+        """Store one step of every sub-env.
+
+        :param obs: ``(n_envs, *obs_shape)`` the observations the actions were chosen on.
+        :param next_obs: ``(n_envs, *obs_shape)`` the next observations (the
+            ``terminal_observation`` where the episode ended, not the reset one).
+        :param actions: ``(n_envs, *action_shape)``.
+        :param rewards: ``(n_envs,)``.
+        :param terminated: ``(n_envs,)`` bool, episode ended without bootstrap.
+        :param dones: ``(n_envs,)`` bool, episode ended (terminated or truncated).
+        :param pi_states: the actor's input ``(h, c)`` of this step, each
+            ``(n_layers, n_envs, hidden)``.
+        :param vf_states: the critic's input ``(h, c)`` of this step.
+        """
+        slots, t = self.env_slot, self.lengths[self.env_slot]
+        self.observations[slots, t] = obs
+        self.observations[slots, t + 1] = next_obs
+        self.actions[slots, t] = np.asarray(actions).reshape(self.n_envs, *self.action_shape)
+        self.rewards[slots, t] = rewards
+        self.terminated[slots, t] = terminated
+        self.pi_h[slots, t] = np.swapaxes(pi_states[0], 0, 1)
+        self.pi_c[slots, t] = np.swapaxes(pi_states[1], 0, 1)
+        self.vf_h[slots, t] = np.swapaxes(vf_states[0], 0, 1)
+        self.vf_c[slots, t] = np.swapaxes(vf_states[1], 0, 1)
+        self.lengths[slots] = t + 1
+        full = self.lengths[slots] >= self.max_length
+        self._close(np.flatnonzero(np.asarray(dones, dtype=bool) | full))
+
+    # ------------------------------------------------------------------ reading
+    @property
+    def n_transitions(self) -> int:
+        return int(self.lengths.sum())
+
+    def n_segments(self, length: int) -> int:
+        """Number of distinct valid segments of ``length`` transitions."""
+        return int(np.maximum(0, self.lengths - length + 1).sum())
+
+    def sample(self, batch_size: int, length: int, rng: np.random.Generator) -> SegmentBatch:
+        """``batch_size`` segments of ``length`` transitions, uniform over valid (slot, t0).
+
+        :raises ValueError: when no slot holds ``length`` transitions yet.
+        """
+        counts = np.maximum(0, self.lengths - length + 1)
+        total = counts.sum()
+        if total == 0:
+            raise ValueError(f"segment_length: no stored trajectory has {length} transitions "
+                             f"yet (longest: {int(self.lengths.max())})")
+        # Uniform over all valid segments = slot by its segment count, then t0 uniform in it.
+        flat = rng.integers(0, total, size=batch_size)
+        cum = np.cumsum(counts)
+        slots = np.searchsorted(cum, flat, side="right")
+        starts = flat - (cum[slots] - counts[slots])
+        steps = starts[:, None] + np.arange(length)[None, :]
+        obs_steps = starts[:, None] + np.arange(length + 1)[None, :]
+        s = slots[:, None]
+
+        def state(arr: np.ndarray) -> np.ndarray:
+            return np.ascontiguousarray(np.swapaxes(arr[slots, starts], 0, 1))
+
+        return SegmentBatch(
+            observations=self.observations[s, obs_steps],
+            actions=self.actions[s, steps],
+            rewards=self.rewards[s, steps],
+            terminated=self.terminated[s, steps],
+            pi_states=(state(self.pi_h), state(self.pi_c)),
+            vf_states=(state(self.vf_h), state(self.vf_c)),
+            slots=slots,
+            starts=starts,
+        )

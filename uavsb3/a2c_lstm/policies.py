@@ -1,0 +1,10 @@
+"""Policies A2C-LSTM accepts by name (sb3-contrib's recurrent ones and the paper's dual policy).
+
+Any subclass of sb3-contrib's ``RecurrentActorCriticPolicy`` works when passed as a class.
+"""
+
+from sb3_contrib.ppo_recurrent.policies import CnnLstmPolicy, MlpLstmPolicy
+
+from uavsb3.policies import DualEnergyCnnLstmPolicy
+
+__all__ = ["CnnLstmPolicy", "MlpLstmPolicy", "DualEnergyCnnLstmPolicy"]
