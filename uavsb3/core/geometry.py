@@ -41,9 +41,10 @@ class Geometry:
     :ivar window: side W of the observation window (9 with the defaults).
     :ivar half: W // 2.
     :ivar disk: ``(W, W)`` bool, window cells within ``obs_radius_m`` of the centre.
-    :ivar pad_index: ``(n_cells, W*W)`` flat indices into a map padded by ``half`` on each
-        side, giving the window of a UAV in each cell.
-    :ivar pad_exists: flat padded map, 1 where the cell exists on the grid.
+    :ivar window_cells: ``(n_cells, W*W)`` the grid cell seen at each window position by a UAV
+        in each cell, or ``n_cells`` (a sentinel that reads as 0) where the position is off the
+        grid or outside the observation disk, so a gather needs no masking afterwards.
+    :ivar window_mask: ``(n_cells, W*W)`` float32, 1 where ``window_cells`` is a real cell.
     """
 
     rows: int
@@ -54,8 +55,8 @@ class Geometry:
     window: int
     half: int
     disk: np.ndarray
-    pad_index: np.ndarray
-    pad_exists: np.ndarray
+    window_cells: np.ndarray
+    window_mask: np.ndarray
 
     @property
     def n_cells(self) -> int:
@@ -79,14 +80,14 @@ def _build(rows: int, cols: int, cell_m: float, service_m: float, obs_m: float) 
     disk = np.zeros((window, window), dtype=bool)
     disk[obs_off[:, 0] + half, obs_off[:, 1] + half] = True
 
-    pcols = cols + 2 * half
-    wr, wc = np.meshgrid(np.arange(window), np.arange(window), indexing="ij")
-    # Window cell (i, j) of a UAV at (r, c) is padded cell (r + i, c + j).
-    pad_index = (r[:, None] + wr.ravel()[None, :]) * pcols + (c[:, None] + wc.ravel()[None, :])
-    pad_exists = np.zeros((rows + 2 * half, pcols), dtype=np.float32)
-    pad_exists[half:half + rows, half:half + cols] = 1.0
+    wr, wc = np.meshgrid(np.arange(window) - half, np.arange(window) - half, indexing="ij")
+    # Window position (i, j) of a UAV at (r, c) is grid cell (r + i - half, c + j - half).
+    vr = r[:, None] + wr.ravel()[None, :]
+    vc = c[:, None] + wc.ravel()[None, :]
+    real = (vr >= 0) & (vr < rows) & (vc >= 0) & (vc < cols) & disk.ravel()[None, :]
+    window_cells = np.where(real, vr * cols + vc, n)
     return Geometry(rows, cols, serve_off, obs_off, serve_table, window, half, disk,
-                    pad_index, pad_exists.ravel())
+                    window_cells, real.astype(np.float32))
 
 
 @cache

@@ -284,7 +284,7 @@ class UAVSim:
         cell_ord = np.take_along_axis(cell, order, axis=1)
         serve_ord = np.take_along_axis(serve_ok, order, axis=1)
         covers = self.geometry.serve_table[cell_ord] & serve_ord[..., None]  # (E, U, n) turn order
-        upto = np.cumsum(covers, axis=1, dtype=np.int32)
+        upto = np.cumsum(covers, axis=1, dtype=np.int16)
         n_servers = upto[:, -1, :].astype(np.int64)
         d = self.demand
         satisfied = (n_servers >= d) & (d > 0)
@@ -312,20 +312,17 @@ class UAVSim:
     def observe(self) -> np.ndarray:
         """``(E, U, C, W, W)`` float32 observations (DESIGN §4)."""
         g = self.geometry
-        E, U, W = self.n_envs, self.n_uavs, g.window
-        maps = np.stack([self.remaining_demand() / self.demand_scale,
-                         self.free_slots() / self.slot_scale], axis=1).astype(np.float32)
-        padded = np.zeros((E, 2, g.rows + 2 * g.half, g.cols + 2 * g.half), dtype=np.float32)
-        padded[:, :, g.half:g.half + g.rows, g.half:g.half + g.cols] = maps.reshape(
-            E, 2, g.rows, g.cols)
-        idx = g.pad_index[self.cell]  # (E, U, W*W)
-        flat = padded.reshape(E, 2, -1)
+        E, U, W, n = self.n_envs, self.n_uavs, g.window, self.config.n_cells
+        # Maps with one trailing zero column: the sentinel cell of ``window_cells``.
+        maps = np.zeros((2, E, n + 1), dtype=np.float32)
+        maps[0, :, :n] = self.remaining_demand() / self.demand_scale
+        maps[1, :, :n] = self.free_slots() / self.slot_scale
+        cell = self.cell
+        flat = (g.window_cells[cell] + (np.arange(E) * (n + 1))[:, None, None]).ravel()
         obs = np.empty((E, U, N_OBS_CHANNELS, W * W), dtype=np.float32)
-        env = np.arange(E)[:, None, None]
-        mask = g.pad_exists[idx] * g.disk.ravel()
-        obs[:, :, 0] = flat[env, 0, idx] * mask
-        obs[:, :, 1] = flat[env, 1, idx] * mask
-        obs[:, :, 2] = mask
+        obs[:, :, 0] = maps[0].ravel()[flat].reshape(E, U, W * W)
+        obs[:, :, 1] = maps[1].ravel()[flat].reshape(E, U, W * W)
+        obs[:, :, 2] = g.window_mask[cell]
         obs[:, :, 3] = (self.battery / self.config.battery_kj)[..., None]
         return obs.reshape(E, U, N_OBS_CHANNELS, W, W)
 
