@@ -102,3 +102,21 @@ def test_same_seed_same_trajectory_and_batching_does_not_matter(case):
             assert np.array_equal(alone.row_col[0], batch.row_col[e])
             assert np.array_equal(alone.battery[0], batch.battery[e])
         assert np.array_equal(alone.observe()[0], batch.observe()[1])
+
+
+def test_large_swarm_uses_a_wide_count_dtype_and_still_matches_the_reference():
+    # U >= 127 switches the per-cell server count off int8; d = 128 needs 128 servers.
+    U = 130
+    demand = np.zeros((3, 3), dtype=np.int64)
+    demand[1, 1] = 128
+    cfg = ScenarioConfig(grid=(3, 3), n_uavs=U, demand=demand, stations=[(0, 0, 100)],
+                         initial_positions=[(1, 1)] * U, horizon=3)
+    sim = UAVSim(cfg, 1)
+    sim.reset(seeds=[0])
+    for a in (np.ones(U, dtype=int), np.r_[np.ones(127, dtype=int), np.zeros(3, dtype=int)]):
+        rank = sim.turn_rank()[0]
+        ref = reference_slot(cfg, sim.row_col[0].copy(), sim.battery[0].copy(), sim.demand[0],
+                             sim.slots[0], a, rank)
+        res = sim.step(a[None])
+        assert np.allclose(res.rewards[0], ref[2]) and np.array_equal(res.z[0], ref[3])
+    assert res.ssl[0] == 0  # 127 servers cannot meet d = 128

@@ -113,7 +113,7 @@ class UAVSim:
         self.action_counts = np.zeros((E, 4), dtype=np.int64)  # rest, serve, charge, fly
         self.fail_counts = np.zeros((E, 3), dtype=np.int64)  # no_energy, off_grid, charge_fail
         self._uav_counter = np.arange(U, dtype=np.uint64)
-        self._tril = np.tri(U, k=-1, dtype=bool)  # [k, j]: turn j comes before turn k
+        self._count_dtype = np.int8 if U < 127 else np.int32  # per-cell server counts
         self._demand_fixed = config.demand_array()
         if self._demand_fixed is not None:
             self._demand_fixed = self._demand_fixed.ravel()
@@ -279,20 +279,26 @@ class UAVSim:
                rank: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """z_a (eq. 1) and each server's reward: d_a of every satisfied subarea it serves
         where it is among the first d_a servers in turn order (paper §V-A)."""
-        E, U = serve_ok.shape
+        U = serve_ok.shape[1]
         order = np.argsort(rank, axis=1)
         cell_ord = np.take_along_axis(cell, order, axis=1)
         serve_ord = np.take_along_axis(serve_ok, order, axis=1)
-        covers = self.geometry.serve_table[cell_ord] & serve_ord[..., None]  # (E, U, n) turn order
-        upto = np.cumsum(covers, axis=1, dtype=np.int16)
-        n_servers = upto[:, -1, :].astype(np.int64)
+        # Turn position first, (U, E, n): the running count over turns is then a sum of
+        # contiguous rows, the fastest form of cumsum (2x over cumsum on the middle axis).
+        covers = self.geometry.serve_table[cell_ord.T]
+        covers &= serve_ord.T[..., None]
+        upto = np.cumsum(covers, axis=0, dtype=self._count_dtype)
+        n_servers = upto[-1].astype(np.int64)
         d = self.demand
         satisfied = (n_servers >= d) & (d > 0)
+        # A server is among the first d_a servers of a when fewer than d_a came before it
+        # (d_a above U can never be met, so clipping it keeps the small count dtype exact).
+        d_small = np.minimum(d, U + 1).astype(self._count_dtype)
+        first = covers & ((upto - covers) < d_small)
+        paid = np.where(satisfied, d, 0).astype(np.float32)  # exact: integers far below 2**24
+        reward_ord = np.matmul(first.transpose(1, 0, 2).astype(np.float32), paid[..., None])
+        reward = np.take_along_axis(reward_ord[..., 0], rank, axis=1).astype(np.float64)
         z = np.where(satisfied, d, 0)
-        # A server is among the first d_a servers of a when fewer than d_a came before it.
-        first = covers & ((upto - covers) < d[:, None, :]) & satisfied[:, None, :]
-        reward_ord = (first * d[:, None, :]).sum(axis=2)
-        reward = np.take_along_axis(reward_ord, rank, axis=1).astype(np.float64)
         return reward, z, n_servers
 
     def _count_per_cell(self, cell: np.ndarray, flags: np.ndarray) -> np.ndarray:
