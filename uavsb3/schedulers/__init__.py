@@ -1,0 +1,17 @@
+"""Schedulers: one interface (:class:`Scheduler`) for learned policies and baselines."""
+
+from uavsb3.schedulers.base import SB3Scheduler, Scheduler
+from uavsb3.schedulers.epg import EPGScheduler
+from uavsb3.schedulers.heuristics import AlwaysServeScheduler, GreedyScheduler, RandomScheduler
+
+__all__ = ["Scheduler", "SB3Scheduler", "EPGScheduler", "GreedyScheduler", "RandomScheduler",
+           "AlwaysServeScheduler", "make_scheduler"]
+
+
+def make_scheduler(name: str, **kwargs) -> Scheduler:
+    """Build a baseline by its CLI name: ``epg``, ``greedy``, ``random``, ``serve``."""
+    table = {"epg": EPGScheduler, "greedy": GreedyScheduler, "random": RandomScheduler,
+             "serve": AlwaysServeScheduler}
+    if name not in table:
+        raise ValueError(f"scheduler: expected one of {sorted(table)}, got {name!r}")
+    return table[name](**kwargs)
