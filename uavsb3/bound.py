@@ -225,6 +225,7 @@ class Bound:
     :ivar seed: the episode seed the field was built from; None for a config-level bound.
     :ivar per_field: True when the bound is for one drawn field, False when over every field.
     :ivar ilp_seconds: HiGHS time that produced ``f_table`` (the original solves when cached).
+    :ivar ilp_seconds_per_n: that time for each F(n), n = 0..U (0 where no solve was needed).
     :ivar optimal: True when every F(n) was proven optimal (``f_found == f_table``).
     """
 
@@ -247,6 +248,7 @@ class Bound:
     seed: int | None
     per_field: bool
     ilp_seconds: float
+    ilp_seconds_per_n: tuple[float, ...]
     optimal: bool
 
     def explain(self) -> str:
@@ -434,4 +436,5 @@ def coverage_upper_bound(config: ScenarioConfig, seed: int | None = None, *,
         jensen_value=jensen_value, usable_energy_kj=float(B), serve_kj=float(e),
         charge_kj=float(k), charging_slots=L, multiplier=float(mu), seed=seed,
         per_field=per_field, ilp_seconds=float(sum(s.seconds for s in table)),
+        ilp_seconds_per_n=tuple(float(s.seconds) for s in table),
         optimal=all(s.lower == s.upper for s in table))
