@@ -1,0 +1,210 @@
+"""The EPG baseline: rules, potential monotonicity, exact-potential property, energy safety."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from uavsb3 import ScenarioConfig
+from uavsb3.core.sim import CHARGE, N_ACTIONS, REST, SERVE, UAVSim
+from uavsb3.evaluation import evaluate
+from uavsb3.schedulers import EPGScheduler, RandomScheduler
+
+
+def random_state(seed: int, rows: int = 5, cols: int = 5, n_uavs: int = 4,
+                 max_d: int = 3) -> UAVSim:
+    """A small random slot: demand map, stations, cells, batteries (some 0, some full)."""
+    rng = np.random.default_rng(seed)
+    n = rows * cols
+    cells = rng.choice(n, size=2, replace=False)
+    stations = tuple((int(c // cols), int(c % cols), int(rng.integers(1, 3))) for c in cells)
+    demand = rng.integers(0, max_d + 1, size=(rows, cols))
+    cfg = ScenarioConfig(grid=(rows, cols), n_uavs=n_uavs, demand=demand, stations=stations,
+                         n_stations=2, horizon=50,
+                         service_radius_m=float(rng.choice([25.0, 37.5, 62.5])),
+                         obs_radius_m=112.5)
+    sim = UAVSim(cfg, 2)
+    sim.reset(seeds=[seed, seed + 1])
+    # Put UAVs on stations often, so charging and slot contention are exercised.
+    on_station = rng.random((2, n_uavs)) < 0.7
+    pos = np.where(on_station, rng.choice(cells, size=(2, n_uavs)),
+                   rng.integers(0, n, size=(2, n_uavs)))
+    sim.row_col = np.stack(np.divmod(pos, cols), axis=-1)
+    sim.battery = rng.choice([0.0, 0.5, 30.0, 120.0, 200.0], size=(2, n_uavs))
+    sim.t = rng.integers(0, 40, size=2)
+    return sim
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10**6), n_uavs=st.integers(1, 6), uav=st.integers(0, 5),
+       data=st.data())
+def test_exact_potential_unilateral_deviations(seed, n_uavs, uav, data):
+    """U_u(x, a_-u) - U_u(y, a_-u) == P(x, a_-u) - P(y, a_-u) for every pair x, y."""
+    sim = random_state(seed, n_uavs=n_uavs)
+    uav = uav % n_uavs
+    epg = EPGScheduler(gamma=data.draw(st.sampled_from([0.0, 0.3, 0.5, 0.9])))
+    epg.reset(2, config=sim.config)
+    # CHARGE-heavy profiles on crowded stations exercise the slot allocation (and bumping).
+    action = st.one_of(st.just(CHARGE), st.integers(0, N_ACTIONS - 1))
+    profile = np.array(data.draw(st.lists(action, min_size=2 * n_uavs,
+                                          max_size=2 * n_uavs))).reshape(2, n_uavs)
+    util = epg.utilities(sim, profile, uav)
+    assert np.allclose(util[:, REST], 0.0)
+    pots = np.empty((2, N_ACTIONS))
+    for x in range(N_ACTIONS):
+        dev = profile.copy()
+        dev[:, uav] = x
+        pots[:, x] = epg.potential(sim, dev)
+    # Differences against REST (so every pair x, y follows).
+    np.testing.assert_allclose(util, pots - pots[:, [REST]], atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_potential_never_decreases_over_a_best_response_round(seed):
+    sim = random_state(seed, rows=6, cols=6, n_uavs=7)
+    epg = EPGScheduler()
+    epg.reset(2, config=sim.config)
+    start = np.random.default_rng(seed).integers(0, N_ACTIONS, size=(2, 7))
+    # Start from a legal profile: what each UAV's current action is allowed to be.
+    start = np.where(start == CHARGE, REST, start)
+    start = np.where((start >= 3) | ((start == SERVE) & (sim.battery < 1)), REST, start)
+    actions, trace = epg.play_round(sim, profile=start, safety=False, trace=True)
+    assert trace is not None and trace.shape == (8, 2)
+    assert (np.diff(trace, axis=0) >= -1e-9).all()
+    np.testing.assert_allclose(trace[-1], epg.potential(sim, actions))
+    # Each revision was a best response: no UAV gains by deviating from the final profile
+    # in the direction of the potential at its own turn is checked by the trace; the final
+    # profile's counts are consistent with the incremental updates.
+    n_full, m_full = epg._counts(sim, actions)
+    assert n_full.min() >= 0 and m_full.min() >= n_full.min()
+
+
+def test_never_violates_rules_and_charges():
+    for preset in ("paper-uniform", "paper-clustered"):
+        cfg = ScenarioConfig.preset(preset, n_uavs=9, horizon=150, initial_battery="random",
+                                    battery_kj=60.0)
+        res = evaluate(EPGScheduler(), cfg, [0, 1, 2])
+        for rec in res.records:
+            assert rec.off_grid_count == 0
+            assert rec.no_energy_count == 0
+            assert rec.charge_fail_count == 0
+            assert rec.share_charge > 0
+
+
+def test_energy_safety_rule_sends_the_uav_to_charge_until_full():
+    cfg = ScenarioConfig(n_uavs=2, stations=((0, 0, 1),), initial_positions=((6, 4), (6, 5)),
+                         initial_battery=1.0, charge_kj=5.0, horizon=100)
+    sim = UAVSim(cfg, 1)
+    sim.reset(seeds=[0])
+    epg = EPGScheduler(margin_kj=4.0)
+    epg.reset(1, config=cfg)
+    # UAV 0 is 6 cells from the station: 6 * fly_kj + 4 = 10 kJ needed; give it 9.5.
+    sim.battery[0, 0] = 9.5
+    dists, kinds = [], []
+    for _ in range(60):
+        a = epg.act(None, sim)
+        r, c = sim.row_col[0, 0]
+        dists.append(max(r, c))
+        kinds.append(int(a[0, 0]))
+        sim.step(a)
+        if sim.battery[0, 0] >= cfg.battery_kj:
+            break
+    arrive = dists.index(0)
+    assert dists[:arrive + 1] == list(range(6, -1, -1))  # straight there, one cell a slot
+    assert all(k >= 3 for k in kinds[:arrive])
+    assert all(k == CHARGE for k in kinds[arrive:])  # and charges until full
+    assert sim.battery[0, 0] == cfg.battery_kj
+    # UAV 1 had a full battery: never sent to charge, it is free to serve.
+    assert epg._returning[0, 1] == np.False_
+
+
+def test_no_trigger_above_the_margin():
+    cfg = ScenarioConfig(n_uavs=1, stations=((0, 0, 1),), initial_positions=((6, 4),),
+                         horizon=20)
+    sim = UAVSim(cfg, 1)
+    sim.reset(seeds=[0])
+    sim.battery[0, 0] = 6 * cfg.fly_kj + 10.0 + 0.5  # default margin: 5 % of 200 kJ
+    epg = EPGScheduler()
+    epg.reset(1, config=cfg)
+    epg.act(None, sim)
+    assert not epg._returning[0, 0]
+    sim.battery[0, 0] = 6 * cfg.fly_kj + 10.0 - 0.5
+    epg.act(None, sim)
+    assert epg._returning[0, 0]
+
+
+def test_charging_utility_counts_the_later_charger_it_pushes_out():
+    cfg = ScenarioConfig(n_uavs=2, stations=((3, 3, 1),), initial_positions=((3, 3), (3, 3)),
+                         initial_battery=0.5, horizon=10)
+    sim = UAVSim(cfg, 1)
+    sim.reset(seeds=[0])
+    sim.battery[0] = [50.0, 150.0]
+    rank = np.array([[0, 1]])  # UAV 0 acts first, UAV 1 stands on CHARGE
+    epg = EPGScheduler()
+    epg.reset(1, config=cfg)
+    util = epg.utilities(sim, np.array([[REST, CHARGE]]), 0, rank=rank)
+    assert util[0, CHARGE] == pytest.approx((1 - 50 / 200) - (1 - 150 / 200))
+    util = epg.utilities(sim, np.array([[REST, CHARGE]]), 1, rank=rank)
+    assert util[0, CHARGE] == pytest.approx(1 - 150 / 200)  # nobody ahead charges
+    util = epg.utilities(sim, np.array([[CHARGE, REST]]), 1, rank=rank)
+    assert util[0, CHARGE] == 0.0  # the one slot is taken by the UAV ahead
+
+
+def test_incremental_counts_match_full_recount():
+    sim = random_state(3, rows=6, cols=6, n_uavs=6)
+    epg = EPGScheduler()
+    epg.reset(2, config=sim.config)
+    rng = np.random.default_rng(0)
+    actions = rng.integers(0, N_ACTIONS, size=(2, 6))
+    n, m = epg._counts(sim, actions)
+    for _ in range(30):
+        u = rng.integers(0, 6, size=2)
+        new = rng.integers(0, N_ACTIONS, size=2)
+        old = actions[np.arange(2), u].copy()
+        actions[np.arange(2), u] = new
+        n, m = epg._recount(sim, n, m, u, old, new)
+        n_full, m_full = epg._counts(sim, actions)
+        np.testing.assert_array_equal(n, n_full)
+        np.testing.assert_array_equal(m, m_full)
+
+
+def test_epg_reads_the_env_turn_order():
+    """Charging slots go in turn order: the UAV earlier in UAVSim.turn_rank() gets it."""
+    cfg = ScenarioConfig(n_uavs=2, stations=((3, 3, 1),), initial_positions=((3, 3), (3, 3)),
+                         initial_battery=0.5, demand=np.zeros((10, 10), dtype=np.int64),
+                         horizon=10)
+    sim = UAVSim(cfg, 1)
+    sim.reset(seeds=[0])
+    epg = EPGScheduler()
+    epg.reset(1, config=cfg)
+    a = epg.act(None, sim)
+    first = int(np.argmin(sim.turn_rank()[0]))
+    assert a[0, first] == CHARGE and a[0, 1 - first] != CHARGE
+    assert sim.step(a).charge_fail.sum() == 0
+
+
+def test_fig2d_trend_low_energy_small_swarm_charging_large_swarm():
+    """Paper Fig. 2d: EPG spends energy at small U; with many UAVs (no unmet demand left)
+    idle UAVs charge, so residual energy is higher."""
+    small = evaluate(EPGScheduler(), ScenarioConfig.preset("paper-uniform", n_uavs=4,
+                                                           horizon=400), [0])
+    large = evaluate(EPGScheduler(), ScenarioConfig.preset("paper-uniform", n_uavs=40,
+                                                           horizon=400), [0])
+    s, lg = small.records[0], large.records[0]
+    assert lg.residual_energy_ratio > s.residual_energy_ratio + 0.1
+    assert lg.coverage_ratio > 0.9
+    assert s.share_serve > lg.share_serve
+
+
+def test_bad_params_and_random_interop():
+    with pytest.raises(ValueError, match="gamma"):
+        EPGScheduler(gamma=1.0)
+    with pytest.raises(ValueError, match="margin_kj"):
+        EPGScheduler(margin_kj=-1)
+    with pytest.raises(ValueError, match="charge_target"):
+        EPGScheduler(charge_target=0)
+    with pytest.raises(ValueError, match="config"):
+        EPGScheduler().reset(1)
+    assert "EPGScheduler" in repr(EPGScheduler()) and repr(RandomScheduler())
