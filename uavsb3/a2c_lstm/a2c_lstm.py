@@ -105,7 +105,10 @@ class A2CLSTM(BaseAlgorithm):
     :param vf_coef: weight of the critic loss in the summed loss (it only matters for
         parameters both losses reach, e.g. a shared features extractor: each optimizer group
         otherwise sees only its own loss).
-    :param normalize_advantage: normalize the advantages of a batch to zero mean, unit std.
+    :param normalize_advantage: normalize the advantages of a batch to zero mean, unit std
+        (keeps ``ent_coef`` meaningful whatever the reward scale).
+    :param reward_scale: rewards are multiplied by this before they are stored (the critic
+        then learns scaled values); 1 keeps the env's units.
     :param max_grad_norm: clip the gradient norm of the actor group and of the critic group
         (separately) to this value; ``None`` disables clipping.
     :param stats_window_size: episodes averaged in the ``rollout/`` logs.
@@ -143,7 +146,8 @@ class A2CLSTM(BaseAlgorithm):
         tau: float = 0.005,
         ent_coef: float = 0.01,
         vf_coef: float = 1.0,
-        normalize_advantage: bool = False,
+        normalize_advantage: bool = True,
+        reward_scale: float = 1.0,
         max_grad_norm: float | None = 0.5,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -190,6 +194,10 @@ class A2CLSTM(BaseAlgorithm):
         self.ent_coef = float(ent_coef)
         self.vf_coef = float(vf_coef)
         self.normalize_advantage = bool(normalize_advantage)
+        if (isinstance(reward_scale, bool) or not isinstance(reward_scale, (int, float))
+                or not reward_scale > 0):
+            raise ValueError(f"reward_scale: expected a number > 0, got {reward_scale!r}")
+        self.reward_scale = float(reward_scale)
         if max_grad_norm is not None and (isinstance(max_grad_norm, bool)
                                           or not isinstance(max_grad_norm, (int, float))
                                           or max_grad_norm <= 0):
@@ -347,7 +355,8 @@ class A2CLSTM(BaseAlgorithm):
             self._ep_lengths[done_idx] = 0
 
             self.replay_buffer.add(
-                self._last_obs, next_obs, actions, rewards, terminated, dones,
+                self._last_obs, next_obs, actions, rewards * self.reward_scale, terminated,
+                dones,
                 (states.pi[0].cpu().numpy(), states.pi[1].cpu().numpy()),
                 (states.vf[0].cpu().numpy(), states.vf[1].cpu().numpy()))
 

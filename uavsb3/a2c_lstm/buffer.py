@@ -129,8 +129,9 @@ class TrajectoryReplayBuffer:
             self.env_slot[i] = self._allocate()
 
     def start_new_trajectories(self) -> None:
-        """Every sub-env restarts (the env was reset): keep what is stored, open fresh slots."""
-        self._close(np.arange(self.n_envs))
+        """Every sub-env restarts (the env was reset): keep what is stored, open fresh slots
+        (a sub-env whose slot is still empty keeps it)."""
+        self._close(np.flatnonzero(self.lengths[self.env_slot] > 0))
 
     def add(self, obs: np.ndarray, next_obs: np.ndarray, actions: np.ndarray,
             rewards: np.ndarray, terminated: np.ndarray, dones: np.ndarray,

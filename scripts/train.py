@@ -1,0 +1,113 @@
+#!/usr/bin/env python
+"""Train one learner on one scenario; everything lands in a run folder.
+
+Example (the paper's protocol for U = 12, k = 1: 100 episodes x 1000 slots x 12 UAVs)::
+
+    python scripts/train.py --algo a2c_lstm --preset paper-uniform --n-uavs 12 \\
+        --charge-kj 1.0 --timesteps 1200000 --seed 0 --eval-seeds 5
+
+``--set key=value`` overrides a hyperparameter (``--set gamma=0.95``,
+``--set policy_kwargs.lstm_hidden_size=32``) or, with the ``scenario.`` prefix, a scenario
+field (``--set scenario.horizon=200``). Values are parsed as YAML.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from uavsb3.config import PRESETS, ScenarioConfig
+from uavsb3.training import ALGOS, parse_set, train
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(float(text)) if "e" in text.lower() else int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--algo", required=True, choices=sorted(ALGOS))
+    p.add_argument("--preset", default="paper-uniform", choices=sorted(PRESETS))
+    p.add_argument("--scenario-yaml", type=Path, help="scenario YAML (replaces --preset's)")
+    p.add_argument("--n-uavs", type=_positive_int, help="U (default: the scenario's, 12)")
+    p.add_argument("--charge-kj", type=_positive_float, help="k_u in kJ/slot (default 1.0)")
+    p.add_argument("--timesteps", type=_positive_int,
+                   help="UAV-steps (default: the hyperparameter file's n_timesteps)")
+    p.add_argument("--seed", type=_non_negative_int, default=0)
+    p.add_argument("--n-envs", type=_positive_int, help="physical envs (default: the file's)")
+    p.add_argument("--hyperparams", type=Path,
+                   help="hyperparameter YAML (default: uavsb3/hyperparams/<algo>.yml)")
+    p.add_argument("--run-dir", type=Path, help="run folder (default: runs/<name>_<time>)")
+    p.add_argument("--runs-root", type=Path, default=Path("runs"))
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--checkpoint-freq", type=_positive_int,
+                   help="timesteps between checkpoints (default: a tenth of the run)")
+    p.add_argument("--eval-seeds", type=_non_negative_int, default=0, metavar="N",
+                   help="evaluate the final model, random and always-SERVE on seeds "
+                        "10000..10000+N-1 into eval.yml")
+    p.add_argument("--torch-threads", type=_positive_int, default=1)
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--verbose", type=int, default=0)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    args = parser().parse_args(argv)
+    try:
+        if args.scenario_yaml is not None:
+            if not args.scenario_yaml.is_file():
+                raise ValueError(f"--scenario-yaml: no such file {str(args.scenario_yaml)!r}")
+            config = ScenarioConfig.from_yaml(args.scenario_yaml)
+        else:
+            config = ScenarioConfig.preset(args.preset)
+        changes = {k: v for k, v in (("n_uavs", args.n_uavs), ("charge_kj", args.charge_kj))
+                   if v is not None}
+        if changes:
+            config = config.replace(**changes)
+        run = train(args.algo, config, args.timesteps, args.seed, n_envs=args.n_envs,
+                    hyperparams=args.hyperparams, preset=args.preset, run_dir=args.run_dir,
+                    runs_root=args.runs_root, checkpoint_freq=args.checkpoint_freq,
+                    eval_seeds=list(range(10_000, 10_000 + args.eval_seeds)),
+                    progress_bar=not args.no_progress, torch_threads=args.torch_threads,
+                    verbose=args.verbose, sets=parse_set(args.sets),
+                    argv=["scripts/train.py", *argv])
+    except ValueError as err:
+        print(f"train.py: error: {err}", file=sys.stderr)
+        return 2
+    print(run)
+    eval_file = run / "eval.yml"
+    if eval_file.exists():
+        print(eval_file.read_text())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,28 @@
+# A2CLSTM (the paper's algorithm, §V) -- RL-Zoo style: one entry per scenario preset, `default`
+# for everything else. `policy`, `n_envs`, `n_timesteps` and `policy_kwargs` are read by
+# uavsb3.training; every other key is an A2CLSTM constructor argument (docs/a2c_lstm.md).
+default: &a2c_lstm_default
+  policy: DualEnergyCnnLstmPolicy
+  # paper §VI-A: 100 episodes x 1000 slots x U UAVs (U = 12: 1.2M UAV-steps)
+  n_timesteps: 1.2e6
+  n_envs: 4
+  learning_rate: 1.0e-3        # actor (paper)
+  critic_learning_rate: 2.0e-3 # critic (paper)
+  buffer_size: 400             # C, in UAV trajectories (paper: 400)
+  batch_size: 8                # B (paper)
+  segment_length: 20           # P (paper)
+  burn_in: 5                   # P' (paper)
+  tau: 0.005                   # target critic soft update (paper)
+  gamma: 0.99
+  ent_coef: 0.01
+  vf_coef: 1.0
+  learning_starts: 5000
+  train_freq: 10
+  gradient_steps: -1           # replay ratio 1: each stored transition trained on once on average
+  max_grad_norm: 0.5
+  policy_kwargs:
+    lstm_hidden_size: 64
+paper-uniform:
+  <<: *a2c_lstm_default
+paper-clustered:
+  <<: *a2c_lstm_default

@@ -1,0 +1,338 @@
+"""Reusable pieces of the training CLI (``scripts/train.py``): hyperparameter files, run
+folders, atomic saving, checkpoints, and :func:`train`.
+
+A run folder holds ``config.yml`` (resolved scenario, hyperparameters, seed, versions),
+TensorBoard logs under ``tb/``, periodic checkpoints under ``checkpoints/``, the final
+``model.zip`` and, when asked, ``eval.yml`` (coverage of the model and of the random and
+always-SERVE baselines on the same evaluation seeds).
+"""
+
+from __future__ import annotations
+
+import copy
+import datetime as _dt
+import inspect
+import os
+import platform
+import sys
+import tempfile
+from collections.abc import Sequence
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from stable_baselines3.common.callbacks import CheckpointCallback
+
+from uavsb3.config import ScenarioConfig
+
+__all__ = ["ALGOS", "train", "load_hyperparams", "parse_set", "apply_sets", "build_model",
+           "atomic_save", "AtomicCheckpointCallback", "evaluate_coverage", "run_dir_name"]
+
+#: Algorithms the CLI trains: name -> (module, class).
+ALGOS: dict[str, tuple[str, str]] = {
+    "a2c_lstm": ("uavsb3.a2c_lstm", "A2CLSTM"),
+    "recurrent_ppo": ("sb3_contrib", "RecurrentPPO"),
+    "drqn": ("uavsb3.drqn", "DRQN"),
+}
+
+#: Keys of a hyperparameter entry that are not algorithm constructor arguments.
+_RUN_KEYS = ("policy", "n_envs", "n_timesteps")
+
+
+def _check_algo(algo: str) -> str:
+    if algo not in ALGOS:
+        raise ValueError(f"algo: expected one of {sorted(ALGOS)}, got {algo!r}")
+    return algo
+
+
+def algo_class(algo: str) -> type:
+    import importlib
+
+    module, name = ALGOS[_check_algo(algo)]
+    return getattr(importlib.import_module(module), name)
+
+
+# ---------------------------------------------------------------------- hyperparameters
+def load_hyperparams(algo: str, preset: str | None = None,
+                     path: str | Path | None = None) -> dict[str, Any]:
+    """The hyperparameters of ``algo`` for ``preset`` (RL-Zoo style YAML).
+
+    :param algo: one of :data:`ALGOS`.
+    :param preset: entry to read; falls back to ``default`` when the file has no such entry.
+    :param path: a YAML file; default: the package's ``uavsb3/hyperparams/<algo>.yml``.
+    """
+    _check_algo(algo)
+    if path is None:
+        text = resources.files("uavsb3").joinpath("hyperparams", f"{algo}.yml").read_text()
+        source = f"uavsb3/hyperparams/{algo}.yml"
+    else:
+        if not Path(path).is_file():
+            raise ValueError(f"hyperparams: no such file {str(path)!r}")
+        text, source = Path(path).read_text(), str(path)
+    data = yaml.safe_load(text) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"hyperparams: {source} must map entry names to mappings")
+    key = preset if preset in data else "default"
+    if key not in data:
+        raise ValueError(f"hyperparams: {source} has no entry {preset!r} and no 'default' "
+                         f"(entries: {sorted(data)})")
+    entry = data[key]
+    if not isinstance(entry, dict):
+        raise ValueError(f"hyperparams: entry {key!r} of {source} must be a mapping")
+    return copy.deepcopy(entry)
+
+
+def parse_set(items: Sequence[str]) -> dict[str, Any]:
+    """``["gamma=0.95", "policy_kwargs.lstm_hidden_size=32"]`` -> ``{key: YAML value}``."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ValueError(f"--set: expected key=value, got {item!r}")
+        out[key] = yaml.safe_load(value) if value.strip() else None
+    return out
+
+
+def apply_sets(hyperparams: dict[str, Any], scenario: dict[str, Any],
+               sets: dict[str, Any]) -> None:
+    """Apply ``--set`` values in place: ``scenario.<field>`` goes to the scenario, anything
+    else to the hyperparameters (dots descend into mappings, e.g. ``policy_kwargs.x``)."""
+    for key, value in sets.items():
+        parts = key.split(".")
+        target = hyperparams
+        if parts[0] == "scenario":
+            if len(parts) < 2:
+                raise ValueError(f"--set: expected scenario.<field>=value, got {key!r}")
+            target, parts = scenario, parts[1:]
+        for part in parts[:-1]:
+            node = target.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ValueError(f"--set: {key!r}: {part!r} is not a mapping")
+            target = node
+        target[parts[-1]] = value
+
+
+def _to_int(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+        raise ValueError(f"{name}: expected an integer, got {value!r}")
+    return int(value)
+
+
+def build_model(algo: str, venv: Any, hyperparams: dict[str, Any], seed: int | None = None,
+                tensorboard_log: str | None = None, verbose: int = 0) -> Any:
+    """Instantiate ``algo`` on ``venv`` from a hyperparameter entry (unknown keys: error).
+
+    ``recurrent_ppo`` gets the :class:`~uavsb3.policies.DualEnergyCnnLstmPolicy` class when
+    the entry names it (sb3-contrib's own aliases do not know it).
+    """
+    cls = algo_class(algo)
+    kwargs = {k: v for k, v in hyperparams.items() if k not in _RUN_KEYS}
+    policy = hyperparams.get("policy", "DualEnergyCnnLstmPolicy")
+    if algo == "recurrent_ppo" and policy == "DualEnergyCnnLstmPolicy":
+        from uavsb3.policies import DualEnergyCnnLstmPolicy
+
+        policy = DualEnergyCnnLstmPolicy
+    allowed = set(inspect.signature(cls.__init__).parameters) - {"self", "policy", "env",
+                                                                 "_init_setup_model"}
+    unknown = sorted(set(kwargs) - allowed)
+    if unknown:
+        raise ValueError(f"hyperparams: unknown {cls.__name__} argument(s) {unknown}; "
+                         f"allowed: {sorted(allowed)}")
+    return cls(policy, venv, seed=seed, tensorboard_log=tensorboard_log, verbose=verbose,
+               **{k: v for k, v in kwargs.items() if k not in ("seed", "tensorboard_log",
+                                                              "verbose")})
+
+
+# ---------------------------------------------------------------------- saving
+def atomic_save(model: Any, path: str | Path) -> Path:
+    """``model.save`` to a temporary file in the same folder, then ``os.replace`` it onto
+    ``path``: a crash mid-save never destroys the last good file."""
+    path = Path(path)
+    if path.suffix != ".zip":
+        path = path.with_name(path.name + ".zip")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            model.save(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+class AtomicCheckpointCallback(CheckpointCallback):
+    """SB3's ``CheckpointCallback`` whose saves go through :func:`atomic_save`.
+
+    ``save_freq`` counts calls of the callback, i.e. VecEnv steps (``n_envs`` timesteps each),
+    as in SB3.
+    """
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.save_freq == 0:
+            path = atomic_save(self.model, self._checkpoint_path(extension="zip"))
+            if self.verbose >= 2:
+                print(f"Saving model checkpoint to {path}")
+        return True
+
+
+# ---------------------------------------------------------------------- evaluation
+def evaluate_coverage(model: Any, config: ScenarioConfig, seeds: Sequence[int],
+                      baselines: bool = True) -> dict[str, Any]:
+    """Mean coverage (DESIGN §5, via :func:`uavsb3.evaluation.evaluate`) of ``model``
+    (sampled and greedy actions) and, with ``baselines``, of uniformly random actions and
+    always-SERVE, all on the same ``seeds``."""
+    from uavsb3.evaluation import evaluate
+    from uavsb3.schedulers.base import SB3Scheduler
+    from uavsb3.schedulers.heuristics import AlwaysServeScheduler, RandomScheduler
+
+    seeds = [int(s) for s in seeds]
+    schedulers: dict[str, Any] = {
+        "model_stochastic": SB3Scheduler(model, deterministic=False),
+        "model_deterministic": SB3Scheduler(model, deterministic=True),
+    }
+    if baselines:
+        schedulers["random"] = RandomScheduler(seed=0)
+        schedulers["always_serve"] = AlwaysServeScheduler()
+    out: dict[str, Any] = {"seeds": seeds}
+    for name, scheduler in schedulers.items():
+        result = evaluate(scheduler, config, seeds)
+        cov = result.values("coverage_ratio")
+        energy = result.values("residual_energy_ratio")
+        out[name] = {"coverage_mean": float(np.mean(cov)),
+                     "coverage_std": float(np.std(cov)),
+                     "coverage": [float(c) for c in cov],
+                     "residual_energy_mean": float(np.mean(energy))}
+    return out
+
+
+# ---------------------------------------------------------------------- runs
+def run_dir_name(algo: str, preset: str, config: ScenarioConfig, seed: int) -> str:
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    return f"{algo}_{preset}_U{config.n_uavs}_k{config.charge_kj:g}_s{seed}_{stamp}"
+
+
+def _versions() -> dict[str, str]:
+    import gymnasium
+    import sb3_contrib
+    import stable_baselines3
+    import torch
+
+    import uavsb3
+
+    versions = {"uavsb3": uavsb3.__version__, "python": platform.python_version(),
+                "torch": torch.__version__, "stable_baselines3": stable_baselines3.__version__,
+                "sb3_contrib": sb3_contrib.__version__, "gymnasium": gymnasium.__version__,
+                "numpy": np.__version__, "platform": platform.platform()}
+    # str(): torch's version is a str subclass that YAML's safe dumper refuses.
+    return {k: str(v) for k, v in versions.items()}
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, type):
+        return f"{value.__module__}.{value.__qualname__}"
+    return value
+
+
+def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
+          n_envs: int | None = None, hyperparams: dict[str, Any] | str | Path | None = None,
+          preset: str = "paper-uniform", run_dir: str | Path | None = None,
+          runs_root: str | Path = "runs", checkpoint_freq: int | None = None,
+          eval_seeds: Sequence[int] = (), progress_bar: bool = False,
+          torch_threads: int | None = 1, verbose: int = 0,
+          sets: dict[str, Any] | None = None, argv: Sequence[str] | None = None) -> Path:
+    """Train ``algo`` on ``config`` and return the run folder.
+
+    :param algo: ``a2c_lstm``, ``recurrent_ppo`` or ``drqn``.
+    :param config: the scenario.
+    :param timesteps: total timesteps (UAV-steps); None: the entry's ``n_timesteps``.
+    :param seed: seed of the algorithm and of the training env (env e starts at ``seed + e``).
+    :param n_envs: physical envs stepped together; None: the entry's ``n_envs`` (else 1).
+    :param hyperparams: a mapping, a YAML file, or None for the package file of ``algo``.
+    :param preset: preset name (hyperparameter entry and folder name).
+    :param run_dir: the run folder; None: ``<runs_root>/<algo>_<preset>_U<n>_k<k>_s<seed>_<ts>``.
+    :param runs_root: parent of default run folders.
+    :param checkpoint_freq: timesteps between checkpoints; None: about 10 per run.
+    :param eval_seeds: evaluate the final model and the baselines on these seeds (eval.yml).
+    :param progress_bar: show SB3's tqdm/rich progress bar.
+    :param torch_threads: ``torch.set_num_threads`` (1 is fastest for these small batches,
+        see results/bench_train.md); None leaves torch's default.
+    :param verbose: verbosity of the algorithm.
+    :param sets: ``--set`` overrides (see :func:`apply_sets`).
+    :param argv: the command line, recorded in config.yml.
+    """
+    import torch
+
+    from uavsb3.envs.vec_env import make_vec_env
+
+    _check_algo(algo)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
+    if isinstance(hyperparams, dict):
+        hp = copy.deepcopy(hyperparams)
+    else:
+        hp = load_hyperparams(algo, preset, hyperparams)
+    scenario = config.to_dict()
+    if sets:
+        apply_sets(hp, scenario, sets)
+        config = ScenarioConfig.from_dict(scenario)
+    if n_envs is None:
+        n_envs = _to_int("n_envs", hp.get("n_envs", 1))
+    hp["n_envs"] = n_envs = _to_int("n_envs", n_envs)
+    if n_envs < 1:
+        raise ValueError(f"n_envs: expected an integer >= 1, got {n_envs}")
+    if timesteps is None:
+        if "n_timesteps" not in hp:
+            raise ValueError("timesteps: not given and the hyperparameters have no n_timesteps")
+        timesteps = hp["n_timesteps"]
+    hp["n_timesteps"] = timesteps = _to_int("timesteps", timesteps)
+    if timesteps < 1:
+        raise ValueError(f"timesteps: expected an integer >= 1, got {timesteps}")
+    if torch_threads is not None:
+        torch.set_num_threads(_to_int("torch_threads", torch_threads))
+
+    run = Path(run_dir) if run_dir is not None else (
+        Path(runs_root) / run_dir_name(algo, preset, config, int(seed)))
+    if run.exists() and any(run.iterdir()):
+        raise ValueError(f"run_dir: {str(run)!r} exists and is not empty")
+    run.mkdir(parents=True, exist_ok=True)
+
+    venv = make_vec_env(config, n_envs=n_envs, seed=int(seed))
+    model = build_model(algo, venv, hp, seed=int(seed), tensorboard_log=str(run / "tb"),
+                        verbose=verbose)
+    record = {
+        "algo": algo, "preset": preset, "seed": int(seed), "timesteps": timesteps,
+        "n_envs": n_envs, "num_envs": venv.num_envs, "torch_threads": torch.get_num_threads(),
+        "command": list(argv) if argv is not None else sys.argv,
+        "started": _dt.datetime.now().isoformat(timespec="seconds"),
+        "scenario": config.to_dict(), "hyperparams": _plain(hp), "versions": _versions(),
+    }
+    (run / "config.yml").write_text(yaml.safe_dump(record, sort_keys=False))
+
+    if checkpoint_freq is None:
+        checkpoint_freq = max(timesteps // 10, venv.num_envs)
+    checkpoint_freq = _to_int("checkpoint_freq", checkpoint_freq)
+    if checkpoint_freq < 1:
+        raise ValueError(f"checkpoint_freq: expected an integer >= 1, got {checkpoint_freq}")
+    checkpoints = AtomicCheckpointCallback(max(1, checkpoint_freq // venv.num_envs),
+                                           str(run / "checkpoints"), name_prefix="model")
+    model.learn(timesteps, callback=checkpoints, progress_bar=progress_bar,
+                tb_log_name=algo)
+    atomic_save(model, run / "model.zip")
+    if eval_seeds:
+        results = evaluate_coverage(model, config, eval_seeds)
+        (run / "eval.yml").write_text(yaml.safe_dump(results, sort_keys=False))
+    venv.close()
+    return run
