@@ -187,3 +187,39 @@ def test_adapter_load_roundtrip_and_bad_algo(tmp_path):
         SB3Scheduler.load(tmp_path / "missing.zip", algo="ppo")
     with pytest.raises(ValueError, match="model"):
         SB3Scheduler(object())
+
+
+# --------------------------------------------------------------------------- the CLI
+def _load_script(name: str):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"_script_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_evaluate_cli_writes_csv_and_rejects_bad_input(tmp_path, capsys):
+    cli = _load_script("evaluate")
+    out = tmp_path / "rows.csv"
+    assert cli.main(["--scheduler", "epg", "--preset", "paper-clustered", "--n-uavs", "3",
+                     "--seeds", "0-1", "--horizon", "6", "--no-bound", "--csv", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "coverage" in text and "residual energy" in text
+    assert len(out.read_text().splitlines()) == 3
+    with pytest.raises(SystemExit):
+        cli.main(["--scheduler", "greedy", "--seeds", "x"])
+    with pytest.raises(SystemExit):
+        cli.main(["--scheduler", "model"])  # --model missing
+
+
+def test_baseline_table_script(tmp_path):
+    script = _load_script("baseline_table")
+    assert script.main(["--seeds", "0-1", "--horizon", "5", "--uavs", "3", "--no-bound",
+                        "--out", str(tmp_path)]) == 0
+    md = (tmp_path / "baselines.md").read_text()
+    assert "python scripts/baseline_table.py" in md and "| paper-clustered | 3 |" in md
+    rows = (tmp_path / "baselines.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 4  # header + 2 presets x 4 schedulers
