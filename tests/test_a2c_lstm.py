@@ -371,3 +371,26 @@ def test_predict_recurrent_interface():
     actions2, state2 = model.predict(obs, state=state, episode_start=np.zeros(6, bool),
                                      deterministic=True)
     assert state2[0].shape == state[0].shape
+
+
+@pytest.mark.parametrize("n_step", [1, 3, 20])
+def test_n_step_target_matches_a_direct_sum(n_step):
+    model = A2CLSTM("MlpLstmPolicy", small_env(), policy_kwargs=SMALL, buffer_size=12,
+                    n_step=n_step, gamma=0.9)
+    gen = th.Generator().manual_seed(0)
+    B, P, Pb = 4, model.segment_length, model.burn_in
+    rewards = th.randn(B, P, generator=gen)
+    terminated = th.zeros(B, P)
+    terminated[1, -1] = 1.0  # a segment that ends its episode by termination
+    target_v = th.randn(B, P + 1, generator=gen)
+    got = model._n_step_target(rewards, terminated, target_v)
+    for b in range(B):
+        for col, k in enumerate(range(Pb, P)):
+            m = min(n_step, P - k)
+            ret = sum(0.9 ** i * rewards[b, k + i].item() for i in range(m))
+            if not terminated[b, k:k + m].any():
+                ret += 0.9 ** m * target_v[b, k + m].item()
+            assert got[b, col].item() == pytest.approx(ret, rel=1e-5, abs=1e-5)
+    if n_step == 1:  # the paper's eq. (14) target
+        th.testing.assert_close(got, rewards[:, Pb:] + 0.9 * (1 - terminated[:, Pb:])
+                                * target_v[:, Pb + 1:])

@@ -100,6 +100,10 @@ class A2CLSTM(BaseAlgorithm):
         at one, i.e. ``ceil(train_freq * n_envs / (batch_size * (segment_length - burn_in)))``,
         so each collected transition is trained on once on average.
     :param gamma: discount factor gamma of eq. (10).
+    :param n_step: return horizon of the TD target and advantage. 1 (default) is the paper's
+        eq. (14), ``r_k + gamma V(o_{k+1}|w')``; n > 1 uses
+        ``sum_{i<m} gamma^i r_{k+i} + gamma^m V(o_{k+m}|w')`` with ``m = min(n, P - k)``
+        (never past the segment end), which propagates value information n times faster.
     :param tau: soft update coefficient of the target critic (paper: 0.005).
     :param ent_coef: entropy bonus coefficient of the actor loss.
     :param vf_coef: weight of the critic loss in the summed loss (it only matters for
@@ -143,6 +147,7 @@ class A2CLSTM(BaseAlgorithm):
         train_freq: int = 10,
         gradient_steps: int = -1,
         gamma: float = 0.99,
+        n_step: int = 1,
         tau: float = 0.005,
         ent_coef: float = 0.01,
         vf_coef: float = 1.0,
@@ -187,6 +192,7 @@ class A2CLSTM(BaseAlgorithm):
             _positive_int("gradient_steps", gradient_steps)
         self.gradient_steps = int(gradient_steps)
         self.gamma = _fraction("gamma", gamma)
+        self.n_step = _positive_int("n_step", n_step)
         self.tau = _fraction("tau", tau, lo_open=True)
         for name, value in (("ent_coef", ent_coef), ("vf_coef", vf_coef)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
@@ -447,8 +453,7 @@ class A2CLSTM(BaseAlgorithm):
             # j is V(o_j) so the next-obs values of the trained steps are entries Pb+1 .. P.
             target_v = self.policy_target.predict_values(flat(observations), states.vf,
                                                          zeros(P + 1)).reshape(B, P + 1)
-            next_v = target_v[:, Pb + 1:]
-            td_target = rewards[:, Pb:] + self.gamma * (1.0 - terminated[:, Pb:]) * next_v
+            td_target = self._n_step_target(rewards, terminated, target_v)
 
         act = flat(actions[:, Pb:])
         if isinstance(self.action_space, spaces.Discrete):
@@ -467,6 +472,25 @@ class A2CLSTM(BaseAlgorithm):
         loss = actor_loss - self.ent_coef * entropy_mean + self.vf_coef * critic_loss
         return {"loss": loss, "actor_loss": actor_loss, "critic_loss": critic_loss,
                 "entropy": entropy_mean, "advantage": advantage, "values": values}
+
+    def _n_step_target(self, rewards: th.Tensor, terminated: th.Tensor,
+                       target_v: th.Tensor) -> th.Tensor:
+        """``(B, P - P')`` TD targets of the trained steps k = P'..P-1 (eq. 14 for n = 1):
+        ``sum_{i<m} gamma^i r_{k+i} + gamma^m V'(o_{k+m})``, ``m = min(n, P - k)``, cut (and
+        not bootstrapped) at a true termination."""
+        P = rewards.shape[1]
+        k = th.arange(self.burn_in, P, device=rewards.device)
+        ret = th.zeros(rewards.shape[0], k.numel(), device=rewards.device)
+        alive = th.ones_like(ret)
+        for i in range(min(self.n_step, P - self.burn_in)):
+            j = k + i
+            valid = (j < P).float()
+            jc = j.clamp(max=P - 1)
+            ret = ret + valid * alive * self.gamma ** i * rewards[:, jc]
+            alive = alive * (1.0 - valid * terminated[:, jc])
+        m = (k + self.n_step).clamp(max=P)  # index of the bootstrap observation o_{k+m}
+        discount = self.gamma ** (m - k).float()
+        return ret + alive * discount * target_v[:, m]
 
     def _soft_update(self) -> None:
         """w' <- tau w + (1 - tau) w' over the whole target copy (its value path is what the

@@ -1,0 +1,47 @@
+"""A2CLSTM learns: after a fixed budget on a small scenario where energy has to be managed, its
+mean coverage beats uniformly random actions and always-SERVE by a margin, on the same
+evaluation seeds (coverage from ``uavsb3.evaluate``, i.e. ``UAVSim.episode_metrics``).
+
+Run with ``pytest -m slow`` (a few minutes on 2 cores).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch as th
+
+from uavsb3 import A2CLSTM, ScenarioConfig
+from uavsb3.envs.vec_env import make_vec_env
+from uavsb3.evaluation import evaluate
+from uavsb3.schedulers.base import SB3Scheduler
+from uavsb3.schedulers.heuristics import AlwaysServeScheduler, RandomScheduler
+
+#: 6x6 field, 4 UAVs, a 20 kJ battery that always-SERVE empties in 20 of the 200 slots, and
+#: 2 kJ/slot charging: coverage over the episode needs serve/charge cycles.
+SCENARIO = dict(grid=(6, 6), n_uavs=4, battery_kj=20.0, charge_kj=2.0, horizon=200,
+                n_stations=4, slots=(2, 4))
+EVAL_SEEDS = list(range(50_000, 50_008))
+BUDGET = 300_000  # UAV-steps
+
+
+@pytest.mark.slow
+def test_a2c_lstm_beats_random_and_always_serve():
+    n_threads = th.get_num_threads()
+    th.set_num_threads(1)
+    try:
+        config = ScenarioConfig.preset("paper-uniform", **SCENARIO)
+        model = A2CLSTM("DualEnergyCnnLstmPolicy", make_vec_env(config, n_envs=8, seed=0),
+                        buffer_size=128, learning_starts=2_000, reward_scale=0.1,
+                        ent_coef=0.03, seed=0, policy_kwargs=dict(lstm_hidden_size=32))
+        model.learn(BUDGET)
+        coverage = {
+            name: float(np.mean(evaluate(sched, config, EVAL_SEEDS).values("coverage_ratio")))
+            for name, sched in (("a2c", SB3Scheduler(model, deterministic=False)),
+                                ("random", RandomScheduler(seed=0)),
+                                ("serve", AlwaysServeScheduler()))}
+    finally:
+        th.set_num_threads(n_threads)
+    print(coverage)
+    assert coverage["a2c"] > coverage["random"] + 0.05, coverage
+    assert coverage["a2c"] > 1.2 * coverage["serve"] + 0.02, coverage
