@@ -48,13 +48,21 @@ def filled(model: DRQN, steps: int) -> DRQN:
 
 
 # ---------------------------------------------------------------------- replay buffer
-def synthetic_buffer(capacity_rows: int, n_rows: int, done_every: list[int], p: int):
-    """A buffer whose observation value encodes (chronological row, env)."""
+def synthetic_buffer(capacity_rows: int, n_rows: int, done_every: list[int], p: int,
+                     restart_at: int | None = None):
+    """A buffer whose observation value encodes (chronological row, env).
+
+    At ``restart_at`` every sub-env starts a new episode without an episode end (what a second
+    ``learn()`` call that resets the env does).
+    """
     n_envs = len(done_every)
     buf = SequenceReplayBuffer(capacity_rows * n_envs, n_envs, (2,), (1, 2))
     ids = np.arange(n_envs)
     next_id = n_envs
     for k in range(n_rows):
+        if k == restart_at:
+            ids = next_id + np.arange(n_envs)
+            next_id += n_envs
         obs = np.stack([np.full(n_envs, k), np.arange(n_envs)], axis=1).astype(np.float32)
         dones = np.array([(k + 1) % d == 0 for d in done_every])
         term = {int(e): np.array([-k, e], np.float32) for e in np.flatnonzero(dones)}
@@ -66,11 +74,12 @@ def synthetic_buffer(capacity_rows: int, n_rows: int, done_every: list[int], p: 
     return buf
 
 
-@pytest.mark.parametrize("capacity_rows,n_rows", [(200, 90), (37, 90)])  # no wrap / wrap-around
-def test_segments_never_cross_episode_boundaries(capacity_rows, n_rows):
+@pytest.mark.parametrize("capacity_rows,n_rows,restart_at",
+                         [(200, 90, None), (37, 90, None), (200, 90, 53)])  # wrap-around, restart
+def test_segments_never_cross_episode_boundaries(capacity_rows, n_rows, restart_at):
     p = 6
     done_every = [10, 7, 1000]  # env 2 never ends an episode
-    buf = synthetic_buffer(capacity_rows, n_rows, done_every, p)
+    buf = synthetic_buffer(capacity_rows, n_rows, done_every, p, restart_at)
     starts = buf.valid_starts(p)
     lo = max(0, n_rows - capacity_rows)
     expected = set()
@@ -79,6 +88,9 @@ def test_segments_never_cross_episode_boundaries(capacity_rows, n_rows):
             rows = range(s, s + p)
             if any((r + 1) % d == 0 for r in rows[:-1]):
                 continue  # an episode ends inside the segment
+            if restart_at is not None and s < restart_at <= rows[-1] + 1 and not (
+                    (rows[-1] + 1) % d == 0 and restart_at == rows[-1] + 1):
+                continue  # the segment or its next observation crosses the restart
             last_done = (rows[-1] + 1) % d == 0
             if last_done or rows[-1] + 1 < n_rows:
                 expected.add((s, env))
@@ -311,3 +323,27 @@ def test_bad_arguments():
         DRQN("DualEnergyCnnLstmPolicy", venv, policy_kwargs={"low_energy_threshold": -0.1})
     with pytest.raises(ValueError, match="state"):
         make_model(venv).predict(venv.reset(), state=(np.zeros((1, 2, 32)),) * 2)
+
+
+@pytest.mark.slow
+def test_drqn_learns_to_beat_random():
+    config = ScenarioConfig.preset("paper-uniform", n_uavs=4, horizon=64)
+    model = DRQN("DualEnergyCnnLstmPolicy", make_vec_env(config, n_envs=2, seed=0),
+                 learning_starts=1_000, buffer_size=50_000, exploration_fraction=0.3, seed=0)
+    model.learn(30_000)
+
+    def coverage(act) -> float:
+        venv = make_vec_env(config, n_envs=4, seed=100)
+        obs, covs = venv.reset(), []
+        state, start = None, np.ones(venv.num_envs, dtype=bool)
+        for _ in range(256):
+            actions, state = act(obs, state, start)
+            obs, _, start, infos = venv.step(actions)
+            covs.extend(infos[i]["coverage_ratio"] for i in np.flatnonzero(start))
+        return float(np.mean(covs))
+
+    rng = np.random.default_rng(0)
+    random_cov = coverage(lambda o, s, e: (rng.integers(11, size=len(o)), None))
+    trained_cov = coverage(lambda o, s, e: model.predict(o, state=s, episode_start=e,
+                                                         deterministic=True))
+    assert trained_cov > random_cov + 0.05, (trained_cov, random_cov)

@@ -254,3 +254,30 @@ def test_recurrent_ppo_trains_and_round_trips(tmp_path):
         obs, _, start, _ = venv.step(a1)
         state = s1
     assert np.abs(state[0]).sum() > 0
+
+
+def rollout_coverage(venv, act, n_slots: int) -> float:
+    """Mean ``coverage_ratio`` of the episodes that end within ``n_slots`` slots."""
+    obs, covs = venv.reset(), []
+    state, start = None, np.ones(venv.num_envs, dtype=bool)
+    for _ in range(n_slots):
+        actions, state = act(obs, state, start)
+        obs, _, start, infos = venv.step(actions)
+        if start.any():
+            covs.extend(infos[i]["coverage_ratio"] for i in np.flatnonzero(start))
+    return float(np.mean(covs))
+
+
+@pytest.mark.slow
+def test_recurrent_ppo_learns_to_beat_random():
+    config = ScenarioConfig.preset("paper-uniform", n_uavs=4, horizon=64)
+    model = RecurrentPPO(DualEnergyCnnLstmPolicy, make_vec_env(config, n_envs=2, seed=0),
+                         n_steps=128, batch_size=256, n_epochs=4, learning_rate=1e-3, seed=0)
+    model.learn(40_000)
+    rng = np.random.default_rng(0)
+    random_cov = rollout_coverage(make_vec_env(config, n_envs=4, seed=100),
+                                  lambda o, s, e: (rng.integers(11, size=len(o)), None), 256)
+    trained_cov = rollout_coverage(
+        make_vec_env(config, n_envs=4, seed=100),
+        lambda o, s, e: model.predict(o, state=s, episode_start=e, deterministic=True), 256)
+    assert trained_cov > random_cov + 0.05, (trained_cov, random_cov)

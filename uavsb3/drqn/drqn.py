@@ -165,9 +165,11 @@ class SequenceReplayBuffer:
         n_start = n_avail - p + 1
         same_episode = ids[:n_start] == ids[p - 1:]
         last_done = dones[p - 1:]
-        # The next observation is the following row's (same episode: no done) or, at an episode
-        # end, the stored terminal one; the newest row has no following row yet.
-        has_next = last_done | (np.arange(n_start) + p < n_avail)[:, None]
+        # The next observation is, at an episode end, the stored terminal one, else the
+        # following row's -- if that row exists (not for the newest row) and continues the same
+        # episode (not when a new learn() call reset the env without an episode end).
+        has_next = last_done.copy()
+        has_next[:-1] |= ids[p:] == ids[p - 1:-1]
         rel, env = np.nonzero(same_episode & has_next)
         return np.stack([rel + lo, env], axis=1)
 
