@@ -54,6 +54,8 @@ def test_a2c_lstm_run_folder(tmp_path):
     model = A2CLSTM.load(run / "model.zip")
     assert model.num_timesteps == 240
     assert not list(run.rglob("*.tmp"))
+    summary = yaml.safe_load((run / "summary.yml").read_text())
+    assert summary["num_timesteps"] == 240 and summary["wall_s"] > 0
 
 
 def test_default_run_dir_name(tmp_path):

@@ -3,8 +3,8 @@ folders, atomic saving, checkpoints, and :func:`train`.
 
 A run folder holds ``config.yml`` (resolved scenario, hyperparameters, seed, versions),
 TensorBoard logs under ``tb/``, periodic checkpoints under ``checkpoints/``, the final
-``model.zip`` and, when asked, ``eval.yml`` (coverage of the model and of the random and
-always-SERVE baselines on the same evaluation seeds).
+``model.zip``, ``summary.yml`` (wall time, updates) and, when asked, ``eval.yml`` (coverage
+of the model and of the random and always-SERVE baselines on the same evaluation seeds).
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import os
 import platform
 import sys
 import tempfile
+import time
 from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
@@ -328,9 +329,16 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         raise ValueError(f"checkpoint_freq: expected an integer >= 1, got {checkpoint_freq}")
     checkpoints = AtomicCheckpointCallback(max(1, checkpoint_freq // venv.num_envs),
                                            str(run / "checkpoints"), name_prefix="model")
+    t0 = time.perf_counter()
     model.learn(timesteps, callback=checkpoints, progress_bar=progress_bar,
                 tb_log_name=algo)
+    wall = time.perf_counter() - t0
     atomic_save(model, run / "model.zip")
+    summary = {"wall_s": round(wall, 1), "num_timesteps": int(model.num_timesteps),
+               "uav_steps_per_s": round(model.num_timesteps / wall, 1),
+               "n_updates": int(getattr(model, "_n_updates", 0)),
+               "finished": _dt.datetime.now().isoformat(timespec="seconds")}
+    (run / "summary.yml").write_text(yaml.safe_dump(summary, sort_keys=False))
     if eval_seeds:
         results = evaluate_coverage(model, config, eval_seeds)
         (run / "eval.yml").write_text(yaml.safe_dump(results, sort_keys=False))
