@@ -26,7 +26,7 @@ def main(argv: list[str] | None = None) -> Path:
     p.add_argument("--every", type=int, default=1, help="render every k-th slot")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--scheduler", default="random",
-                   help="random | serve | any name uavsb3.schedulers knows (e.g. greedy, epg)")
+                   help="random | serve | greedy | epg")
     p.add_argument("--fps", type=float, default=5.0)
     p.add_argument("--out", type=Path, default=Path("results/demo/episode.gif"))
     p.add_argument("--ansi", action="store_true", help="also print the last frame as text")
@@ -60,10 +60,10 @@ def _scheduler(name: str, sim: UAVSim, seed: int):
         return lambda obs: rng.integers(0, 11, size=shape)
     if name == "serve":
         return lambda obs: np.ones(shape, dtype=np.int64)
-    from uavsb3 import schedulers  # lands with the baselines
+    from uavsb3.schedulers import make_scheduler
 
-    sched = schedulers.make(name, sim.config, seed=seed)
-    sched.reset(sim.n_envs)
+    sched = make_scheduler(name)
+    sched.reset(sim.n_envs, [seed], sim.config)
     return lambda obs: sched.act(obs, sim)
 
 
