@@ -6,6 +6,7 @@ centres are drawn per episode) for U ∈ {4, 12, 24, 40} and k ∈ {0.5, 1, 2}, 
 solve times of the F(n) tables. Run from the repository root:
 
     .venv/bin/python scripts/bound_table.py            # seeds 0..4
+    .venv/bin/python scripts/bound_table.py --prove-all   # + time fully proven F tables
     .venv/bin/python scripts/bound_table.py --seeds 0 1 2 --out results
 """
 
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import platform
 import sys
 import time
@@ -21,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from uavsb3 import ScenarioConfig
-from uavsb3.bound import coverage_upper_bound
+from uavsb3.bound import _solve_f, coverage_upper_bound, max_satisfied_demand
+from uavsb3.core.sim import UAVSim
 
 UAVS = (4, 12, 24, 40)
 RATES = (0.5, 1.0, 2.0)
@@ -32,38 +35,32 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(5)),
                         help="episode seeds of the per-field bounds (default 0..4)")
+    parser.add_argument("--prove-all", action="store_true",
+                        help="also time a fully proven F(0..40) table per demand map")
     parser.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
 
     rows: list[dict] = []
-    timings: list[dict] = []  # one per demand map: the F(0..max U) table's HiGHS time
+    wall: dict[tuple[str, str], float] = {}  # (preset, map) -> seconds of its bound calls
     start = time.perf_counter()
+
+    def timed_bound(cfg: ScenarioConfig, seed: int | None, preset: str):
+        t0 = time.perf_counter()
+        b = coverage_upper_bound(cfg, seed=seed)
+        key = (preset, "fixed" if cfg.demand != "clustered" else f"seed {seed}")
+        wall[key] = wall.get(key, 0.0) + time.perf_counter() - t0
+        return b
+
     for preset in PRESETS:
-        timed: set[int | None] = set()
-        # Largest U first, so each demand map's whole F table is solved (and timed) once and
-        # the smaller swarms reuse it from the cache.
+        # Largest U first, so the smaller swarms reuse the cached F(n) of each demand map.
         for U in sorted(UAVS, reverse=True):
             for k in RATES:
                 cfg = ScenarioConfig.preset(preset, n_uavs=U, charge_kj=k)
-                config_level = (coverage_upper_bound(cfg) if preset == "paper-uniform"
+                config_level = (timed_bound(cfg, None, preset) if preset == "paper-uniform"
                                 else None)
-                per_seed = [coverage_upper_bound(cfg, seed=s) for s in args.seeds]
+                per_seed = [timed_bound(cfg, s, preset) for s in args.seeds]
                 T = cfg.horizon
-                for b in ([config_level] if config_level else []) + per_seed:
-                    key = None if preset == "paper-uniform" else b.seed
-                    if max(UAVS) == U and key not in timed:
-                        timed.add(key)
-                        sat = (b.f_table.index(b.total_demand)
-                               if b.total_demand in b.f_table else None)
-                        timings.append({
-                            "preset": preset, "map": "fixed" if key is None else f"seed {key}",
-                            "ilp_seconds": b.ilp_seconds,
-                            "slowest_n": int(np.argmax(b.ilp_seconds_per_n)),
-                            "slowest_seconds": max(b.ilp_seconds_per_n),
-                            "solves": sum(t > 0 for t in b.ilp_seconds_per_n),
-                            "saturates_at": sat, "optimal": b.optimal,
-                        })
                 vals = np.array([b.value for b in per_seed])
                 rows.append({
                     "preset": preset, "n_uavs": U, "charge_kj": k,
@@ -76,6 +73,30 @@ def main(argv: list[str] | None = None) -> None:
                     "charging_slots_mean": f"{np.mean([b.charging_slots for b in per_seed]):.1f}",
                     "seeds": " ".join(map(str, args.seeds)),
                 })
+    timings: list[dict] = [{"preset": p, "map": m, "bound_seconds": t, "prove": None}
+                           for (p, m), t in wall.items()]
+    if args.prove_all:
+        # Time a complete, proven F(0..max U) table per map from an empty cache.
+        _solve_f.cache_clear()
+        for t in timings:
+            seed = None if t["map"] == "fixed" else int(t["map"].split()[1])
+            cfg = ScenarioConfig.preset(t["preset"], n_uavs=max(UAVS))
+            demand = None
+            if seed is not None:
+                sim = UAVSim(cfg, 1)
+                sim.reset(seeds=[seed])
+                demand = sim.demand[0]
+            full = int((cfg.demand_array() if demand is None else demand).sum())
+            per_n, f = [], -1
+            for n in range(max(UAVS) + 1):
+                t0 = time.perf_counter()
+                f = max_satisfied_demand(cfg, n, demand=demand)
+                per_n.append(time.perf_counter() - t0)
+                if f == full:
+                    break
+            t["prove"] = {"seconds": sum(per_n), "slowest_n": int(np.argmax(per_n)),
+                          "slowest_seconds": max(per_n),
+                          "saturates_at": len(per_n) - 1 if f == full else None}
     total = time.perf_counter() - start
     rows.sort(key=lambda r: (PRESETS.index(r["preset"]), r["n_uavs"], r["charge_kj"]))
 
@@ -85,7 +106,8 @@ def main(argv: list[str] | None = None) -> None:
         writer.writerows(rows)
 
     cmd = "python scripts/bound_table.py" + (
-        "" if args.seeds == list(range(5)) else " --seeds " + " ".join(map(str, args.seeds)))
+        "" if args.seeds == list(range(5)) else " --seeds " + " ".join(map(str, args.seeds))) + (
+        " --prove-all" if args.prove_all else "")
     md = [
         "# Certified coverage upper bounds",
         "",
@@ -107,21 +129,28 @@ def main(argv: list[str] | None = None) -> None:
                   f"{r['serve_share_mean']} | {r['charging_slots_mean']} |")
     md += [
         "",
-        f"## HiGHS solve times of F(0..{max(UAVS)}) per demand map",
+        "## Solve times per demand map",
         "",
-        f"Machine: {platform.processor() or platform.machine()}, Python "
-        f"{sys.version.split()[0]}; wall time of `scipy.optimize.milp` (HiGHS), mip_rel_gap = 0. "
-        f"Whole script: {total:.1f} s.",
-        "",
-        "| preset | map | ILP solves | total s | slowest n | slowest s | F saturates at n "
-        "| all proven optimal |",
-        "|---|---|---|---|---|---|---|---|",
+        f"Machine: {platform.machine()}, {os.cpu_count()} cores (shared with other jobs while "
+        f"this ran), Python {sys.version.split()[0]}, HiGHS via `scipy.optimize.milp`, "
+        f"mip_rel_gap = 0. Whole script: {total:.1f} s. `bound s` is the wall time of all the "
+        f"`coverage_upper_bound` calls of the map above ({len(UAVS) * len(RATES)} (U, k) "
+        "pairs; uniform: config-level and every seed), with its lazy refinement (a 1 s first "
+        "pass per F(n), then full solves only where the bound can move).",
     ]
-    for t in timings:
-        md.append(f"| {t['preset']} | {t['map']} | {t['solves']} | {t['ilp_seconds']:.2f} | "
-                  f"{t['slowest_n']} | {t['slowest_seconds']:.2f} | "
-                  f"{t['saturates_at'] if t['saturates_at'] is not None else '> 40'} | "
-                  f"{'yes' if t['optimal'] else 'no'} |")
+    if args.prove_all:
+        md[-1] += (f" `proven F(0..{max(UAVS)}) s` is a complete table solved to optimality "
+                   "from an empty cache (stopping once F reaches Σ d_a).")
+        md += ["", "| preset | map | bound s | proven F table s | slowest n | slowest s "
+               "| F saturates at n |", "|---|---|---|---|---|---|---|"]
+        for t in timings:
+            pr = t["prove"]
+            md.append(f"| {t['preset']} | {t['map']} | {t['bound_seconds']:.1f} | "
+                      f"{pr['seconds']:.1f} | {pr['slowest_n']} | {pr['slowest_seconds']:.1f} | "
+                      f"{pr['saturates_at'] if pr['saturates_at'] is not None else '> 40'} |")
+    else:
+        md += ["", "| preset | map | bound s |", "|---|---|---|"]
+        md += [f"| {t['preset']} | {t['map']} | {t['bound_seconds']:.1f} |" for t in timings]
     (args.out / "bounds.md").write_text("\n".join(md) + "\n")
     print("\n".join(md))
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -271,3 +272,20 @@ def test_state_after_reset_only():
     sim.step(np.full((1, 3), SERVE))
     with pytest.raises(ValueError, match="t = 0"):
         coverage_upper_bound(small(), state=sim.full_state(0))
+
+
+def test_lazy_refinement_equals_the_fully_proven_table(monkeypatch):
+    # A first pass too short to prove anything forces the refinement loop to do the work;
+    # the bound must still equal the one certified from every F(n) solved to optimality.
+    import uavsb3.bound as bound_mod
+
+    cfg = small(uniform_demand=2, n_uavs=8, horizon=400, charge_kj=0.5, grid=(6, 6),
+                service_radius_m=36.0)
+    exact = [max_satisfied_demand(cfg, n) for n in range(cfg.n_uavs + 1)]
+    monkeypatch.setattr(bound_mod, "_QUICK_SECONDS", 1e-4)
+    bound_mod._solve_f.cache_clear()
+    b = coverage_upper_bound(cfg)
+    B = Fraction(b.usable_energy_kj)
+    ref = bound_mod._certify(exact, cfg, B, b.charging_slots, b.total_demand)
+    assert b.ssl_bound == ref.ssl
+    assert all(hi >= f for hi, f in zip(b.f_table, exact, strict=True))

@@ -43,6 +43,8 @@ __all__ = ["Bound", "coverage_upper_bound", "max_satisfied_demand"]
 # HiGHS reports its MIP dual bound in floating point; F is integer-valued, so anything within
 # this of an integer is that integer (HiGHS' own feasibility tolerances are ~1e-7 relative).
 _INT_TOL = 1e-6
+# First-pass HiGHS limit per F(n) in coverage_upper_bound; see the lazy refinement there.
+_QUICK_SECONDS = 1.0
 
 
 # ---------------------------------------------------------------------------------------- F(n)
@@ -151,8 +153,11 @@ def _config_demand(config: ScenarioConfig, demand: Any) -> np.ndarray:
 
 
 def _f_table(config: ScenarioConfig, demand: np.ndarray, n_max: int,
-             time_limit: float | None) -> list[_FSolve]:
-    """F(0..n_max), made monotone (F(n) <= F(n+1): an extra UAV can always idle)."""
+             time_limit: float | None | list[float | None]) -> list[_FSolve]:
+    """F(0..n_max), made monotone (F(n) <= F(n+1): an extra UAV can always idle).
+
+    ``time_limit`` is one limit for every solve or a list of one limit per n."""
+    limits = (time_limit if isinstance(time_limit, list) else [time_limit] * (n_max + 1))
     table = geometry_for(config).serve_table
     key = (demand.tobytes(), np.packbits(table.ravel()).tobytes(), config.n_cells)
     total = int(demand[demand > 0].sum())
@@ -164,7 +169,7 @@ def _f_table(config: ScenarioConfig, demand: np.ndarray, n_max: int,
             out.append(_FSolve(total, total, prev.placement + prev.placement[:1]
                                if prev.placement else (0,), 0.0))
             continue
-        out.append(_solve_f(*key, n, time_limit))
+        out.append(_solve_f(*key, n, limits[n]))
     # Suffix minimum of the ceilings and prefix maximum of the verified values keep both
     # monotone even when a time limit stopped some solve early.
     uppers = np.minimum.accumulate([s.upper for s in out][::-1])[::-1]
@@ -226,7 +231,9 @@ class Bound:
     :ivar per_field: True when the bound is for one drawn field, False when over every field.
     :ivar ilp_seconds: HiGHS time that produced ``f_table`` (the original solves when cached).
     :ivar ilp_seconds_per_n: that time for each F(n), n = 0..U (0 where no solve was needed).
-    :ivar optimal: True when every F(n) was proven optimal (``f_found == f_table``).
+    :ivar optimal: True when every F(n) was proven optimal (``f_found == f_table``). With
+        ``time_limit=None`` the value is that of the fully proven table even when this is
+        False: only the F(n) that could move the bound are solved to the end.
     """
 
     value: float
@@ -258,8 +265,10 @@ class Bound:
                  else "every field this config can draw")
         lines = [
             f"Coverage upper bound {self.value:.6f} for {scope} (U={U}, T={T}).",
-            f"  F(n), most demand n serving UAVs satisfy in one slot (HiGHS, "
-            f"{self.ilp_seconds:.2f} s, {'proven optimal' if self.optimal else 'dual bounds'}):",
+            f"  F(n) ceilings, most demand n serving UAVs satisfy in one slot (HiGHS, "
+            f"{self.ilp_seconds:.2f} s, "
+            + ("all proven optimal):" if self.optimal else
+               "proven where they can move the bound, dual bounds elsewhere):"),
             "    " + " ".join(f"{n}:{f}" for n, f in enumerate(self.f_table)),
             f"  total demand Σd_a = {self.total_demand}; "
             + (f"F satisfies all of it from n = {self.f_table.index(self.total_demand)}."
@@ -353,51 +362,23 @@ def _resolve_field(config: ScenarioConfig, seed: int | None,
     return demand, int(slots_total), battery, False
 
 
-def coverage_upper_bound(config: ScenarioConfig, seed: int | None = None, *,
-                         state: Mapping[str, Any] | None = None,
-                         time_limit: float | None = None) -> Bound:
-    """A certified upper bound on the coverage ratio of ``config`` (DESIGN §5–6).
+@dataclass(frozen=True)
+class _Certificate:
+    ssl: int
+    mu: Fraction
+    g: list[Fraction]
+    jensen: Fraction
+    n_max: int
+    envelope: tuple[float, ...]
 
-    No schedule under the rules of DESIGN §3 can exceed ``Bound.value``; the derivation is in
-    ``docs/upper_bound.md`` and in :meth:`Bound.explain`.
 
-    :param config: the scenario.
-    :param seed: an episode seed: the field (station slots, cluster centres, random initial
-        batteries) is built exactly as ``UAVSim(config, 1).reset(seeds=[seed])`` builds it and
-        the bound holds for that episode. None gives the bound over every field the config
-        can draw; that needs a fixed demand map, so ``demand="clustered"`` requires a seed.
-        (The VecEnvs reset physical env ``e`` with ``seed + e``.)
-    :param state: instead of a seed, ``UAVSim.full_state(e)`` of an env right after reset.
-    :param time_limit: seconds per HiGHS solve of F(n); None proves each one optimal.
-    :return: the :class:`Bound`.
-    """
-    if not isinstance(config, ScenarioConfig):
-        raise ValueError(f"config: expected a ScenarioConfig, got {type(config).__name__}")
-    if seed is not None:
-        seed = _check_int("seed", seed, 0)
-    if seed is not None and state is not None:
-        raise ValueError("seed, state: give at most one of them")
-    time_limit = _check_time_limit(time_limit)
-    if seed is None and state is None and config.demand == "clustered":
-        raise ValueError("seed: demand='clustered' draws two cluster centres per episode and "
-                         "the bound over all of those fields is not computed; pass the "
-                         "episode's seed (or state=) for a per-field bound")
-    demand, slots_total, battery, per_field = _resolve_field(config, seed, state)
-
+def _certify(f: list[int], config: ScenarioConfig, B: Fraction, L: int,
+             total: int) -> _Certificate:
+    """Steps 2-3 of docs/upper_bound.md for one F table: the LP over slot mixtures, certified
+    by weak duality in exact arithmetic, and the Jensen form; ``ssl`` is the smaller, floored."""
     U, T = config.n_uavs, config.horizon
     e, k = Fraction(config.serve_kj), Fraction(config.charge_kj)
-    table = _f_table(config, demand, U, time_limit)
-    F = [Fraction(s.upper) for s in table]
-    total = int(demand[demand > 0].sum())
-
-    # Usable initial energy: a UAV serves at most T times, so beyond serve_kj·T its initial
-    # battery cannot be spent on serving (it can only be wasted). The allowance covers the
-    # simulator's float rounding of eq. (9): <= 4 roundings of a value <= 2·b_max per slot.
-    b_max = Fraction(config.battery_kj)
-    allowance = 4 * U * T * 2 * b_max * Fraction(1, 2**53)
-    B = sum((min(Fraction(float(b)), e * T) for b in battery), Fraction(0)) + allowance
-    L = slots_total
-
+    F = [Fraction(v) for v in f]
     # g(n): net energy of a slot with n servers when every other UAV that can charges.
     g = [e * n - k * min(L, U - n) for n in range(U + 1)]
     hull = _upper_hull(g, F)
@@ -416,25 +397,100 @@ def coverage_upper_bound(config: ScenarioConfig, seed: int | None = None, *,
     n_axis = [Fraction(n) for n in range(U + 1)]
     env_hull = _upper_hull(n_axis, F)
     envelope = tuple(float(_hull_at(n_axis, F, env_hull, Fraction(n))) for n in range(U + 1))
-    cap_charge = T * min(L, U)
     if e * U * T <= B:
         n_max_frac = Fraction(U * T)
     else:
-        c = min((e * U * T - B) / (e + k), Fraction(cap_charge))
+        c = min((e * U * T - B) / (e + k), Fraction(T * min(L, U)))
         n_max_frac = min((B + k * c) / e, U * T - c)
     n_max = math.floor(n_max_frac)
     jensen = T * _hull_at(n_axis, F, env_hull, Fraction(n_max, T))
+    ssl = math.floor(min(dual, jensen, Fraction(T * total)))
+    return _Certificate(ssl, mu, g, jensen, n_max, envelope)
 
-    ssl_bound = math.floor(min(dual, jensen, Fraction(T * total)))
+
+def coverage_upper_bound(config: ScenarioConfig, seed: int | None = None, *,
+                         state: Mapping[str, Any] | None = None,
+                         time_limit: float | None = None) -> Bound:
+    """A certified upper bound on the coverage ratio of ``config`` (DESIGN §5–6).
+
+    No schedule under the rules of DESIGN §3 can exceed ``Bound.value``; the derivation is in
+    ``docs/upper_bound.md`` and in :meth:`Bound.explain`.
+
+    :param config: the scenario.
+    :param seed: an episode seed: the field (station slots, cluster centres, random initial
+        batteries) is built exactly as ``UAVSim(config, 1).reset(seeds=[seed])`` builds it and
+        the bound holds for that episode. None gives the bound over every field the config
+        can draw; that needs a fixed demand map, so ``demand="clustered"`` requires a seed.
+        (The VecEnvs reset physical env ``e`` with ``seed + e``.)
+    :param state: instead of a seed, ``UAVSim.full_state(e)`` of an env right after reset.
+    :param time_limit: seconds per HiGHS solve of F(n). None proves optimal every F(n) that
+        can change the bound (the others keep a proven ceiling from a 1 s first pass), so
+        the value equals that of the fully solved table. A limit keeps the bound valid but
+        may loosen it: a stopped solve contributes HiGHS' dual bound.
+    :return: the :class:`Bound`.
+    """
+    if not isinstance(config, ScenarioConfig):
+        raise ValueError(f"config: expected a ScenarioConfig, got {type(config).__name__}")
+    if seed is not None:
+        seed = _check_int("seed", seed, 0)
+    if seed is not None and state is not None:
+        raise ValueError("seed, state: give at most one of them")
+    time_limit = _check_time_limit(time_limit)
+    if seed is None and state is None and config.demand == "clustered":
+        raise ValueError("seed: demand='clustered' draws two cluster centres per episode and "
+                         "the bound over all of those fields is not computed; pass the "
+                         "episode's seed (or state=) for a per-field bound")
+    demand, slots_total, battery, per_field = _resolve_field(config, seed, state)
+
+    U, T = config.n_uavs, config.horizon
+    total = int(demand[demand > 0].sum())
+    # Usable initial energy: a UAV serves at most T times, so beyond serve_kj·T its initial
+    # battery cannot be spent on serving (it can only be wasted). The allowance covers the
+    # simulator's float rounding of eq. (9): <= 4 roundings of a value <= 2·b_max per slot.
+    e, b_max = Fraction(config.serve_kj), Fraction(config.battery_kj)
+    allowance = 4 * U * T * 2 * b_max * Fraction(1, 2**53)
+    B = sum((min(Fraction(float(b)), e * T) for b in battery), Fraction(0)) + allowance
+
+    # Lazy exactness: first every F(n) gets a short solve (most finish, proven, well inside
+    # it); only the n whose ceiling could still move the bound are then solved to the full
+    # limit. The result equals the bound of the fully proven table (docs/upper_bound.md).
+    quick = _QUICK_SECONDS if time_limit is None else min(time_limit, _QUICK_SECONDS)
+    limits: list[float | None] = [quick] * (U + 1)
+    spent = [0.0] * (U + 1)
+    seen: set[tuple[int, float | None]] = set()
+    while True:
+        table = _f_table(config, demand, U, limits)
+        for n, sol in enumerate(table):
+            if (n, limits[n]) not in seen:
+                seen.add((n, limits[n]))
+                spent[n] += sol.seconds
+        hi = _certify([s.upper for s in table], config, B, slots_total, total)
+        lo = _certify([s.lower for s in table], config, B, slots_total, total)
+        if hi.ssl == lo.ssl:
+            break
+        # Refine the unproven n whose ceiling beats the line the proven values support.
+        mu = hi.mu
+        line = max(Fraction(s.lower) - mu * g for s, g in zip(table, hi.g, strict=True))
+        todo = [n for n, s in enumerate(table) if s.upper > s.lower
+                and limits[n] != time_limit and Fraction(s.upper) - mu * hi.g[n] > line]
+        if not todo:
+            todo = [n for n, s in enumerate(table)
+                    if s.upper > s.lower and limits[n] != time_limit]
+        if not todo:
+            break  # every solve already ran to the caller's limit
+        for n in todo:
+            limits[n] = time_limit
+    res = hi
     denom = T * total
-    value = min(1.0, _up(Fraction(ssl_bound, denom))) if denom else 0.0
-    jensen_value = min(1.0, _up(jensen / denom)) if denom else 0.0
+    value = min(1.0, _up(Fraction(res.ssl, denom))) if denom else 0.0
+    jensen_value = min(1.0, _up(res.jensen / denom)) if denom else 0.0
     return Bound(
-        value=value, ssl_bound=ssl_bound, total_demand=total, horizon=T, n_uavs=U,
+        value=value, ssl_bound=res.ssl, total_demand=total, horizon=T, n_uavs=U,
         f_table=tuple(s.upper for s in table), f_found=tuple(s.lower for s in table),
-        placements=tuple(s.placement for s in table), envelope=envelope, n_max=n_max,
-        jensen_value=jensen_value, usable_energy_kj=float(B), serve_kj=float(e),
-        charge_kj=float(k), charging_slots=L, multiplier=float(mu), seed=seed,
-        per_field=per_field, ilp_seconds=float(sum(s.seconds for s in table)),
-        ilp_seconds_per_n=tuple(float(s.seconds) for s in table),
+        placements=tuple(s.placement for s in table), envelope=res.envelope,
+        n_max=res.n_max, jensen_value=jensen_value, usable_energy_kj=float(B),
+        serve_kj=float(config.serve_kj), charge_kj=float(config.charge_kj),
+        charging_slots=slots_total, multiplier=float(res.mu), seed=seed,
+        per_field=per_field, ilp_seconds=float(sum(spent)),
+        ilp_seconds_per_n=tuple(spent),
         optimal=all(s.lower == s.upper for s in table))
