@@ -44,7 +44,7 @@ __all__ = ["Bound", "coverage_upper_bound", "max_satisfied_demand"]
 # this of an integer is that integer (HiGHS' own feasibility tolerances are ~1e-7 relative).
 _INT_TOL = 1e-6
 # First-pass HiGHS limit per F(n) in coverage_upper_bound; see the lazy refinement there.
-_QUICK_SECONDS = 1.0
+_QUICK_SECONDS = 0.25
 
 
 # ---------------------------------------------------------------------------------------- F(n)
@@ -471,15 +471,14 @@ def coverage_upper_bound(config: ScenarioConfig, seed: int | None = None, *,
         # Refine the unproven n whose ceiling beats the line the proven values support.
         mu = hi.mu
         line = max(Fraction(s.lower) - mu * g for s, g in zip(table, hi.g, strict=True))
-        todo = [n for n, s in enumerate(table) if s.upper > s.lower
-                and limits[n] != time_limit and Fraction(s.upper) - mu * hi.g[n] > line]
-        if not todo:
-            todo = [n for n, s in enumerate(table)
-                    if s.upper > s.lower and limits[n] != time_limit]
-        if not todo:
+        # One at a time, largest excess first: each proof can raise the line or lower μ's
+        # segment, which often makes the next candidates moot.
+        excess = {n: Fraction(s.upper) - mu * hi.g[n] - line for n, s in enumerate(table)
+                  if s.upper > s.lower and limits[n] != time_limit}
+        if not excess:
             break  # every solve already ran to the caller's limit
-        for n in todo:
-            limits[n] = time_limit
+        worst = max(excess, key=lambda n: excess[n])
+        limits[worst] = time_limit
     res = hi
     denom = T * total
     value = min(1.0, _up(Fraction(res.ssl, denom))) if denom else 0.0
