@@ -45,3 +45,24 @@ def test_a2c_lstm_beats_random_and_always_serve():
     print(coverage)
     assert coverage["a2c"] > coverage["random"] + 0.05, coverage
     assert coverage["a2c"] > 1.2 * coverage["serve"] + 0.02, coverage
+
+
+@pytest.mark.slow
+def test_a2c_lstm_learns_cartpole():
+    # A sanity check of the algorithm itself on a standard task (terminations included): the
+    # mean return of the last 20 episodes must clearly beat a random policy's (~22).
+    from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
+
+    n_threads = th.get_num_threads()
+    th.set_num_threads(1)
+    try:
+        env = sb3_make_vec_env("CartPole-v1", n_envs=8, seed=0)
+        model = A2CLSTM("MlpLstmPolicy", env, buffer_size=200, trajectory_length=500,
+                        learning_starts=1000, segment_length=8, burn_in=2,
+                        learning_rate=1e-4, critic_learning_rate=2e-4, seed=0,
+                        policy_kwargs=dict(lstm_hidden_size=32))
+        model.learn(80_000)
+    finally:
+        th.set_num_threads(n_threads)
+    recent = list(model._ep_return_buffer)[-20:]
+    assert np.mean(recent) > 60, recent

@@ -13,9 +13,12 @@ default: &a2c_lstm_default
   segment_length: 20           # P (paper)
   burn_in: 5                   # P' (paper)
   tau: 0.005                   # target critic soft update (paper)
-  gamma: 0.99
-  ent_coef: 0.01
+  gamma: 0.995                 # not in the paper; charging pays off hundreds of slots later
+  n_step: 10                   # extension (1 = eq. 14); see docs/a2c_lstm.md
+  ent_coef: 0.03
   vf_coef: 1.0
+  normalize_advantage: true
+  reward_scale: 0.1            # service rewards reach ~40/slot; keeps values near O(100)
   learning_starts: 5000
   train_freq: 10
   gradient_steps: -1           # replay ratio 1: each stored transition trained on once on average
