@@ -138,8 +138,10 @@ def test_hyperparameter_files_and_sets():
         8, 20, 5, 400)
     scenario: dict = {}
     apply_sets(hp, scenario, parse_set(["gamma=0.9", "policy_kwargs.n_lstm_layers=2",
-                                        "scenario.horizon=50"]))
+                                        "scenario.horizon=50", "learning_rate=1e-4"]))
     assert hp["gamma"] == 0.9 and hp["policy_kwargs"]["n_lstm_layers"] == 2
+    assert hp["learning_rate"] == 1e-4  # a float, although YAML 1.1 reads "1e-4" as a string
+    assert parse_set(["policy=MlpLstmPolicy"]) == {"policy": "MlpLstmPolicy"}
     assert scenario == {"horizon": 50}
     with pytest.raises(ValueError, match="algo"):
         load_hyperparams("ppo2")

@@ -9,6 +9,7 @@ of the model and of the random and always-SERVE baselines on the same evaluation
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import datetime as _dt
 import inspect
@@ -93,7 +94,12 @@ def parse_set(items: Sequence[str]) -> dict[str, Any]:
         key = key.strip()
         if not sep or not key:
             raise ValueError(f"--set: expected key=value, got {item!r}")
-        out[key] = yaml.safe_load(value) if value.strip() else None
+        parsed = yaml.safe_load(value) if value.strip() else None
+        if isinstance(parsed, str):
+            # YAML 1.1 reads "1e-4" (no dot) as a string; a CLI user means the number.
+            with contextlib.suppress(ValueError):
+                parsed = float(parsed)
+        out[key] = parsed
     return out
 
 
