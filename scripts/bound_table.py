@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from uavsb3 import ScenarioConfig
-from uavsb3.bound import _solve_f, coverage_upper_bound, max_satisfied_demand
+from uavsb3.bound import _QUICK_SECONDS, _solve_f, coverage_upper_bound, max_satisfied_demand
 from uavsb3.core.sim import UAVSim
 
 UAVS = (4, 12, 24, 40)
@@ -135,8 +135,9 @@ def main(argv: list[str] | None = None) -> None:
         f"this ran), Python {sys.version.split()[0]}, HiGHS via `scipy.optimize.milp`, "
         f"mip_rel_gap = 0. Whole script: {total:.1f} s. `bound s` is the wall time of all the "
         f"`coverage_upper_bound` calls of the map above ({len(UAVS) * len(RATES)} (U, k) "
-        "pairs; uniform: config-level and every seed), with its lazy refinement (a 1 s first "
-        "pass per F(n), then full solves only where the bound can move).",
+        "pairs; uniform: config-level and every seed), with its lazy refinement (a "
+        f"{_QUICK_SECONDS:g} s first pass per F(n), then full solves only where the bound "
+        "can move).",
     ]
     if args.prove_all:
         md[-1] += (f" `proven F(0..{max(UAVS)}) s` is a complete table solved to optimality "

@@ -424,7 +424,7 @@ def coverage_upper_bound(config: ScenarioConfig, seed: int | None = None, *,
         (The VecEnvs reset physical env ``e`` with ``seed + e``.)
     :param state: instead of a seed, ``UAVSim.full_state(e)`` of an env right after reset.
     :param time_limit: seconds per HiGHS solve of F(n). None proves optimal every F(n) that
-        can change the bound (the others keep a proven ceiling from a 1 s first pass), so
+        can change the bound (the others keep a proven ceiling from a short first pass), so
         the value equals that of the fully solved table. A limit keeps the bound valid but
         may loosen it: a stopped solve contributes HiGHS' dual bound.
     :return: the :class:`Bound`.
