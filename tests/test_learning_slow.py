@@ -33,7 +33,9 @@ def test_a2c_lstm_beats_random_and_always_serve():
         config = ScenarioConfig.preset("paper-uniform", **SCENARIO)
         model = A2CLSTM("DualEnergyCnnLstmPolicy", make_vec_env(config, n_envs=8, seed=0),
                         buffer_size=128, learning_starts=2_000, reward_scale=0.1,
-                        ent_coef=0.03, seed=0, policy_kwargs=dict(lstm_hidden_size=32))
+                        ent_coef=0.03, n_step=10, learning_rate=1e-4,
+                        critic_learning_rate=2e-4, seed=0,
+                        policy_kwargs=dict(lstm_hidden_size=32))
         model.learn(BUDGET)
         coverage = {
             name: float(np.mean(evaluate(sched, config, EVAL_SEEDS).values("coverage_ratio")))
@@ -66,3 +68,13 @@ def test_a2c_lstm_learns_cartpole():
         th.set_num_threads(n_threads)
     recent = list(model._ep_return_buffer)[-20:]
     assert np.mean(recent) > 60, recent
+
+
+@pytest.mark.slow
+def test_the_one_liner():
+    from uavsb3 import make_vec_env as uav_vec_env
+
+    model = A2CLSTM("DualEnergyCnnLstmPolicy", uav_vec_env(ScenarioConfig.preset(
+        "paper-uniform"), n_envs=4)).learn(200_000)
+    assert model.num_timesteps >= 200_000 and model._n_updates > 0
+    assert len(model._ep_info_buffers["coverage_ratio"]) >= 48  # four 1000-slot rounds

@@ -131,6 +131,8 @@ def test_hyperparameter_files_and_sets():
     for algo in ("a2c_lstm", "recurrent_ppo", "drqn"):
         hp = load_hyperparams(algo, "paper-uniform")
         assert hp["policy"] == "DualEnergyCnnLstmPolicy"
+        assert hp["n_timesteps"] == 1_200_000 and isinstance(hp["n_timesteps"], int)
+        assert all(not isinstance(v, str) for k, v in hp.items() if k != "policy"), hp
         assert load_hyperparams(algo, "some-custom-scenario") == load_hyperparams(algo)
     hp = load_hyperparams("a2c_lstm")
     assert (hp["learning_rate"], hp["critic_learning_rate"], hp["tau"]) == (1e-3, 2e-3, 0.005)

@@ -4,7 +4,7 @@
 default: &a2c_lstm_default
   policy: DualEnergyCnnLstmPolicy
   # paper §VI-A: 100 episodes x 1000 slots x U UAVs (U = 12: 1.2M UAV-steps)
-  n_timesteps: 1.2e6
+  n_timesteps: 1200000
   n_envs: 4
   learning_rate: 1.0e-3        # actor (paper)
   critic_learning_rate: 2.0e-3 # critic (paper)

@@ -1,7 +1,7 @@
 # DRQN baseline (paper ref. [3], with stored state and burn-in), same segment settings as A2CLSTM.
 default: &drqn_default
   policy: DualEnergyCnnLstmPolicy
-  n_timesteps: 1.2e6
+  n_timesteps: 1200000
   n_envs: 4
   learning_rate: 1.0e-3
   buffer_size: 400000          # transitions (= 400 UAV trajectories of 1000 slots)

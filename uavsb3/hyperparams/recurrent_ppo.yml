@@ -1,7 +1,7 @@
 # sb3-contrib RecurrentPPO with the paper's dual-energy CNN-LSTM policy (passed as a class).
 default: &recurrent_ppo_default
   policy: DualEnergyCnnLstmPolicy
-  n_timesteps: 1.2e6
+  n_timesteps: 1200000
   n_envs: 4
   learning_rate: 3.0e-4
   n_steps: 128                 # per sub-env: 128 x 48 sub-envs = 6144 transitions per rollout
