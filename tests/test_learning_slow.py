@@ -17,10 +17,10 @@ from uavsb3.evaluation import evaluate
 from uavsb3.schedulers.base import SB3Scheduler
 from uavsb3.schedulers.heuristics import AlwaysServeScheduler, RandomScheduler
 
-#: 6x6 field, 4 UAVs, a 20 kJ battery that always-SERVE empties in 20 of the 200 slots, and
-#: 2 kJ/slot charging: coverage over the episode needs serve/charge cycles.
-SCENARIO = dict(grid=(6, 6), n_uavs=4, battery_kj=20.0, charge_kj=2.0, horizon=200,
-                n_stations=4, slots=(2, 4))
+#: 6x6 field, 4 UAVs, d_a = 1, a 20 kJ battery that always-SERVE empties in 20 of the 200
+#: slots, and 2 kJ/slot charging: coverage over the episode needs serve/charge cycles.
+SCENARIO = dict(grid=(6, 6), n_uavs=4, uniform_demand=1, battery_kj=20.0, charge_kj=2.0,
+                horizon=200, n_stations=4, slots=(2, 4))
 EVAL_SEEDS = list(range(50_000, 50_008))
 BUDGET = 300_000  # UAV-steps
 
@@ -31,10 +31,11 @@ def test_a2c_lstm_beats_random_and_always_serve():
     th.set_num_threads(1)
     try:
         config = ScenarioConfig.preset("paper-uniform", **SCENARIO)
+        # Paper learning rates, P, P', tau; a larger entropy bonus and batch keep exploring
+        # long enough to find the charging stations (docs/a2c_lstm.md).
         model = A2CLSTM("DualEnergyCnnLstmPolicy", make_vec_env(config, n_envs=8, seed=0),
                         buffer_size=128, learning_starts=2_000, reward_scale=0.1,
-                        ent_coef=0.03, n_step=10, learning_rate=1e-4,
-                        critic_learning_rate=2e-4, seed=0,
+                        ent_coef=0.1, n_step=10, batch_size=32, seed=0,
                         policy_kwargs=dict(lstm_hidden_size=32))
         model.learn(BUDGET)
         coverage = {
@@ -42,11 +43,14 @@ def test_a2c_lstm_beats_random_and_always_serve():
             for name, sched in (("a2c", SB3Scheduler(model, deterministic=False)),
                                 ("random", RandomScheduler(seed=0)),
                                 ("serve", AlwaysServeScheduler()))}
+        charge = float(np.mean(evaluate(SB3Scheduler(model, deterministic=False), config,
+                                        EVAL_SEEDS).values("share_charge")))
     finally:
         th.set_num_threads(n_threads)
-    print(coverage)
+    print(coverage, charge)
     assert coverage["a2c"] > coverage["random"] + 0.05, coverage
     assert coverage["a2c"] > 1.2 * coverage["serve"] + 0.02, coverage
+    assert charge > 0.05  # it learned to recharge
 
 
 @pytest.mark.slow
