@@ -76,6 +76,7 @@ def test_policy_aliases():
     (dict(gradient_steps=0), "gradient_steps"),
     (dict(reward_scale=0), "reward_scale"),
     (dict(max_grad_norm=-1.0), "max_grad_norm"),
+    (dict(exploration_noise=1.5), "exploration_noise"),
 ])
 def test_bad_arguments_name_the_argument(kwargs, name):
     with pytest.raises(ValueError, match=name):
@@ -394,3 +395,27 @@ def test_n_step_target_matches_a_direct_sum(n_step):
     if n_step == 1:  # the paper's eq. (14) target
         th.testing.assert_close(got, rewards[:, Pb:] + 0.9 * (1 - terminated[:, Pb:])
                                 * target_v[:, Pb + 1:])
+
+
+def _stored_actions(model: A2CLSTM) -> np.ndarray:
+    buf = model.replay_buffer
+    return np.concatenate([buf.actions[i, :buf.lengths[i]].ravel()
+                           for i in range(buf.n_trajectories) if buf.lengths[i]])
+
+
+def test_exploration_noise_replaces_actions_with_uniform_ones_and_stores_them():
+    # A policy forced onto one action (huge bias on action 4): without noise the replay holds
+    # only that action; with noise 1 every stored action is uniform over the 11 ids.
+    def forced_run(noise: float) -> np.ndarray:
+        model = A2CLSTM("MlpLstmPolicy", small_env(), learning_starts=10**9, buffer_size=12,
+                        seed=0, train_freq=1, policy_kwargs=SMALL, exploration_noise=noise)
+        with th.no_grad():
+            model.policy.action_net.weight.zero_()
+            model.policy.action_net.bias.fill_(-50.0)
+            model.policy.action_net.bias[4] = 50.0
+        model.learn(25 * model.n_envs)
+        return _stored_actions(model).astype(int)
+
+    assert set(np.unique(forced_run(0.0)).tolist()) == {4}
+    counts = np.bincount(forced_run(1.0), minlength=11)
+    assert counts.sum() == 150 and np.all(counts > 0) and counts[4] < 40

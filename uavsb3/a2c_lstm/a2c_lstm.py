@@ -113,6 +113,10 @@ class A2CLSTM(BaseAlgorithm):
         (keeps ``ent_coef`` meaningful whatever the reward scale).
     :param reward_scale: rewards are multiplied by this before they are stored (the critic
         then learns scaled values); 1 keeps the env's units.
+    :param exploration_noise: probability that a collected action is replaced by a uniformly
+        random one — the paper's "random noise N to promote exploration (i.e., not sticking
+        to deterministic actions)" (§V-A). 0 (default) samples the policy only. The replaced
+        action is what the replay stores and the actor loss scores.
     :param max_grad_norm: clip the gradient norm of the actor group and of the critic group
         (separately) to this value; ``None`` disables clipping.
     :param stats_window_size: episodes averaged in the ``rollout/`` logs.
@@ -153,6 +157,7 @@ class A2CLSTM(BaseAlgorithm):
         vf_coef: float = 1.0,
         normalize_advantage: bool = True,
         reward_scale: float = 1.0,
+        exploration_noise: float = 0.0,
         max_grad_norm: float | None = 0.5,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -204,6 +209,7 @@ class A2CLSTM(BaseAlgorithm):
                 or not reward_scale > 0):
             raise ValueError(f"reward_scale: expected a number > 0, got {reward_scale!r}")
         self.reward_scale = float(reward_scale)
+        self.exploration_noise = _fraction("exploration_noise", exploration_noise)
         if max_grad_norm is not None and (isinstance(max_grad_norm, bool)
                                           or not isinstance(max_grad_norm, (int, float))
                                           or max_grad_norm <= 0):
@@ -221,6 +227,8 @@ class A2CLSTM(BaseAlgorithm):
         self.critic_lr_schedule = FloatSchedule(self.critic_learning_rate)
         self.set_random_seed(self.seed)
         self._segment_rng = np.random.default_rng(self.seed)
+        # Its own stream, so that turning the noise on does not change the segment draws.
+        self._noise_rng = np.random.default_rng(None if self.seed is None else self.seed + 1)
         self.policy = self.policy_class(self.observation_space, self.action_space,
                                         self.lr_schedule, **self.policy_kwargs)
         if not isinstance(self.policy, RecurrentActorCriticPolicy):
@@ -331,6 +339,10 @@ class A2CLSTM(BaseAlgorithm):
                                       device=self.device)
                 actions, _, _, new_states = self.policy(obs_tensor, states, starts)
             actions = actions.cpu().numpy()
+            if self.exploration_noise > 0 and isinstance(self.action_space, spaces.Discrete):
+                noisy = self._noise_rng.random(actions.shape[0]) < self.exploration_noise
+                actions = np.where(noisy, self._noise_rng.integers(
+                    0, self.action_space.n, size=actions.shape), actions)
             env_actions = actions
             if isinstance(self.action_space, spaces.Box):
                 env_actions = np.clip(actions, self.action_space.low, self.action_space.high)
