@@ -5,7 +5,8 @@ evaluation of the trained policy beside the baselines and the certified bound.
 
 Writes ``<out>/summary.md`` and ``summary.csv`` (every method on the same evaluation seeds),
 ``<out>/model.zip`` (the trained policy, loadable with ``uavsb3.A2CLSTM.load``) and
-``<out>/episode.gif`` (the first evaluation field under the trained policy). The run folder
+``<out>/episode.gif`` (the first evaluation field under the trained policy) with its last
+frame as ``episode_last.png``. The run folder
 with config.yml, TensorBoard logs and checkpoints is under ``runs/``.
 """
 
@@ -114,6 +115,7 @@ def _gif(config, seed, scheduler, path: Path, slots: int) -> None:
     tmp = path.with_suffix(".tmp.gif")
     imageio.mimsave(tmp, frames, duration=200, loop=0)
     tmp.replace(path)
+    imageio.imwrite(path.with_name("episode_last.png"), frames[-1])  # a still for the docs
 
 
 if __name__ == "__main__":
