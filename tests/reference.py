@@ -66,6 +66,17 @@ def reference_slot(cfg, row_col, battery, demand, slots, actions, rank):
             z[k] = d
             for u in who[:d]:
                 rewards[u] += rw.serve_scale * d
+    if rw.station_shaping:
+        stations = [(k // cols, k % cols) for k in range(rows * cols) if slots[k] > 0]
+
+        def phi(pos, bat):
+            if not stations:
+                return 0.0
+            dist = min(max(abs(pos[0] - sr), abs(pos[1] - sc)) for sr, sc in stations)
+            return -rw.station_shaping * (1 - bat / cfg.battery_kj) * dist
+
+        for u in range(U):
+            rewards[u] += phi(new_pos[u], min(new_b[u], cfg.battery_kj)) - phi(row_col[u], b[u])
     chargers = np.zeros(rows * cols, dtype=np.int64)
     for (rr, cc), n in taken.items():
         chargers[rr * cols + cc] = n

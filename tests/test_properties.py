@@ -34,7 +34,8 @@ def scenarios(draw):
         charge_kj=draw(st.sampled_from([0.5, 1.0, 2.0])),
         service_radius_m=draw(st.sampled_from([0.0, 25.0, 62.5])),
         obs_radius_m=112.5, horizon=draw(st.integers(1, 25)),
-        rewards=RewardConfig(fly=draw(st.sampled_from([0.0, 0.05]))))
+        rewards=RewardConfig(fly=draw(st.sampled_from([0.0, 0.05])),
+                             station_shaping=draw(st.sampled_from([0.0, 0.0, 0.5]))))
     seed = draw(st.integers(0, 2**31 - 1))
     # Biased toward CHARGE/SERVE so that contention for slots and cells actually happens.
     actions = draw(st.lists(st.lists(st.sampled_from([0, 1, 1, 2, 2, 3, 5, 7, 9, 10]),
@@ -78,7 +79,7 @@ def test_core_matches_the_reference_and_keeps_its_invariants(case):
 def test_service_rewards_sum_to_d_squared_over_satisfied_cells(case):
     cfg, seed, actions = case
     cfg = cfg.replace(rewards=dict(fly=0.0, off_grid=0.0, no_energy=0.0, charge=0.0,
-                                   charge_fail=0.0))
+                                   charge_fail=0.0, station_shaping=0.0))
     sim = UAVSim(cfg, 1)
     sim.reset(seeds=[seed])
     for a in actions:

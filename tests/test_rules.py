@@ -239,3 +239,24 @@ def test_turn_order_depends_on_the_seed_not_on_the_batch():
     batch.reset(seeds=[1, 7, 2])
     assert np.array_equal(alone.turn_rank()[0], batch.turn_rank()[1])
     assert not np.array_equal(batch.turn_rank()[0], batch.turn_rank()[1])
+
+
+def test_station_shaping_is_a_potential_difference_worked_by_hand():
+    # Station at (0, 0); UAV at (3, 3) with b = 100 (half): Phi = -w * 0.5 * 3.
+    w = 2.0
+    sim = hand_sim([(3, 3)], stations=[(0, 0, 1)], battery=0.5,
+                   rewards=dict(station_shaping=w))
+    res = step(sim, NW)  # to (2, 2), b = 99: Phi' = -2 * (101/200) * 2
+    assert res.rewards[0, 0] == pytest.approx(0.05 + (-w * 101 / 200 * 2) - (-w * 0.5 * 3))
+    res = step(sim, REST)
+    assert res.rewards[0, 0] == 0.0  # nothing changed, nothing paid
+    for _ in range(2):
+        step(sim, NW)
+    res = step(sim, CHARGE)  # on the station: distance 0, so only the charge reward
+    assert res.rewards[0, 0] == pytest.approx(1 - 97 / 200)
+
+
+def test_station_shaping_off_by_default_and_validated():
+    assert hand_sim([CENTRE]).config.rewards.station_shaping == 0.0
+    with pytest.raises(ValueError, match="rewards.station_shaping"):
+        hand_sim([CENTRE], rewards=dict(station_shaping=-1.0))

@@ -53,6 +53,13 @@ class RewardConfig:
         charging): an empty UAV earns 1, a nearly full one almost nothing, which is the
         paper's "reward according to b".
     :param charge_fail: penalty for CHARGE with a full battery, off a station or at a full one.
+    :param station_shaping: weight w of an optional potential-based shaping term (not in the
+        paper; 0 = off, the default). With ``Phi_u = -w (1 - b_u/b_max) dist_u``, ``dist_u``
+        the Chebyshev distance in cells from UAV u to the nearest station, each slot adds
+        ``Phi_u(after) - Phi_u(before)``: a low UAV is paid for closing in on a station and
+        for charging, and serving far from every station costs a little. It telescopes over
+        an episode, so it changes what is learnt first, not which schedules are best
+        (Ng et al., 1999); it never enters coverage or any metric.
     """
 
     serve_scale: float = 1.0
@@ -61,12 +68,14 @@ class RewardConfig:
     no_energy: float = -1.0
     charge: float = 1.0
     charge_fail: float = -0.5
+    station_shaping: float = 0.0
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             _check_number(f"rewards.{f.name}", getattr(self, f.name))
-        if self.serve_scale < 0:
-            _fail("rewards.serve_scale", "a number >= 0", self.serve_scale)
+        for name in ("serve_scale", "station_shaping"):
+            if getattr(self, name) < 0:
+                _fail(f"rewards.{name}", "a number >= 0", getattr(self, name))
 
 
 _DEMAND_KINDS = ("uniform", "clustered")

@@ -107,6 +107,8 @@ class UAVSim:
         self.t = np.zeros(E, dtype=np.int64)
         self.turn_key = np.zeros(E, dtype=np.uint64)
         self.needs_reset = np.ones(E, dtype=bool)
+        # Chebyshev distance of every cell to the nearest station (for rewards.station_shaping).
+        self.station_dist = np.zeros((E, n), dtype=np.float64)
         # Episode accumulators for the metrics of DESIGN §5.
         self.ssl_sum = np.zeros(E, dtype=np.float64)
         self.battery_ratio_sum = np.zeros(E, dtype=np.float64)
@@ -167,6 +169,7 @@ class UAVSim:
         else:
             self.battery[e] = float(cfg.initial_battery) * cfg.battery_kj
         self.turn_key[e] = np.uint64(rng.integers(0, 2**63, dtype=np.int64))
+        self.station_dist[e] = self._station_distance(self.slots[e])
         self.servers_last[e] = 0
         self.chargers_last[e] = 0
         self.t[e] = 0
@@ -175,6 +178,22 @@ class UAVSim:
         self.battery_ratio_sum[e] = 0.0
         self.action_counts[e] = 0
         self.fail_counts[e] = 0
+
+    def _station_distance(self, slots: np.ndarray) -> np.ndarray:
+        rows, cols = self.config.grid
+        stations = np.flatnonzero(slots)
+        if stations.size == 0:
+            return np.zeros(rows * cols)
+        r, c = np.divmod(np.arange(rows * cols), cols)
+        sr, sc = np.divmod(stations, cols)
+        cheb = np.maximum(np.abs(r[:, None] - sr[None, :]), np.abs(c[:, None] - sc[None, :]))
+        return cheb.min(axis=1).astype(np.float64)
+
+    def _shaping_potential(self, battery: np.ndarray, cell: np.ndarray) -> np.ndarray:
+        """Phi_u = -w (1 - b_u/b_max) dist_u (see RewardConfig.station_shaping)."""
+        dist = np.take_along_axis(self.station_dist, cell, axis=1)
+        return (-self.config.rewards.station_shaping
+                * (1.0 - battery / self.config.battery_kj) * dist)
 
     # ------------------------------------------------------------------ derived state
     @property
@@ -248,6 +267,9 @@ class UAVSim:
         np.minimum(b_new, cfg.battery_kj, out=b_new)
         self.battery = b_new
         self.row_col = np.where(moved[..., None], target, self.row_col)
+        if rw.station_shaping:
+            rewards = (rewards + self._shaping_potential(b_new, self.cell)
+                       - self._shaping_potential(b, cell))
         self.servers_last = n_servers
         self.chargers_last = self._count_per_cell(cell, charged)
         self.t += 1
