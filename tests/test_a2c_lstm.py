@@ -17,16 +17,6 @@ from uavsb3.envs.vec_env import make_vec_env
 SMALL = dict(lstm_hidden_size=8)
 
 
-@pytest.fixture(autouse=True, scope="module")
-def one_torch_thread():
-    # Batches here are tiny: one thread is several times faster than two, more so when the
-    # two cores are shared (see results/bench_train.md).
-    n = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(n)
-
-
 def small_env(n_uavs: int = 3, horizon: int = 30, n_envs: int = 2, seed: int = 0):
     config = ScenarioConfig.preset("paper-uniform", n_uavs=n_uavs, horizon=horizon)
     return make_vec_env(config, n_envs=n_envs, seed=seed)

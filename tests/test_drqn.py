@@ -20,15 +20,6 @@ from uavsb3.policies import DualEnergyCnnLstmPolicy
 SMALL = {"lstm_hidden_size": 16, "branch_features_dim": 16, "conv_channels": (4, 8)}
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_torch_thread():
-    # Tiny models: one intra-op thread is faster and avoids OpenMP spinning on a shared CPU.
-    n = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(n)
-
-
 def small_venv(horizon: int = 40, n_envs: int = 1, seed: int = 0):
     config = ScenarioConfig.preset("paper-uniform", n_uavs=4, horizon=horizon,
                                    initial_battery="random")

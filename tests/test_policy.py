@@ -25,16 +25,6 @@ ACT_SPACE = spaces.Discrete(11)
 H = 16  # small LSTM for the unit tests
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_torch_thread():
-    # These models are tiny: one intra-op thread is faster, and on a shared 2-core machine
-    # two spinning OpenMP threads slow training down by more than 10x (see docs/policies.md).
-    n = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(n)
-
-
 def make_policy(**kwargs) -> DualEnergyCnnLstmPolicy:
     th.manual_seed(0)
     kwargs = {"lstm_hidden_size": H, "branch_features_dim": 24, "ortho_init": False, **kwargs}

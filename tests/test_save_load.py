@@ -13,14 +13,6 @@ from uavsb3.training import atomic_save
 DUAL_SMALL = dict(lstm_hidden_size=8, branch_features_dim=8, conv_channels=(4, 4))
 
 
-@pytest.fixture(autouse=True, scope="module")
-def one_torch_thread():
-    n = th.get_num_threads()
-    th.set_num_threads(1)
-    yield
-    th.set_num_threads(n)
-
-
 def small_env(seed: int = 0):
     config = ScenarioConfig.preset("paper-uniform", n_uavs=3, horizon=30)
     return make_vec_env(config, n_envs=2, seed=seed)
