@@ -12,8 +12,11 @@ to). Everything runs in this one process, i.e. on one core.
 from __future__ import annotations
 
 import argparse
+import cProfile
+import io
 import os
 import platform
+import pstats
 import sys
 import time
 from pathlib import Path
@@ -86,6 +89,8 @@ def main(argv: list[str] | None = None) -> Path:
     p.add_argument("--seconds", type=float, default=1.5, help="time budget per measurement")
     p.add_argument("--preset", default="paper-uniform")
     p.add_argument("--out", type=Path, default=Path("results/bench_env.md"))
+    p.add_argument("--profile-uavs", type=int, default=40)
+    p.add_argument("--profile-envs", type=int, default=64)
     args = p.parse_args(argv)
     if args.seconds <= 0:
         p.error("--seconds must be > 0")
@@ -103,13 +108,36 @@ def main(argv: list[str] | None = None) -> Path:
             print(f"U={U:3d} n_envs={E:4d}  pettingzoo={pz:12,.0f}  supersuit={ss:12,.0f}  "
                   f"native={nat:12,.0f}  core={core:12,.0f}  native/supersuit={nat / ss:6.1f}x",
                   flush=True)
-    text = _report(rows, args)
+    text = _report(rows, args) + _profile(args.profile_uavs, args.profile_envs, args.preset)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = args.out.with_suffix(".tmp")
     tmp.write_text(text)
     tmp.replace(args.out)
     print(f"wrote {args.out}")
     return args.out
+
+
+def _profile(U: int, E: int, preset: str, slots: int = 200) -> str:
+    """Where the native VecEnv's time goes: cProfile over ``slots`` steps, top functions."""
+    venv = make_vec_env(ScenarioConfig.preset(preset, n_uavs=U), E, seed=0)
+    venv.reset()
+    actions = np.random.default_rng(1).integers(0, 11, size=(slots, venv.num_envs))
+    prof = cProfile.Profile()
+    prof.enable()
+    for a in actions:
+        venv.step_async(a)
+        venv.step_wait()
+    prof.disable()
+    stats = pstats.Stats(prof, stream=io.StringIO())
+    total = sum(v[2] for v in stats.stats.values())  # own time of every function
+    rows = sorted(stats.stats.items(), key=lambda kv: -kv[1][2])[:10]
+    lines = [f"## Where the native VecEnv's time goes (cProfile, U = {U}, n_envs = {E}, "
+             f"{slots} slots, top 10 by own time)", "",
+             "| own time per slot (ms) | share | function |", "|---:|---:|---|"]
+    for (file, line, name), (_, _, tottime, _, _) in rows:
+        where = f"{Path(file).name}:{line}({name})" if line else name
+        lines.append(f"| {1e3 * tottime / slots:.3f} | {tottime / total:.0%} | `{where}` |")
+    return "\n".join(lines) + "\n"
 
 
 def _fmt(x: float) -> str:
