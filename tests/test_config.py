@@ -26,7 +26,7 @@ def test_preset_yaml_and_keywords_build_the_same_object(tmp_path):
 def test_yaml_round_trip_keeps_every_field(tmp_path):
     cfg = ScenarioConfig(grid=(4, 5), n_uavs=2, demand=np.arange(20).reshape(4, 5) % 3,
                          stations=[(0, 0, 2), (3, 4, 1)], initial_positions=[(1, 1), (2, 2)],
-                         initial_battery=0.5, rewards=RewardConfig(fly=0.1))
+                         initial_battery=(0.25, 0.75), rewards=RewardConfig(fly=0.1))
     path = tmp_path / "c.yml"
     cfg.to_yaml(path)
     assert ScenarioConfig.from_yaml(path) == cfg
@@ -67,6 +67,7 @@ BAD_FIELDS = [
     ("battery_kj", 0.0),
     ("initial_positions", "corner"), ("initial_positions", [(0, 0)]),
     ("initial_battery", "half"), ("initial_battery", 1.5), ("initial_battery", -0.1),
+    ("initial_battery", (0.5, 0.2)), ("initial_battery", (0.0, 1.5)), ("initial_battery", (0.1,)),
     ("serve_kj", 0.0), ("fly_kj", -1.0), ("charge_kj", 0.0), ("charge_kj", 500.0),
     ("service_radius_m", -1.0), ("obs_radius_m", 10.0),
     ("horizon", 0), ("horizon", 10.5),

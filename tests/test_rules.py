@@ -260,3 +260,10 @@ def test_station_shaping_off_by_default_and_validated():
     assert hand_sim([CENTRE]).config.rewards.station_shaping == 0.0
     with pytest.raises(ValueError, match="rewards.station_shaping"):
         hand_sim([CENTRE], rewards=dict(station_shaping=-1.0))
+
+
+def test_initial_battery_range_draws_uniformly_inside_it():
+    sim = hand_sim([CENTRE] * 200, battery=(0.0, 0.2))
+    b = sim.battery[0]
+    assert b.min() >= 0.0 and b.max() <= 40.0 and b.std() > 5.0
+    assert sim.config.battery_range() == (0.0, 0.2)

@@ -355,7 +355,9 @@ def _resolve_field(config: ScenarioConfig, seed: int | None,
         slots_total = sum(s for _, _, s in config.stations)
     else:
         slots_total = config.n_stations * config.slots[1]  # every station at its most slots
-    if config.initial_battery in ("full", "random"):
+    if isinstance(config.initial_battery, tuple):
+        battery = np.full(U, config.initial_battery[1] * b_max)  # the most it can draw
+    elif config.initial_battery in ("full", "random"):
         battery = np.full(U, b_max)  # "random" draws from [0.5, 1)·b_max: b_max caps it
     else:
         battery = np.full(U, float(config.initial_battery) * b_max)  # as the sim computes it

@@ -99,7 +99,9 @@ class ScenarioConfig:
     :param slots: inclusive ``(lo, hi)`` range of slots drawn per placed station.
     :param battery_kj: battery capacity b_max.
     :param initial_positions: ``"random"`` or one ``(row, col)`` per UAV.
-    :param initial_battery: ``"full"``, ``"random"`` (uniform in [0.5, 1] b_max) or a fraction.
+    :param initial_battery: ``"full"``, ``"random"`` (uniform in [0.5, 1] b_max), a fraction,
+        or a pair ``(lo, hi)`` of fractions (uniform in [lo, hi] b_max; e.g. ``(0, 1)`` to
+        train on every battery level from the first slot on).
     :param serve_kj: energy of one SERVE slot.
     :param fly_kj: energy of one FLY slot.
     :param charge_kj: charging rate k_u per slot.
@@ -219,9 +221,30 @@ class ScenarioConfig:
         value = self.initial_battery
         if isinstance(value, str):
             if value not in ("full", "random"):
-                _fail("initial_battery", "'full', 'random' or a fraction in [0, 1]", value)
+                _fail("initial_battery", "'full', 'random', a fraction in [0, 1] or a pair "
+                      "(lo, hi) of fractions", value)
+            return
+        if isinstance(value, (tuple, list)):
+            if len(value) != 2:
+                _fail("initial_battery", "a pair (lo, hi) of fractions in [0, 1]", value)
+            for i, v in enumerate(value):
+                _check_number(f"initial_battery[{i}]", v, 0, 1)
+            if value[0] > value[1]:
+                _fail("initial_battery", "lo <= hi", value)
+            object.__setattr__(self, "initial_battery", (float(value[0]), float(value[1])))
             return
         _check_number("initial_battery", value, 0, 1)
+
+    def battery_range(self) -> tuple[float, float]:
+        """``(lo, hi)`` fractions of b_max that initial batteries are drawn from."""
+        value = self.initial_battery
+        if value == "full":
+            return 1.0, 1.0
+        if value == "random":
+            return 0.5, 1.0
+        if isinstance(value, tuple):
+            return value
+        return float(value), float(value)
 
     # ------------------------------------------------------------------ derived values
     @property
@@ -250,7 +273,7 @@ class ScenarioConfig:
         data = dict(_known_keys(cls, data, "ScenarioConfig"))
         if "preset" in data:
             raise ValueError("preset: use ScenarioConfig.preset(name, **overrides)")
-        for key in ("grid", "slots"):
+        for key in ("grid", "slots", "initial_battery"):
             if isinstance(data.get(key), list):
                 data[key] = tuple(data[key])
         if isinstance(data.get("stations"), list):

@@ -164,8 +164,9 @@ class UAVSim:
             self.row_col[e] = np.asarray(cfg.initial_positions, dtype=np.int64)
         if cfg.initial_battery == "full":
             self.battery[e] = cfg.battery_kj
-        elif cfg.initial_battery == "random":
-            self.battery[e] = rng.uniform(0.5, 1.0, size=self.n_uavs) * cfg.battery_kj
+        elif cfg.initial_battery == "random" or isinstance(cfg.initial_battery, tuple):
+            lo, hi = cfg.battery_range()
+            self.battery[e] = rng.uniform(lo, hi, size=self.n_uavs) * cfg.battery_kj
         else:
             self.battery[e] = float(cfg.initial_battery) * cfg.battery_kj
         self.turn_key[e] = np.uint64(rng.integers(0, 2**63, dtype=np.int64))
