@@ -131,7 +131,7 @@ def _profile(U: int, E: int, preset: str, slots: int = 200) -> str:
     stats = pstats.Stats(prof, stream=io.StringIO())
     total = sum(v[2] for v in stats.stats.values())  # own time of every function
     rows = sorted(stats.stats.items(), key=lambda kv: -kv[1][2])[:10]
-    lines = [f"## Where the native VecEnv's time goes (cProfile, U = {U}, n_envs = {E}, "
+    lines = ["", f"## Where the native VecEnv's time goes (cProfile, U = {U}, n_envs = {E}, "
              f"{slots} slots, top 10 by own time)", "",
              "| own time per slot (ms) | share | function |", "|---:|---:|---|"]
     for (file, line, name), (_, _, tottime, _, _) in rows:
