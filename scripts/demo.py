@@ -25,7 +25,7 @@ import numpy as np
 from uavsb3 import ScenarioConfig
 from uavsb3.bound import coverage_upper_bound
 from uavsb3.core import UAVSim
-from uavsb3.envs.render import render_rgb
+from uavsb3.envs.render import write_episode_gif
 from uavsb3.evaluation import evaluate, parse_seeds
 from uavsb3.schedulers import SB3Scheduler, make_scheduler
 from uavsb3.training import train
@@ -108,13 +108,7 @@ def _gif(config, seed, scheduler, path: Path, slots: int) -> None:
     sim = UAVSim(config, 1)
     sim.reset(seeds=[seed])
     scheduler.reset(1, [seed], config)
-    frames = [render_rgb(sim)]
-    for _ in range(min(slots, config.horizon)):
-        sim.step(scheduler.act(sim.observe(), sim))
-        frames.append(render_rgb(sim))
-    tmp = path.with_suffix(".tmp.gif")
-    imageio.mimsave(tmp, frames, duration=200, loop=0)
-    tmp.replace(path)
+    frames = write_episode_gif(sim, lambda obs: scheduler.act(obs, sim), path, slots)
     imageio.imwrite(path.with_name("episode_last.png"), frames[-1])  # a still for the docs
 
 

@@ -9,12 +9,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import imageio.v2 as imageio
 import numpy as np
 
 from uavsb3 import ScenarioConfig
 from uavsb3.core import UAVSim
-from uavsb3.envs.render import render_ansi, render_rgb
+from uavsb3.envs.render import render_ansi, write_episode_gif
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -37,16 +36,8 @@ def main(argv: list[str] | None = None) -> Path:
     config = ScenarioConfig.preset(args.preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)
     sim = UAVSim(config, n_envs=1)
     sim.reset(seeds=[args.seed])
-    act = _scheduler(args.scheduler, sim, args.seed)
-    frames = [render_rgb(sim)]
-    for t in range(min(args.slots, config.horizon)):
-        sim.step(act(sim.observe()))
-        if (t + 1) % args.every == 0:
-            frames.append(render_rgb(sim))
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix(".tmp.gif")
-    imageio.mimsave(tmp, frames, duration=1000.0 / args.fps, loop=0)
-    tmp.replace(args.out)  # a failed write never destroys an earlier GIF
+    frames = write_episode_gif(sim, _scheduler(args.scheduler, sim, args.seed), args.out,
+                       args.slots, every=args.every, fps=args.fps)
     if args.ansi:
         print(render_ansi(sim))
     print(f"wrote {args.out} ({len(frames)} frames)")

@@ -76,3 +76,16 @@ def test_render_rgb_and_ansi():
     text = env.render()
     assert "t=0/40" in text and text.count("\n") == 11
     assert small().render() is None
+
+
+def test_episode_gif_is_written_atomically(tmp_path):
+    from uavsb3.core import UAVSim
+    from uavsb3.envs.render import write_episode_gif
+
+    sim = UAVSim(ScenarioConfig(n_uavs=2, horizon=10), 1)
+    sim.reset(seeds=[0])
+    path = tmp_path / "ep.gif"
+    frames = write_episode_gif(sim, lambda obs: np.ones((1, 2), dtype=int), path, slots=4,
+                               every=2)
+    assert len(frames) == 3 and path.stat().st_size > 0 and int(sim.t[0]) == 4
+    assert not list(tmp_path.glob("*.tmp.gif"))

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from pathlib import Path
+
 import numpy as np
 
 from uavsb3.core.sim import UAVSim
 
-__all__ = ["render_ansi", "render_rgb"]
+__all__ = ["render_ansi", "render_rgb", "write_episode_gif"]
 
 
 def render_ansi(sim: UAVSim, e: int = 0) -> str:
@@ -80,3 +83,22 @@ def render_rgb(sim: UAVSim, e: int = 0, dpi: int = 80) -> np.ndarray:
     fig.colorbar(sm, cax=cax).set_label("UAV battery / b_max", fontsize=8)
     fig.canvas.draw()
     return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
+def write_episode_gif(sim: UAVSim, act: Callable[[np.ndarray], np.ndarray], path: Path,
+                      slots: int, every: int = 1, fps: float = 5.0) -> list[np.ndarray]:
+    """Play ``slots`` slots of env 0 of a freshly reset ``sim`` with ``act(obs) -> actions``,
+    write every ``every``-th frame to a GIF at ``path`` (atomically) and return the frames."""
+    import imageio.v2 as imageio
+
+    frames = [render_rgb(sim)]
+    for t in range(min(slots, sim.config.horizon)):
+        sim.step(act(sim.observe()))
+        if (t + 1) % every == 0:
+            frames.append(render_rgb(sim))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.gif")
+    imageio.mimsave(tmp, frames, duration=1000.0 / fps, loop=0)
+    tmp.replace(path)  # a failed write never destroys an earlier GIF
+    return frames
+
