@@ -27,3 +27,18 @@ def hand_sim(positions, demand=None, stations=((0, 0, 2),), grid=(7, 7), battery
 
 
 SILENT = RewardConfig(fly=0.0, off_grid=0.0, no_energy=0.0, charge=0.0, charge_fail=0.0)
+
+
+def assert_same_rollout(model, loaded, venv, steps: int = 5):
+    """Step ``venv`` with ``model``'s greedy actions and assert that ``loaded`` gives the same
+    actions and recurrent states for the same observations; return the final state."""
+    obs = venv.reset()
+    state, start = None, np.ones(venv.num_envs, dtype=bool)
+    for _ in range(steps):
+        a1, s1 = model.predict(obs, state=state, episode_start=start, deterministic=True)
+        a2, s2 = loaded.predict(obs, state=state, episode_start=start, deterministic=True)
+        assert np.array_equal(a1, a2)
+        assert np.array_equal(s1[0], s2[0]) and np.array_equal(s1[1], s2[1])
+        obs, _, start, _ = venv.step(a1)
+        state = s1
+    return state

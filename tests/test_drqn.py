@@ -7,6 +7,7 @@ import csv
 import numpy as np
 import pytest
 import torch as th
+from helpers import assert_same_rollout
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import configure
 
@@ -271,15 +272,7 @@ def test_save_load_round_trip(tmp_path):
     assert isinstance(loaded.policy, DualEnergyQPolicy)
     assert loaded.policy.low_energy_threshold == 0.55
     assert (loaded.segment_length, loaded.burn_in, loaded.double_q) == (10, 4, True)
-    obs = venv.reset()
-    state, start = None, np.ones(venv.num_envs, dtype=bool)
-    for _ in range(5):
-        a1, s1 = model.predict(obs, state=state, episode_start=start, deterministic=True)
-        a2, s2 = loaded.predict(obs, state=state, episode_start=start, deterministic=True)
-        assert np.array_equal(a1, a2)
-        assert np.array_equal(s1[0], s2[0]) and np.array_equal(s1[1], s2[1])
-        obs, _, start, _ = venv.step(a1)
-        state = s1
+    assert_same_rollout(model, loaded, venv)
     for a, b in zip(model.policy.q_net_target.parameters(),
                     loaded.policy.q_net_target.parameters(), strict=True):
         assert th.equal(a, b)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch as th
 from gymnasium import spaces
+from helpers import assert_same_rollout
 from sb3_contrib import RecurrentPPO
 from sb3_contrib.common.recurrent.type_aliases import RNNStates
 
@@ -234,15 +235,7 @@ def test_recurrent_ppo_trains_and_round_trips(tmp_path):
     assert loaded.policy.low_energy_threshold == 0.6
     assert loaded.policy.features_extractor.low_energy_threshold == 0.6
     # Identical observations and states give identical actions and states, along a rollout.
-    obs = venv.reset()
-    state, start = None, np.ones(venv.num_envs, dtype=bool)
-    for _ in range(5):
-        a1, s1 = model.predict(obs, state=state, episode_start=start, deterministic=True)
-        a2, s2 = loaded.predict(obs, state=state, episode_start=start, deterministic=True)
-        assert np.array_equal(a1, a2)
-        assert np.array_equal(s1[0], s2[0]) and np.array_equal(s1[1], s2[1])
-        obs, _, start, _ = venv.step(a1)
-        state = s1
+    state = assert_same_rollout(model, loaded, venv)
     assert np.abs(state[0]).sum() > 0
 
 
