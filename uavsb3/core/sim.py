@@ -330,13 +330,17 @@ class UAVSim:
         return np.bincount(idx, minlength=self.n_envs * n).reshape(self.n_envs, n)
 
     # ------------------------------------------------------------------ observation
-    def remaining_demand(self) -> np.ndarray:
-        """``(E, n_cells)`` d'_a = max(0, d_a - servers of a in the last slot)."""
-        return np.maximum(0, self.demand - self.servers_last)
+    def remaining_demand(self, e: int | None = None) -> np.ndarray:
+        """``(E, n_cells)`` d'_a = max(0, d_a - servers of a in the last slot); ``(n_cells,)``
+        of env ``e`` alone when ``e`` is given."""
+        rows = slice(None) if e is None else e
+        return np.maximum(0, self.demand[rows] - self.servers_last[rows])
 
-    def free_slots(self) -> np.ndarray:
-        """``(E, n_cells)`` l'_m = slots - UAVs that charged there in the last slot."""
-        return self.slots - self.chargers_last
+    def free_slots(self, e: int | None = None) -> np.ndarray:
+        """``(E, n_cells)`` l'_m = slots - UAVs that charged there in the last slot; ``(n_cells,)``
+        of env ``e`` alone when ``e`` is given."""
+        rows = slice(None) if e is None else e
+        return self.slots[rows] - self.chargers_last[rows]
 
     def observe(self) -> np.ndarray:
         """``(E, U, C, W, W)`` float32 observations (DESIGN §4)."""
@@ -381,8 +385,8 @@ class UAVSim:
             "row_col": self.row_col[e].copy(),
             "battery_kj": self.battery[e].copy(),
             "demand": self.demand[e].copy(),
-            "remaining_demand": self.remaining_demand()[e],
+            "remaining_demand": self.remaining_demand(e),
             "slots": self.slots[e].copy(),
-            "free_slots": self.free_slots()[e],
+            "free_slots": self.free_slots(e),
             "t": int(self.t[e]),
         }

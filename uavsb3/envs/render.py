@@ -15,8 +15,8 @@ __all__ = ["render_ansi", "render_rgb", "write_episode_gif"]
 def render_ansi(sim: UAVSim, e: int = 0) -> str:
     """Text grid: remaining demand digits, ``S<free>`` on stations, ``[n]`` UAVs in a cell."""
     rows, cols = sim.config.grid
-    rem = sim.remaining_demand()[e].reshape(rows, cols)
-    free = sim.free_slots()[e].reshape(rows, cols)
+    rem = sim.remaining_demand(e).reshape(rows, cols)
+    free = sim.free_slots(e).reshape(rows, cols)
     slots = sim.slots[e].reshape(rows, cols)
     count = np.bincount(sim.cell[e], minlength=rows * cols).reshape(rows, cols)
     lines = [f"t={int(sim.t[e])}/{sim.config.horizon}  "
@@ -44,7 +44,7 @@ def render_rgb(sim: UAVSim, e: int = 0, dpi: int = 80) -> np.ndarray:
     cfg = sim.config
     rows, cols = cfg.grid
     demand = sim.demand[e].reshape(rows, cols)
-    rem = sim.remaining_demand()[e].reshape(rows, cols)
+    rem = sim.remaining_demand(e).reshape(rows, cols)
     fig = plt.Figure(figsize=(6.8, 6.0), dpi=dpi)
     FigureCanvasAgg(fig)
     ax = fig.add_axes((0.02, 0.02, 0.8, 0.9))
@@ -54,7 +54,7 @@ def render_rgb(sim: UAVSim, e: int = 0, dpi: int = 80) -> np.ndarray:
     # Cells whose demand is fully met this slot are hatched so "served" reads at a glance.
     for r, c in zip(*np.nonzero((demand > 0) & (rem == 0))):
         ax.add_patch(Rectangle((c, r), 1, 1, fill=False, hatch="//", ec="tab:green", lw=0))
-    slots, free = sim.slots[e].reshape(rows, cols), sim.free_slots()[e].reshape(rows, cols)
+    slots, free = sim.slots[e].reshape(rows, cols), sim.free_slots(e).reshape(rows, cols)
     for r, c in zip(*np.nonzero(slots)):
         ax.add_patch(Rectangle((c + 0.1, r + 0.1), 0.8, 0.8, fill=False, ec="tab:blue", lw=2))
         ax.text(c + 0.5, r + 0.55, f"{free[r, c]}/{slots[r, c]}", ha="center", va="center",
