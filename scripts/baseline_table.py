@@ -14,7 +14,6 @@ Run from the repository root:
 from __future__ import annotations
 
 import argparse
-import csv
 import importlib.util
 import platform
 import shlex
@@ -27,6 +26,7 @@ import numpy as np
 
 from uavsb3 import ScenarioConfig
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
+from uavsb3.io import atomic_write_csv, atomic_write_text
 from uavsb3.schedulers import make_scheduler
 
 SCHEDULERS = ("epg", "greedy", "random", "serve")
@@ -110,11 +110,8 @@ def main(argv: list[str] | None = None) -> int:
     rows.sort(key=lambda r: (args.presets.index(r["preset"]), r["n_uavs"],
                              args.schedulers.index(r["scheduler"])))
 
-    with open(args.out / "baselines.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    (args.out / "baselines.md").write_text(_markdown(rows, args, command, total))
+    atomic_write_csv(args.out / "baselines.csv", rows)
+    atomic_write_text(args.out / "baselines.md", _markdown(rows, args, command, total))
     print(f"wrote {args.out / 'baselines.csv'} and {args.out / 'baselines.md'} "
           f"({total:.0f} s)")
     return 0

@@ -25,6 +25,7 @@ import numpy as np
 
 from uavsb3 import ScenarioConfig, make_vec_env, parallel_env
 from uavsb3.core import UAVSim
+from uavsb3.io import atomic_write_text
 
 
 def _timed(step_once, budget_s: float, steps_per_call: int) -> float:
@@ -109,10 +110,7 @@ def main(argv: list[str] | None = None) -> Path:
                   f"native={nat:12,.0f}  core={core:12,.0f}  native/supersuit={nat / ss:6.1f}x",
                   flush=True)
     text = _report(rows, args) + _profile(args.profile_uavs, args.profile_envs, args.preset)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix(".tmp")
-    tmp.write_text(text)
-    tmp.replace(args.out)
+    atomic_write_text(args.out, text)
     print(f"wrote {args.out}")
     return args.out
 

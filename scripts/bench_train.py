@@ -25,6 +25,7 @@ import torch as th
 
 from uavsb3.config import ScenarioConfig
 from uavsb3.envs.vec_env import make_vec_env
+from uavsb3.io import atomic_write_text
 from uavsb3.training import build_model, load_hyperparams
 
 PAPER_UAV_STEPS = 100 * 1000 * 12
@@ -165,8 +166,7 @@ def main(argv: list[str] | None = None) -> int:
         profile,
         "",
     ]
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text("\n".join(md))
+    atomic_write_text(args.out, "\n".join(md))
     print("\n".join(md))
     return 0
 

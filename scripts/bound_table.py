@@ -13,7 +13,6 @@ solve times of the F(n) tables. Run from the repository root:
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import platform
 import sys
@@ -25,6 +24,7 @@ import numpy as np
 from uavsb3 import ScenarioConfig
 from uavsb3.bound import _QUICK_SECONDS, _solve_f, coverage_upper_bound, max_satisfied_demand
 from uavsb3.core.sim import UAVSim
+from uavsb3.io import atomic_write_csv, atomic_write_text
 
 UAVS = (4, 12, 24, 40)
 RATES = (0.5, 1.0, 2.0)
@@ -100,10 +100,7 @@ def main(argv: list[str] | None = None) -> None:
     total = time.perf_counter() - start
     rows.sort(key=lambda r: (PRESETS.index(r["preset"]), r["n_uavs"], r["charge_kj"]))
 
-    with open(args.out / "bounds.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    atomic_write_csv(args.out / "bounds.csv", rows)
 
     cmd = "python scripts/bound_table.py" + (
         "" if args.seeds == list(range(5)) else " --seeds " + " ".join(map(str, args.seeds))) + (
@@ -152,7 +149,7 @@ def main(argv: list[str] | None = None) -> None:
     else:
         md += ["", "| preset | map | bound s |", "|---|---|---|"]
         md += [f"| {t['preset']} | {t['map']} | {t['bound_seconds']:.1f} |" for t in timings]
-    (args.out / "bounds.md").write_text("\n".join(md) + "\n")
+    atomic_write_text(args.out / "bounds.md", "\n".join(md) + "\n")
     print("\n".join(md))
 
 

@@ -13,8 +13,6 @@ with config.yml, TensorBoard logs and checkpoints is under ``runs/``.
 from __future__ import annotations
 
 import argparse
-import csv
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -27,6 +25,7 @@ from uavsb3.bound import coverage_upper_bound
 from uavsb3.core import UAVSim
 from uavsb3.envs.render import write_episode_gif
 from uavsb3.evaluation import evaluate, parse_seeds
+from uavsb3.io import atomic_path, atomic_write_bytes, atomic_write_csv, atomic_write_text
 from uavsb3.schedulers import SB3Scheduler, make_scheduler
 from uavsb3.training import train
 
@@ -56,8 +55,7 @@ def main(argv: list[str] | None = None) -> Path:
                 argv=["scripts/demo.py", *(argv if argv is not None else sys.argv[1:])])
     train_s = time.perf_counter() - start
     model_zip = args.out / "model.zip"
-    shutil.copyfile(run / "model.zip", model_zip.with_suffix(".tmp"))
-    model_zip.with_suffix(".tmp").replace(model_zip)
+    atomic_write_bytes(model_zip, (run / "model.zip").read_bytes())
 
     policy = SB3Scheduler.load(model_zip, algo="a2c_lstm", deterministic=False)
     methods = {"A2C-LSTM (this run)": policy, **{name: make_scheduler(name) for name in
@@ -80,10 +78,7 @@ def main(argv: list[str] | None = None) -> Path:
 
 
 def _write(args, config, seeds, rows, bound, run, train_s) -> None:
-    with open(args.out / "summary.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    atomic_write_csv(args.out / "summary.csv", rows)
     cmd = "python scripts/demo.py " + " ".join(sys.argv[1:])
     lines = [
         f"# Demo: {args.preset}, U = {config.n_uavs}, k = {config.charge_kj} kJ/slot",
@@ -101,7 +96,7 @@ def _write(args, config, seeds, rows, bound, run, train_s) -> None:
         f"| certified upper bound (mean over the seeds) | {bound:.3f} | | |",
         "",
     ]
-    (args.out / "summary.md").write_text("\n".join(lines))
+    atomic_write_text(args.out / "summary.md", "\n".join(lines))
 
 
 def _gif(config, seed, scheduler, path: Path, slots: int) -> None:
@@ -109,7 +104,8 @@ def _gif(config, seed, scheduler, path: Path, slots: int) -> None:
     sim.reset(seeds=[seed])
     scheduler.reset(1, [seed], config)
     frames = write_episode_gif(sim, lambda obs: scheduler.act(obs, sim), path, slots)
-    imageio.imwrite(path.with_name("episode_last.png"), frames[-1])  # a still for the docs
+    with atomic_path(path.with_name("episode_last.png")) as tmp:  # a still for the docs
+        imageio.imwrite(tmp, frames[-1], format="PNG")
 
 
 if __name__ == "__main__":

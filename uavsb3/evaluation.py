@@ -11,7 +11,6 @@ are batched.
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +21,7 @@ from scipy import stats
 
 from uavsb3.config import ScenarioConfig
 from uavsb3.core.sim import UAVSim
+from uavsb3.io import atomic_write_csv
 from uavsb3.schedulers.base import Scheduler
 
 __all__ = ["evaluate", "EvaluationResult", "EpisodeRecord", "mean_ci", "METRICS",
@@ -114,18 +114,12 @@ class EvaluationResult:
 
     def to_csv(self, path: str | Path) -> Path:
         """Write the per-episode rows (with the scheduler and key scenario fields)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         extra = {"scheduler": self.scheduler, "n_uavs": self.config.n_uavs,
                  "charge_kj": self.config.charge_kj, "horizon": self.config.horizon,
                  "demand": self.config.demand if isinstance(self.config.demand, str)
                  else "array"}
         rows = [{**extra, **row} for row in self.rows()]
-        with open(path, "w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
-        return path
+        return atomic_write_csv(path, rows)
 
 
 def parse_seeds(spec: str | int | Sequence[int]) -> list[int]:

@@ -13,10 +13,8 @@ import contextlib
 import copy
 import datetime as _dt
 import inspect
-import os
 import platform
 import sys
-import tempfile
 import time
 from collections.abc import Sequence
 from importlib import resources
@@ -28,6 +26,7 @@ import yaml
 from stable_baselines3.common.callbacks import CheckpointCallback
 
 from uavsb3.config import ScenarioConfig
+from uavsb3.io import atomic_save_model, atomic_write_yaml
 
 __all__ = ["ALGOS", "train", "load_hyperparams", "parse_set", "apply_sets", "build_model",
            "atomic_save", "AtomicCheckpointCallback", "evaluate_coverage", "run_dir_name"]
@@ -155,23 +154,9 @@ def build_model(algo: str, venv: Any, hyperparams: dict[str, Any], seed: int | N
 
 # ---------------------------------------------------------------------- saving
 def atomic_save(model: Any, path: str | Path) -> Path:
-    """``model.save`` to a temporary file in the same folder, then ``os.replace`` it onto
-    ``path``: a crash mid-save never destroys the last good file."""
-    path = Path(path)
-    if path.suffix != ".zip":
-        path = path.with_name(path.name + ".zip")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            model.save(fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    """``model.save`` through :func:`uavsb3.io.atomic_save_model` (temporary file in the same
+    folder, fsync, ``os.replace``): a crash mid-save never destroys the last good file."""
+    return atomic_save_model(model, path)
 
 
 class AtomicCheckpointCallback(CheckpointCallback):
@@ -326,7 +311,7 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         "started": _dt.datetime.now().isoformat(timespec="seconds"),
         "scenario": config.to_dict(), "hyperparams": _plain(hp), "versions": _versions(),
     }
-    (run / "config.yml").write_text(yaml.safe_dump(record, sort_keys=False))
+    atomic_write_yaml(run / "config.yml", record)
 
     if checkpoint_freq is None:
         checkpoint_freq = max(timesteps // 10, venv.num_envs)
@@ -344,9 +329,9 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
                "uav_steps_per_s": round(model.num_timesteps / wall, 1),
                "n_updates": int(getattr(model, "_n_updates", 0)),
                "finished": _dt.datetime.now().isoformat(timespec="seconds")}
-    (run / "summary.yml").write_text(yaml.safe_dump(summary, sort_keys=False))
+    atomic_write_yaml(run / "summary.yml", summary)
     if eval_seeds:
         results = evaluate_coverage(model, config, eval_seeds)
-        (run / "eval.yml").write_text(yaml.safe_dump(results, sort_keys=False))
+        atomic_write_yaml(run / "eval.yml", results)
     venv.close()
     return run

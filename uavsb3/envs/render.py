@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from uavsb3.core.sim import UAVSim
+from uavsb3.io import atomic_path
 
 __all__ = ["render_ansi", "render_rgb", "write_episode_gif"]
 
@@ -96,9 +97,7 @@ def write_episode_gif(sim: UAVSim, act: Callable[[np.ndarray], np.ndarray], path
         sim.step(act(sim.observe()))
         if (t + 1) % every == 0:
             frames.append(render_rgb(sim))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp.gif")
-    imageio.mimsave(tmp, frames, duration=1000.0 / fps, loop=0)
-    tmp.replace(path)  # a failed write never destroys an earlier GIF
+    with atomic_path(path) as tmp:  # a failed write never destroys an earlier GIF
+        imageio.mimsave(tmp, frames, format="GIF", duration=1000.0 / fps, loop=0)
     return frames
 
