@@ -35,7 +35,8 @@ def test_infos_carry_battery_position_ssl_and_final_metrics():
     env = parallel_env(ScenarioConfig(n_uavs=2, horizon=2))
     env.reset(seed=3)
     _, _, _, trunc, infos = env.step({"uav_0": 1, "uav_1": 0})
-    assert set(infos["uav_0"]) == {"battery_kj", "position", "ssl"} and not any(trunc.values())
+    assert set(infos["uav_0"]) == {"battery_kj", "position", "ssl", "action_mask"}
+    assert not any(trunc.values())
     assert infos["uav_1"]["battery_kj"] == 200.0
     _, _, term, trunc, infos = env.step({"uav_0": 1, "uav_1": 0})
     assert all(trunc.values()) and not any(term.values()) and env.agents == []

@@ -13,14 +13,14 @@ def _run(venv, actions):
     out = [venv.reset()]
     for a in actions:
         venv.step_async(a)
-        out.append(venv.step_wait())
+        out.append((*venv.step_wait(), np.stack(venv.env_method("action_masks"))))
     return out
 
 
 def _same_infos(ia, ib):
     assert set(ia) == set(ib)
     for k in ia:
-        if k == "terminal_observation":
+        if k in ("terminal_observation", "action_mask"):
             assert np.array_equal(ia[k], ib[k])
         else:
             assert ia[k] == ib[k], k
@@ -36,8 +36,9 @@ def test_native_and_supersuit_are_identical(preset):
     assert np.array_equal(native[0], ss[0])
     n_done = 0
     for a, b in zip(native[1:], ss[1:]):
-        obs_a, rew_a, done_a, info_a = a
-        obs_b, rew_b, done_b, info_b = b
+        obs_a, rew_a, done_a, info_a, masks_a = a
+        obs_b, rew_b, done_b, info_b, masks_b = b
+        assert np.array_equal(masks_a, masks_b) and masks_a.shape == (n_envs * 3, 11)
         assert np.array_equal(obs_a, obs_b)
         assert np.array_equal(rew_a, rew_b) and rew_a.dtype == rew_b.dtype
         assert np.array_equal(done_a, done_b)

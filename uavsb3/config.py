@@ -60,6 +60,15 @@ class RewardConfig:
         for charging, and serving far from every station costs a little. It telescopes over
         an episode, so it changes what is learnt first, not which schedules are best
         (Ng et al., 1999); it never enters coverage or any metric.
+    :param energy_potential: lambda of a potential-based energy term (not in the paper; 0 =
+        off, the default): with ``Phi_u = lambda b_u / b_max`` each slot adds
+        ``shaping_gamma Phi_u(after) - Phi_u(before)``, so a charged kilojoule is paid
+        ``lambda / b_max`` the slot it is charged and a spent one costs as much the slot it is
+        spent, instead of its worth arriving hundreds of slots later through the return.
+        With ``shaping_gamma`` equal to the learner's discount it is exactly policy-invariant
+        (Ng et al., 1999). How lambda is chosen: ``docs/a2c_lstm.md``.
+    :param shaping_gamma: the gamma of ``energy_potential``'s ``gamma Phi' - Phi`` (set it to
+        the learner's discount factor); 1 gives the undiscounted difference.
     """
 
     serve_scale: float = 1.0
@@ -69,13 +78,23 @@ class RewardConfig:
     charge: float = 1.0
     charge_fail: float = -0.5
     station_shaping: float = 0.0
+    energy_potential: float = 0.0
+    shaping_gamma: float = 1.0
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             _check_number(f"rewards.{f.name}", getattr(self, f.name))
-        for name in ("serve_scale", "station_shaping"):
+        for name in ("serve_scale", "station_shaping", "energy_potential"):
             if getattr(self, name) < 0:
                 _fail(f"rewards.{name}", "a number >= 0", getattr(self, name))
+        if not 0.0 < self.shaping_gamma <= 1.0:
+            _fail("rewards.shaping_gamma", "a number in (0, 1]", self.shaping_gamma)
+
+    @classmethod
+    def paper(cls) -> RewardConfig:
+        """The paper's reward (§V-A): service, small fly reward, penalties, charging reward;
+        no shaping term. These are the defaults."""
+        return cls()
 
 
 _DEMAND_KINDS = ("uniform", "clustered")

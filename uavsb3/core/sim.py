@@ -271,6 +271,10 @@ class UAVSim:
         if rw.station_shaping:
             rewards = (rewards + self._shaping_potential(b_new, self.cell)
                        - self._shaping_potential(b, cell))
+        if rw.energy_potential:
+            # Potential-based energy term Phi = lambda b / b_max (RewardConfig.energy_potential).
+            rewards = rewards + (rw.energy_potential / cfg.battery_kj
+                                 * (rw.shaping_gamma * b_new - b))
         self.servers_last = n_servers
         self.chargers_last = self._count_per_cell(cell, charged)
         self.t += 1
@@ -358,6 +362,29 @@ class UAVSim:
         obs[:, :, 2] = g.window_mask[cell]
         obs[:, :, 3] = (self.battery / self.config.battery_kj)[..., None]
         return obs.reshape(E, U, N_OBS_CHANNELS, W, W)
+
+    # ------------------------------------------------------------------ action masks
+    def action_masks(self) -> np.ndarray:
+        """``(E, U, 11)`` bool: the actions each UAV knows can take effect (DESIGN §7).
+
+        From the UAV's own knowledge only: REST always; SERVE when ``b >= serve_kj``; FLY in a
+        direction when ``b >= fly_kj`` and the target cell exists; CHARGE when its cell holds a
+        station and ``b < b_max`` (contention for the last slot can still fail it). Computed
+        from the current state, i.e. the one the latest observation was taken in.
+        """
+        cfg = self.config
+        b = self.battery
+        masks = np.empty((self.n_envs, self.n_uavs, N_ACTIONS), dtype=bool)
+        masks[..., REST] = True
+        masks[..., SERVE] = b >= cfg.serve_kj
+        slots_here = np.take_along_axis(self.slots, self.cell, axis=1)
+        masks[..., CHARGE] = (slots_here > 0) & (b < cfg.battery_kj)
+        target = self.row_col[:, :, None, :] + MOVES[None, None]  # (E, U, 8, 2)
+        rows, cols = cfg.grid
+        inside = ((target[..., 0] >= 0) & (target[..., 0] < rows)
+                  & (target[..., 1] >= 0) & (target[..., 1] < cols))
+        masks[..., 3:] = inside & (b >= cfg.fly_kj)[..., None]
+        return masks
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(self, e: int) -> dict[str, float | int]:

@@ -111,7 +111,9 @@ class UAVParallelEnv(ParallelEnv):
         self.sim.reset(seeds=[seed])
         self.agents = self.possible_agents[:]
         self._last_slot = None
-        return self._observations(), {agent: {} for agent in self.agents}
+        masks = self.sim.action_masks()[0]
+        return self._observations(), {agent: {"action_mask": masks[u].astype(np.int8)}
+                                      for agent, u in self._index.items()}
 
     def step(self, actions: dict[str, Any]):
         if not self.agents:
@@ -135,6 +137,9 @@ class UAVParallelEnv(ParallelEnv):
         final = self.sim.episode_metrics(0) if truncated else None
         infos = dict(zip(self.possible_agents, uav_infos(
             self.sim.battery[0], self.sim.row_col[0], float(result.ssl[0]), final)))
+        masks = self.sim.action_masks()[0]  # DESIGN §7: the valid actions of the next slot
+        for agent, u in self._index.items():
+            infos[agent]["action_mask"] = masks[u].astype(np.int8)
         if truncated:
             self.agents = []
         return obs, rewards, terminations, truncations, infos

@@ -40,6 +40,9 @@ class _StepInfos(Sequence):
         # Captured now: the caller auto-resets finished envs right after.
         self._battery = sim.battery.copy()
         self._row_col = sim.row_col.copy()
+        # Set by step_wait after the auto-reset: the masks of the next observation (at an
+        # episode end, the new episode's, as SuperSuit merges the reset infos in).
+        self._masks: np.ndarray | None = None
         self._ssl = ssl
         self._terminal = terminal
         self._final = {int(e): sim.episode_metrics(int(e)) for e in np.flatnonzero(done)}
@@ -54,6 +57,8 @@ class _StepInfos(Sequence):
         if e not in self._built:
             infos = uav_infos(self._battery[e], self._row_col[e], float(self._ssl[e]),
                               self._final.get(e))
+            for u, info in enumerate(infos):
+                info["action_mask"] = self._masks[e, u]
             if e in self._final:
                 for u, info in enumerate(infos):
                     info["terminal_observation"] = self._terminal[e, u]
@@ -128,6 +133,7 @@ class UAVVecEnv(VecEnv):
             self.sim.reset(envs)  # auto-reset, continuing each env's generator
             obs = obs.copy()
             obs[envs] = self.sim.observe()[envs]
+        infos._masks = self.sim.action_masks().astype(np.int8)
         rewards = result.rewards.astype(np.float32).ravel()
         dones = np.repeat(done, self.n_uavs)
         return self._flat_obs(obs), rewards, dones, infos
@@ -145,9 +151,21 @@ class UAVVecEnv(VecEnv):
         raise AttributeError(f"set_attr({attr_name!r}): UAVVecEnv sub-envs share one "
                              "simulator; attributes cannot be set per sub-env")
 
+    def action_masks(self) -> np.ndarray:
+        """``(num_envs, 11)`` bool valid-action masks of every UAV sub-env (DESIGN §7), for the
+        state the latest observation was taken in (after an auto-reset, the new episode's)."""
+        return self.sim.action_masks().reshape(self.num_envs, N_ACTIONS)
+
+    def has_attr(self, attr_name: str) -> bool:
+        return hasattr(self, attr_name)
+
     def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs):
+        if method_name == "action_masks":
+            # sb3-contrib's get_action_masks(venv) convention: one (11,) mask per sub-env.
+            masks = self.action_masks()
+            return [masks[i] for i in self._get_indices(indices)]
         raise AttributeError(f"env_method({method_name!r}): UAVVecEnv has no per-sub-env "
-                             "gymnasium envs")
+                             "gymnasium envs (only 'action_masks' is answered)")
 
     def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
         return [False] * len(self._get_indices(indices))
@@ -192,6 +210,22 @@ def _supersuit_vec_env(config: ScenarioConfig, n_envs: int, seed: int | None) ->
             obs, self.reset_infos = self.venv.reset(seed=self._pending_seed)
             self._pending_seed = None
             return obs
+
+        def action_masks(self) -> np.ndarray:
+            """``(num_envs, 11)`` masks read from each PettingZoo env's simulator (DESIGN §7);
+            the same as the native backend's."""
+            return np.concatenate([vec.par_env.unwrapped.sim.action_masks()[0]
+                                   for vec in self.venv.vec_envs])
+
+        def has_attr(self, attr_name: str) -> bool:
+            return attr_name == "action_masks" or super().has_attr(attr_name)
+
+        def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs):
+            if method_name == "action_masks":
+                masks = self.action_masks()
+                return [masks[i] for i in self._get_indices(indices)]
+            return super().env_method(method_name, *method_args, indices=indices,
+                                      **method_kwargs)
 
     markov = ss.pettingzoo_env_to_vec_env_v1(parallel_env(config))
     concat = ss.concat_vec_envs_v1(markov, n_envs, num_cpus=0, base_class="gymnasium")
