@@ -3,7 +3,10 @@
 A subclass of sb3-contrib's ``RecurrentActorCriticPolicy`` that keeps its whole interface
 (``lstm_actor``, ``lstm_critic``, ``_process_sequence``, ``forward``, ``get_distribution``,
 ``predict_values``, ``evaluate_actions``, ``predict``, ``RNNStates``), so ``RecurrentPPO`` (and
-our ``A2CLSTM``) train it unchanged, save/load included. Only the modules differ:
+our ``A2CLSTM``) train it unchanged, save/load included, plus action masks
+(:class:`~uavsb3.policies.masking.MaskableRecurrentMixin`: ``action_masks=None`` in
+``forward``, ``get_distribution``, ``evaluate_actions`` and ``predict``; ``None`` changes
+nothing). Only the modules differ:
 
 - ``features_extractor``: :class:`~uavsb3.policies.trunk.DualEnergyExtractor` →
   ``[f_high | f_low | gate]``;
@@ -32,6 +35,7 @@ from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from stable_baselines3.common.type_aliases import Schedule
 from torch import nn
 
+from uavsb3.policies.masking import MaskableRecurrentMixin
 from uavsb3.policies.trunk import (
     DEFAULT_LOW_ENERGY_THRESHOLD,
     DualBranchMlpExtractor,
@@ -44,7 +48,7 @@ from uavsb3.policies.trunk import (
 __all__ = ["DualEnergyCnnLstmPolicy"]
 
 
-class DualEnergyCnnLstmPolicy(RecurrentActorCriticPolicy):
+class DualEnergyCnnLstmPolicy(MaskableRecurrentMixin, RecurrentActorCriticPolicy):
     """Dual high/low-energy CNN-LSTM actor-critic (paper §V-A, DESIGN §6).
 
     :param observation_space: ``Box(0, 1, (C >= 4, W, W))`` of DESIGN §4.
@@ -154,7 +158,9 @@ class DualEnergyCnnLstmPolicy(RecurrentActorCriticPolicy):
 
     def _build(self, lr_schedule: Schedule) -> None:
         # ActorCriticPolicy._build with the two output layers replaced by gated per-branch FCs
-        # (a Discrete action space only needs a logits layer: no log_std, no gSDE).
+        # (a Discrete action space only needs a logits layer: no log_std, no gSDE), and
+        # sb3-contrib's MaskableCategoricalDistribution for the action masks (DESIGN §7).
+        self._use_maskable_distribution()
         self._build_mlp_extractor()
         self.action_net = GatedHead(self.mlp_extractor.latent_dim_pi, int(self.action_space.n))
         self.value_net = GatedHead(self.mlp_extractor.latent_dim_vf, 1)
