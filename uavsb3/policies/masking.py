@@ -23,8 +23,6 @@ Ready-made masked policies: :class:`MaskableMlpLstmPolicy`, :class:`MaskableCnnL
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import torch as th
 from gymnasium import spaces
@@ -43,7 +41,6 @@ __all__ = [
     "MaskableCnnLstmPolicy",
     "as_mask_tensor",
     "mask_logits",
-    "accepts_action_masks",
 ]
 
 #: The value a masked logit is set to (sb3-contrib's ``MaskableCategorical`` convention).
@@ -96,16 +93,6 @@ def mask_logits(logits: th.Tensor, action_masks: MaybeMasks,
         return logits
     masks = as_mask_tensor(action_masks, logits.shape[-1], logits.device, batch=logits.shape[0])
     return th.where(masks, logits, th.as_tensor(fill, dtype=logits.dtype, device=logits.device))
-
-
-def accepts_action_masks(predict: Any) -> bool:
-    """Whether a ``predict`` callable takes an ``action_masks`` keyword."""
-    import inspect
-
-    try:
-        return "action_masks" in inspect.signature(predict).parameters
-    except (TypeError, ValueError):
-        return False
 
 
 class MaskableRecurrentMixin:

@@ -27,6 +27,7 @@ with parameter sharing: sample ``e * U + u`` of one ``predict`` call is UAV ``u`
 from __future__ import annotations
 
 import importlib
+import inspect
 import json
 import zipfile
 from collections.abc import Sequence
@@ -55,6 +56,14 @@ class Scheduler(Protocol):
         """``(E, U)`` action ids for ``obs`` of shape ``(E, U, C, W, W)``."""
 
 
+def _accepts_action_masks(predict: Any) -> bool:
+    """Whether ``predict`` takes an ``action_masks`` keyword (sb3-contrib's masked models)."""
+    try:
+        return "action_masks" in inspect.signature(predict).parameters
+    except (TypeError, ValueError):
+        return False
+
+
 def check_obs(obs: Any) -> np.ndarray:
     """Validate a batched observation ``(E, U, C, W, W)`` and return it as an array."""
     obs = np.asarray(obs)
@@ -69,6 +78,8 @@ ALGOS: dict[str, tuple[str, str]] = {
     "a2c_lstm": ("uavsb3", "A2CLSTM"),
     "drqn": ("uavsb3", "DRQN"),
     "recurrent_ppo": ("sb3_contrib", "RecurrentPPO"),
+    "maskable_recurrent_ppo": ("uavsb3", "MaskableRecurrentPPO"),
+    "maskable_ppo": ("sb3_contrib", "MaskablePPO"),
     "qrdqn": ("sb3_contrib", "QRDQN"),
     "trpo": ("sb3_contrib", "TRPO"),
     "ppo": ("stable_baselines3", "PPO"),
@@ -118,23 +129,34 @@ class SB3Scheduler:
     models ignore both and return None), so RecurrentPPO, A2CLSTM and DRQN need no special
     case. ``episode_start`` is True for every UAV on the first call after :meth:`reset`.
 
+    Action masks (DESIGN §7): when ``model.predict`` takes an ``action_masks`` keyword
+    (``MaskableRecurrentPPO``, sb3-contrib's ``MaskablePPO``, ...) and ``act`` gets the
+    simulator, each call passes ``full_state.action_masks().reshape(-1, 11)`` (a UAV's own
+    knowledge, so the method stays decentralised). Models without it (PPO, DQN, ...) are
+    called as before.
+
     :param model: anything with SB3's ``predict(obs, state, episode_start, deterministic)``.
     :param deterministic: greedy actions (True, the usual evaluation) or sampled ones.
+    :param use_masks: pass the action masks to a model that takes them (default True); False
+        runs a masked model unmasked.
     """
 
-    def __init__(self, model: Any, deterministic: bool = True):
+    def __init__(self, model: Any, deterministic: bool = True, use_masks: bool = True):
         if not callable(getattr(model, "predict", None)):
             raise ValueError(f"model: expected an object with a predict() method, got "
                              f"{type(model).__name__}")
         self.model = model
         self.deterministic = bool(deterministic)
+        self.use_masks = bool(use_masks) and _accepts_action_masks(model.predict)
         self._state: Any = None
         self._episode_start: np.ndarray | None = None
 
     @classmethod
     def load(cls, path: str | Path, algo: str | None = None, deterministic: bool = True,
-             device: str = "auto", **kwargs: Any) -> SB3Scheduler:
+             device: str = "auto", use_masks: bool = True, **kwargs: Any) -> SB3Scheduler:
         """Load a saved ``.zip``; ``algo`` names the class (see :data:`ALGOS`).
+
+        ``use_masks`` as in the class; ``kwargs`` go to the algorithm's ``load``.
 
         Without ``algo`` the class is inferred from the recorded policy class where that is
         unambiguous (RecurrentPPO's policy, DQN's); otherwise a :class:`ValueError` asks for it.
@@ -145,7 +167,8 @@ class SB3Scheduler:
         if not path.is_file():
             raise ValueError(f"path: expected an existing model .zip, got {str(path)!r}")
         algo_cls = _algo_class(algo if algo is not None else _infer_algo(path))
-        return cls(algo_cls.load(path, device=device, **kwargs), deterministic=deterministic)
+        return cls(algo_cls.load(path, device=device, **kwargs), deterministic=deterministic,
+                   use_masks=use_masks)
 
     def reset(self, n_envs: int, seeds: Sequence[int | None] | None = None,
               config: ScenarioConfig | None = None) -> None:
@@ -160,9 +183,12 @@ class SB3Scheduler:
         if self._episode_start is None or self._episode_start.shape[0] != E * U:
             self._episode_start = np.ones(E * U, dtype=bool)
             self._state = None
+        extra = {}
+        if self.use_masks and full_state is not None:
+            extra["action_masks"] = np.asarray(full_state.action_masks()).reshape(E * U, -1)
         actions, state = self.model.predict(flat, state=self._state,
                                             episode_start=self._episode_start,
-                                            deterministic=self.deterministic)
+                                            deterministic=self.deterministic, **extra)
         self._state = state
         self._episode_start = np.zeros(E * U, dtype=bool)
         return np.asarray(actions).reshape(E, U).astype(np.int64)
