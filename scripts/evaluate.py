@@ -6,8 +6,12 @@ energy, action shares and failure counts, with the certified coverage upper boun
 
     .venv/bin/python scripts/evaluate.py --scheduler epg --preset paper-uniform \\
         --n-uavs 12 --charge-kj 1 --seeds 0-9
-    .venv/bin/python scripts/evaluate.py --scheduler model --model runs/a2c.zip \\
-        --algo a2c_lstm --n-uavs 12 --seeds 0-9 --csv results/a2c_u12.csv
+    .venv/bin/python scripts/evaluate.py --scheduler model --model policies/a2c.zip \\
+        --n-uavs 12 --seeds 0-9 --csv results/a2c_u12.csv
+
+``--model`` is loaded by :func:`uavsb3.load_policy` (its card ``<name>.json`` beside the zip,
+weights through ``torch.load(weights_only=True)``; nothing in the zip is unpickled). A zip
+without a card (a run folder's ``model.zip``) needs ``--trust-pickle --algo ALGO``.
 """
 
 from __future__ import annotations
@@ -38,11 +42,24 @@ def build_config(preset: str, n_uavs: int, charge_kj: float, horizon: int | None
 
 
 def build_scheduler(name: str, model: str | None = None, algo: str | None = None,
-                    stochastic: bool = False) -> Scheduler:
+                    stochastic: bool = False, trust_pickle: bool = False,
+                    config: ScenarioConfig | None = None) -> Scheduler:
+    """A baseline by name, or ``--model``: by default through :func:`uavsb3.load_policy`
+    (weights and card only, nothing unpickled; acts with the card's ``deterministic`` unless
+    ``stochastic``); ``trust_pickle`` loads the zip the SB3 way instead (runs its pickles)."""
     if name == "model":
         if model is None:
             raise ValueError("--model: required with --scheduler model")
-        return SB3Scheduler.load(model, algo=algo, deterministic=not stochastic)
+        if trust_pickle:
+            return SB3Scheduler.load(model, algo=algo, deterministic=not stochastic)
+        from uavsb3.policy_card import load_policy
+
+        try:
+            return load_policy(model, config, deterministic=False if stochastic else None)
+        except ValueError as err:
+            raise ValueError(f"--model: {err}. A zip without a card can only be loaded the "
+                             "SB3 way, which runs the pickles inside it: pass --trust-pickle "
+                             "for a file you trust") from None
     return make_scheduler(name)
 
 
@@ -106,7 +123,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--algo", choices=sorted(ALGOS),
                         help="algorithm class of --model (inferred where unambiguous)")
     parser.add_argument("--stochastic", action="store_true",
-                        help="sample the model's actions instead of taking the greedy ones")
+                        help="sample the model's actions (default: the card's choice; greedy "
+                             "with --trust-pickle)")
+    parser.add_argument("--trust-pickle", action="store_true",
+                        help="load --model with SB3 (unpickles the zip: trusted files only) "
+                             "instead of from its card")
     parser.add_argument("--preset", choices=sorted(PRESETS), default="paper-uniform")
     parser.add_argument("--n-uavs", type=int, default=12)
     parser.add_argument("--charge-kj", type=float, default=1.0)
@@ -117,7 +138,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         cfg = build_config(args.preset, args.n_uavs, args.charge_kj, args.horizon)
-        scheduler = build_scheduler(args.scheduler, args.model, args.algo, args.stochastic)
+        scheduler = build_scheduler(args.scheduler, args.model, args.algo, args.stochastic,
+                                    args.trust_pickle, cfg)
         seeds = parse_seeds(args.seeds)
     except ValueError as err:
         parser.error(str(err))

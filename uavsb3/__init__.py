@@ -23,6 +23,7 @@ _LAZY = {
     "DualEnergyCnnLstmPolicy": "uavsb3.policies",
     "evaluate": "uavsb3.evaluation",
     "coverage_upper_bound": "uavsb3.bound",
+    "load_policy": "uavsb3.policy_card",
 }
 
 __all__ = ["PRESETS", "RewardConfig", "ScenarioConfig", *_LAZY]

@@ -1,0 +1,560 @@
+"""Policy cards and loading a shared policy without unpickling anything (issue 9, items 3-4).
+
+A shipped policy is two files: ``policies/<name>.zip`` (the SB3 save) and
+``policies/<name>.json`` (its *card*, plain JSON). An SB3 ``.zip`` holds ``data`` (JSON whose
+entries such as ``policy_class`` and ``observation_space`` are cloudpickled, so reading it runs
+whatever code the file's author put there), ``policy.pth`` (the policy's ``state_dict``),
+optimizer states and version files. :func:`load_policy` reads **only** ``policy.pth``, with
+``torch.load(weights_only=True)`` (PyTorch's restricted unpickler: tensors and plain
+containers, nothing else), and rebuilds the policy from the card:
+
+- ``policy_class`` must be one of :data:`POLICY_CLASSES` (the project's policies; an import
+  path, never a pickle);
+- ``policy_kwargs`` is JSON, classes in it written ``{"__class__": "torch.nn.ReLU"}`` and
+  taken from :data:`KWARG_CLASSES` only;
+- ``observation_space`` ``{shape, low, high, dtype}`` and ``action_space`` ``{n}`` rebuild the
+  gymnasium spaces.
+
+The result is a :class:`~uavsb3.schedulers.base.Scheduler` (:class:`CardPolicyScheduler`) that
+acts with the card's ``deterministic`` and applies the action masks of DESIGN §7 when the
+policy's ``predict`` takes ``action_masks``. A policy is refused, with a message naming the
+difference, for a scenario whose observation space, action space or channel layout is not the
+card's.
+
+Card fields (``/work/notes`` common interface): ``card_version``, ``algo``, ``policy_class``,
+``policy_kwargs``, ``observation_space``, ``action_space``, ``obs_channels``, ``scenario``
+``{preset, n_uavs, charge_kj, config}``, ``warm_start``, ``deterministic``, ``command``,
+``uav_steps``, ``wall_time_s``, ``commit``, ``coverage`` ``{mean, ci95, seeds}``,
+``baselines``, optional ``coverage_by_n_uavs`` and ``action_masks`` (default true: apply masks
+when the policy takes them).
+"""
+
+from __future__ import annotations
+
+import importlib
+import io
+import json
+import math
+import subprocess
+import warnings
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from uavsb3.config import ScenarioConfig
+from uavsb3.core.sim import N_ACTIONS, N_OBS_CHANNELS
+
+if TYPE_CHECKING:
+    from uavsb3.core.sim import UAVSim
+
+__all__ = ["write_card", "read_card", "load_policy", "card_for", "check_compatible",
+           "CardPolicyScheduler", "POLICY_CLASSES", "OBS_CHANNELS", "CARD_VERSION"]
+
+CARD_VERSION = 1
+
+#: The observation channels of DESIGN §4, in order (what a card's ``obs_channels`` must say).
+OBS_CHANNELS: tuple[str, ...] = ("remaining_demand", "free_slots", "mask", "battery")
+assert len(OBS_CHANNELS) == N_OBS_CHANNELS, "OBS_CHANNELS must name every observation channel"
+
+#: Policy classes a card may name: import path -> algorithms that train it.
+POLICY_CLASSES: dict[str, tuple[str, ...]] = {
+    "uavsb3.policies.dual_energy.DualEnergyCnnLstmPolicy": ("a2c_lstm", "recurrent_ppo"),
+    "uavsb3.policies.masking.MaskableMlpLstmPolicy": ("a2c_lstm", "recurrent_ppo"),
+    "uavsb3.policies.masking.MaskableCnnLstmPolicy": ("a2c_lstm", "recurrent_ppo"),
+    "sb3_contrib.common.recurrent.policies.RecurrentActorCriticPolicy":
+        ("a2c_lstm", "recurrent_ppo"),
+    "sb3_contrib.common.recurrent.policies.RecurrentActorCriticCnnPolicy":
+        ("a2c_lstm", "recurrent_ppo"),
+    "uavsb3.drqn.policies.DualEnergyQPolicy": ("drqn",),
+}
+
+#: Classes a card's ``policy_kwargs`` may name (activations, optimizers).
+KWARG_CLASSES: tuple[str, ...] = (
+    *(f"torch.nn.modules.activation.{n}" for n in
+      ("ReLU", "Tanh", "ELU", "LeakyReLU", "GELU", "SiLU", "Sigmoid", "Identity")),
+    "torch.nn.modules.linear.Identity",
+    *(f"torch.optim.{m}.{n}" for m, n in
+      (("adam", "Adam"), ("adamw", "AdamW"), ("sgd", "SGD"), ("rmsprop", "RMSprop"))),
+)
+
+#: The member of an SB3 zip that holds the policy's weights (the only one ever read).
+WEIGHTS_MEMBER = "policy.pth"
+_MAX_WEIGHTS_BYTES = 2**30
+_MAX_CARD_BYTES = 2**22
+
+_REQUIRED: dict[str, tuple[type, ...]] = {
+    "algo": (str,), "policy_class": (str,), "policy_kwargs": (dict,),
+    "observation_space": (dict,), "action_space": (dict,), "obs_channels": (list,),
+    "scenario": (dict,), "warm_start": (str, type(None)), "deterministic": (bool,),
+    "command": (str, list), "uav_steps": (int,), "wall_time_s": (int, float, type(None)),
+    "commit": (str, type(None)), "coverage": (dict, type(None)),
+    "baselines": (dict, type(None)),
+}
+_OPTIONAL: dict[str, tuple[type, ...]] = {
+    "card_version": (int,), "coverage_by_n_uavs": (list, type(None)), "action_masks": (bool,),
+    "name": (str,), "notes": (str,),
+}
+
+
+class CardError(ValueError):
+    """A card or a policy file is malformed, unsafe or does not fit the scenario."""
+
+
+# ---------------------------------------------------------------------- JSON <-> kwargs
+def _class_path(cls: type) -> str:
+    return f"{cls.__module__}.{cls.__qualname__}"
+
+
+def _encode(value: Any, where: str) -> Any:
+    if value is None or isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        if not math.isfinite(value):
+            raise CardError(f"{where}: {value!r} is not finite")
+        return float(value)
+    if isinstance(value, dict):
+        out = {}
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise CardError(f"{where}: key {k!r} is not a string")
+            out[k] = _encode(v, f"{where}.{k}")
+        return out
+    if isinstance(value, (list, tuple)):
+        return [_encode(v, f"{where}[{i}]") for i, v in enumerate(value)]
+    if isinstance(value, type):
+        path = _class_path(value)
+        if path not in KWARG_CLASSES:
+            raise CardError(f"{where}: class {path} is not one a card may name "
+                            f"(allowed: {list(KWARG_CLASSES)})")
+        return {"__class__": path}
+    raise CardError(f"{where}: a {type(value).__name__} cannot be stored in a card "
+                    "(JSON values and allow-listed classes only)")
+
+
+def _decode(value: Any, where: str) -> Any:
+    if isinstance(value, dict):
+        if "__class__" in value:
+            path = value["__class__"]
+            if len(value) != 1 or path not in KWARG_CLASSES:
+                raise CardError(f"{where}: class {path!r} is not one a card may name "
+                                f"(allowed: {list(KWARG_CLASSES)})")
+            return _import(path)
+        return {k: _decode(v, f"{where}.{k}") for k, v in value.items()}
+    if isinstance(value, list):
+        return [_decode(v, f"{where}[{i}]") for i, v in enumerate(value)]
+    return value
+
+
+def _import(path: str) -> Any:
+    module, _, name = path.rpartition(".")
+    return getattr(importlib.import_module(module), name)
+
+
+# ---------------------------------------------------------------------- validation
+def _space_of(card: dict[str, Any]) -> tuple[Any, Any]:
+    from gymnasium import spaces
+
+    obs = card["observation_space"]
+    for key in ("shape", "low", "high"):
+        if key not in obs:
+            raise CardError(f"observation_space: missing {key!r} (expected shape, low, high)")
+    shape = obs["shape"]
+    if (not isinstance(shape, list) or not shape
+            or not all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in shape)):
+        raise CardError(f"observation_space.shape: expected a list of positive integers, got "
+                        f"{shape!r}")
+    dtype = obs.get("dtype", "float32")
+    if dtype != "float32":
+        raise CardError(f"observation_space.dtype: expected 'float32', got {dtype!r}")
+    bounds = []
+    for key in ("low", "high"):
+        try:
+            arr = np.broadcast_to(np.asarray(obs[key], dtype=np.float64), tuple(shape))
+        except (ValueError, TypeError) as err:
+            raise CardError(f"observation_space.{key}: expected a number or an array of shape "
+                            f"{tuple(shape)}, got {obs[key]!r:.80}") from err
+        if not np.isfinite(arr).all():
+            raise CardError(f"observation_space.{key}: values must be finite")
+        bounds.append(arr.astype(np.float32))
+    if (bounds[0] > bounds[1]).any():
+        raise CardError("observation_space: low must be <= high")
+    act = card["action_space"]
+    n = act.get("n")
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1 or set(act) - {"n"}:
+        raise CardError(f"action_space: expected {{'n': positive integer}}, got {act!r}")
+    return (spaces.Box(bounds[0], bounds[1], tuple(shape), np.float32), spaces.Discrete(n))
+
+
+def validate_card(card: Any, source: str = "card") -> dict[str, Any]:
+    """Check a card's fields and types; return it. :raises CardError: naming the field."""
+    if not isinstance(card, dict):
+        raise CardError(f"{source}: expected a JSON object, got {type(card).__name__}")
+    missing = [k for k in _REQUIRED if k not in card]
+    if missing:
+        raise CardError(f"{source}: missing field(s) {missing}")
+    unknown = sorted(set(card) - set(_REQUIRED) - set(_OPTIONAL))
+    if unknown:
+        raise CardError(f"{source}: unknown field(s) {unknown}; allowed: "
+                        f"{sorted([*_REQUIRED, *_OPTIONAL])}")
+    for key, kinds in {**_REQUIRED, **_OPTIONAL}.items():
+        if key in card:
+            value = card[key]
+            bad_bool = isinstance(value, bool) and bool not in kinds
+            if bad_bool or not isinstance(value, kinds):
+                names = "/".join("null" if k is type(None) else k.__name__ for k in kinds)
+                raise CardError(f"{source}: field {key!r} must be {names}, got "
+                                f"{type(value).__name__} {value!r:.80}")
+    version = card.get("card_version", CARD_VERSION)
+    if version != CARD_VERSION:
+        raise CardError(f"{source}: card_version {version} is not supported (this uavsb3 reads "
+                        f"version {CARD_VERSION})")
+    if card["policy_class"] not in POLICY_CLASSES:
+        raise CardError(f"{source}: policy_class {card['policy_class']!r} is not one of the "
+                        f"project's policies {sorted(POLICY_CLASSES)}")
+    algos = POLICY_CLASSES[card["policy_class"]]
+    if card["algo"] not in algos:
+        raise CardError(f"{source}: algo {card['algo']!r} does not train "
+                        f"{card['policy_class'].rpartition('.')[2]} (expected one of {algos})")
+    if card["uav_steps"] < 0:
+        raise CardError(f"{source}: uav_steps must be >= 0, got {card['uav_steps']}")
+    if not all(isinstance(c, str) for c in card["obs_channels"]):
+        raise CardError(f"{source}: obs_channels must be a list of channel names")
+    scenario = card["scenario"]
+    for key in ("preset", "n_uavs", "charge_kj", "config"):
+        if key not in scenario:
+            raise CardError(f"{source}: scenario is missing {key!r}")
+    if not isinstance(scenario["config"], dict):
+        raise CardError(f"{source}: scenario.config must be a mapping of ScenarioConfig fields")
+    _decode(card["policy_kwargs"], "policy_kwargs")
+    _space_of(card)
+    return card
+
+
+# ---------------------------------------------------------------------- cards
+def _card_path(path: str | Path) -> Path:
+    path = Path(path)
+    return path if path.suffix == ".json" else path.with_suffix(".json")
+
+
+def write_card(path: str | Path, card: dict[str, Any]) -> Path:
+    """Validate ``card`` and write it (plain JSON, atomically) to ``path`` (``.json``; given
+    the ``.zip``, the card goes beside it). Returns the card's path."""
+    from uavsb3.io import atomic_write_json
+
+    card = {"card_version": CARD_VERSION, **card}
+    card = _encode(card, "card")
+    validate_card(card)
+    return atomic_write_json(_card_path(path), card)
+
+
+def read_card(path: str | Path) -> dict[str, Any]:
+    """Read and validate a card (``.json``, or the ``.zip`` it sits beside).
+
+    :raises CardError: missing file, not JSON, a missing/unknown/mistyped field, a policy
+        class outside :data:`POLICY_CLASSES`.
+    """
+    path = _card_path(path)
+    if not path.is_file():
+        raise CardError(f"card: no such file {str(path)!r} (a shipped policy is <name>.zip "
+                        "plus its card <name>.json)")
+    if path.stat().st_size > _MAX_CARD_BYTES:
+        raise CardError(f"card: {path} is larger than {_MAX_CARD_BYTES} bytes")
+    try:
+        card = json.loads(path.read_text(encoding="utf-8"),
+                          parse_constant=_no_constant)
+    except (UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise CardError(f"card: {path} is not valid JSON ({err})") from err
+    return validate_card(card, source=f"card {path.name}")
+
+
+def _no_constant(name: str) -> Any:
+    raise CardError(f"card: {name} is not allowed (JSON numbers must be finite)")
+
+
+def _git_commit() -> str | None:
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                             cwd=Path(__file__).resolve().parent, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0:
+        return None
+    return out.stdout.strip() or None
+
+
+def _algo_name(model: Any) -> str:
+    from uavsb3.training import ALGOS
+
+    for name, (_, cls) in ALGOS.items():
+        if type(model).__name__ == cls:
+            return name
+    raise CardError(f"model: {type(model).__name__} is not one of the project's algorithms "
+                    f"({sorted(ALGOS)})")
+
+
+def card_for(model: Any, config: ScenarioConfig, *, preset: str | None,
+             command: str | Sequence[str], deterministic: bool = True,
+             wall_time_s: float | None = None, coverage: dict[str, Any] | None = None,
+             baselines: dict[str, Any] | None = None, warm_start: str | None = None,
+             commit: str | None = None, coverage_by_n_uavs: list[Any] | None = None,
+             algo: str | None = None, action_masks: bool = True) -> dict[str, Any]:
+    """The card of a trained model (pass it to :func:`write_card`).
+
+    :param model: the trained SB3 model (``A2CLSTM``, ``RecurrentPPO`` or ``DRQN``).
+    :param config: the scenario it was trained on.
+    :param preset: the preset name the scenario came from (None for a YAML/hand-made one).
+    :param command: the command that trained it.
+    :param deterministic: how :func:`load_policy` should act (greedy or sampled).
+    :param wall_time_s: training wall time.
+    :param coverage: ``{mean, ci95, seeds}`` of its evaluation.
+    :param baselines: ``{epg: {...}, greedy: {...}}`` on the same seeds.
+    :param warm_start: the policy it was warm-started from, if any.
+    :param commit: the project commit; default: ``git rev-parse HEAD`` (None outside git).
+    :param coverage_by_n_uavs: optional per-U evaluation rows.
+    :param algo: the algorithm name; default: from the model's class.
+    :param action_masks: whether :func:`load_policy` applies masks (when the policy takes them).
+    """
+    policy = model.policy
+    space = model.observation_space
+    card = {
+        "algo": algo if algo is not None else _algo_name(model),
+        "policy_class": _class_path(type(policy)),
+        "policy_kwargs": _encode(dict(model.policy_kwargs), "policy_kwargs"),
+        "observation_space": {"shape": [int(n) for n in space.shape],
+                              "low": _bound(space.low), "high": _bound(space.high),
+                              "dtype": str(space.dtype)},
+        "action_space": {"n": int(model.action_space.n)},
+        "obs_channels": list(OBS_CHANNELS),
+        "scenario": {"preset": preset, "n_uavs": config.n_uavs, "charge_kj": config.charge_kj,
+                     "config": config.to_dict()},
+        "warm_start": warm_start,
+        "deterministic": bool(deterministic),
+        "action_masks": bool(action_masks),
+        "command": command if isinstance(command, str) else list(command),
+        "uav_steps": int(model.num_timesteps),
+        "wall_time_s": None if wall_time_s is None else float(wall_time_s),
+        "commit": commit if commit is not None else _git_commit(),
+        "coverage": coverage,
+        "baselines": baselines,
+    }
+    if coverage_by_n_uavs is not None:
+        card["coverage_by_n_uavs"] = coverage_by_n_uavs
+    card = _encode(card, "card")
+    return validate_card({"card_version": CARD_VERSION, **card})
+
+
+def _bound(arr: np.ndarray) -> float | list[Any]:
+    arr = np.asarray(arr, dtype=np.float64)
+    return float(arr.flat[0]) if arr.size and (arr == arr.flat[0]).all() else arr.tolist()
+
+
+# ---------------------------------------------------------------------- compatibility
+def scenario_spaces(config: ScenarioConfig) -> tuple[tuple[int, ...], int, tuple[str, ...]]:
+    """``(observation shape, number of actions, channel names)`` the scenario's env has."""
+    from uavsb3.core.geometry import geometry_for
+
+    w = geometry_for(config).window
+    return (N_OBS_CHANNELS, w, w), N_ACTIONS, OBS_CHANNELS
+
+
+def check_compatible(card: dict[str, Any], config: ScenarioConfig | None = None) -> None:
+    """Refuse a card whose channel layout is not this project's, or whose spaces are not the
+    scenario's (when ``config`` is given). :raises CardError: naming the difference."""
+    problems = []
+    if list(card["obs_channels"]) != list(OBS_CHANNELS):
+        problems.append(f"channel layout: the card's obs_channels {card['obs_channels']} != "
+                        f"the environment's {list(OBS_CHANNELS)}")
+    if config is not None:
+        shape, n, _ = scenario_spaces(config)
+        card_shape = tuple(card["observation_space"]["shape"])
+        if card_shape != shape:
+            problems.append(f"observation space: the card's shape {card_shape} != the "
+                            f"scenario's {shape} (channels, window, window; the window follows "
+                            f"obs_radius_m / cell_m)")
+        if card["action_space"]["n"] != n:
+            problems.append(f"action space: the card's Discrete({card['action_space']['n']}) "
+                            f"!= the scenario's Discrete({n})")
+    if problems:
+        raise CardError("policy does not fit: " + "; ".join(problems))
+
+
+# ---------------------------------------------------------------------- loading
+def _files(path: str | Path) -> tuple[Path, Path]:
+    path = Path(path)
+    stem = path.with_suffix("") if path.suffix in (".zip", ".json") else path
+    return stem.with_suffix(".zip"), stem.with_suffix(".json")
+
+
+def read_weights(zip_path: str | Path) -> dict[str, Any]:
+    """The policy ``state_dict`` of an SB3 zip: only ``policy.pth``, only through
+    ``torch.load(weights_only=True)``; ``data`` and every other member are never read.
+
+    :raises CardError: not a zip, no ``policy.pth``, too large, or anything but tensors.
+    """
+    import pickle
+
+    import torch as th
+
+    zip_path = Path(zip_path)
+    if not zip_path.is_file():
+        raise CardError(f"policy: no such file {str(zip_path)!r}")
+    try:
+        with zipfile.ZipFile(zip_path) as zf:
+            try:
+                info = zf.getinfo(WEIGHTS_MEMBER)
+            except KeyError:
+                raise CardError(f"policy: {zip_path.name} has no {WEIGHTS_MEMBER!r} member "
+                                f"(members: {zf.namelist()[:10]}); not an SB3 save") from None
+            if info.file_size > _MAX_WEIGHTS_BYTES:
+                raise CardError(f"policy: {zip_path.name}/{WEIGHTS_MEMBER} is "
+                                f"{info.file_size} bytes (limit {_MAX_WEIGHTS_BYTES})")
+            raw = zf.read(info)
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, EOFError, OSError) as err:
+        raise CardError(f"policy: {zip_path.name} is not a readable zip ({err})") from err
+    try:
+        with warnings.catch_warnings():  # torch warns about pickle protocols it then refuses
+            warnings.simplefilter("ignore", UserWarning)
+            state = th.load(io.BytesIO(raw), map_location="cpu", weights_only=True)
+    except (pickle.UnpicklingError, RuntimeError, EOFError, ValueError, TypeError,
+            AttributeError, ImportError, KeyError, IndexError) as err:
+        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise CardError(f"policy: {zip_path.name}/{WEIGHTS_MEMBER} refused: not a plain "
+                        f"tensor state_dict under torch.load(weights_only=True) ({first:.200})"
+                        ) from None
+    if not isinstance(state, dict) or not all(
+            isinstance(k, str) and isinstance(v, th.Tensor) for k, v in state.items()):
+        raise CardError(f"policy: {zip_path.name}/{WEIGHTS_MEMBER} is not a state_dict "
+                        "(a mapping of parameter names to tensors)")
+    return state
+
+
+def build_policy(card: dict[str, Any], state_dict: dict[str, Any] | None = None) -> Any:
+    """The policy the card describes (allow-listed class, card kwargs and spaces), with
+    ``state_dict`` loaded strictly when given. :raises CardError: on a mismatch."""
+    import torch as th
+
+    obs_space, act_space = _space_of(card)
+    cls = _import(card["policy_class"])
+    kwargs = _decode(card["policy_kwargs"], "policy_kwargs")
+    try:
+        policy = cls(obs_space, act_space, lambda _: 0.0, **kwargs)
+    except (TypeError, ValueError) as err:
+        raise CardError(f"policy_kwargs: {cls.__name__} cannot be built from the card's "
+                        f"policy_kwargs {card['policy_kwargs']} ({err})") from err
+    if state_dict is not None:
+        own = policy.state_dict()
+        missing = sorted(set(own) - set(state_dict))
+        unexpected = sorted(set(state_dict) - set(own))
+        if missing or unexpected:
+            raise CardError(f"policy.pth does not match the card's {cls.__name__}: missing "
+                            f"{missing[:5]}{' ...' if len(missing) > 5 else ''}, unexpected "
+                            f"{unexpected[:5]}{' ...' if len(unexpected) > 5 else ''}")
+        for key, value in state_dict.items():
+            if tuple(value.shape) != tuple(own[key].shape):
+                raise CardError(f"policy.pth: {key} has shape {tuple(value.shape)}, the card's "
+                                f"{cls.__name__} expects {tuple(own[key].shape)} (policy_kwargs "
+                                "do not match the weights)")
+        policy.load_state_dict(state_dict, strict=True)
+    policy.set_training_mode(False)
+    return policy.to(th.device("cpu"))
+
+
+def load_policy(path: str | Path, config: ScenarioConfig | None = None, *,
+                deterministic: bool | None = None) -> CardPolicyScheduler:
+    """A shipped policy as a :class:`Scheduler`, without unpickling anything.
+
+    :param path: ``<name>.zip``, ``<name>.json`` or ``<name>``; both files must exist.
+    :param config: the scenario to act in; when given, a policy whose observation/action space
+        differs from it is refused (also checked again at every ``reset(config=...)``).
+    :param deterministic: override the card's ``deterministic``.
+    :raises CardError: (a ``ValueError``) for a missing, malformed or unsafe file, or a policy
+        that does not fit the scenario.
+    """
+    zip_path, card_path = _files(path)
+    card = read_card(card_path)
+    check_compatible(card, config)
+    policy = build_policy(card, read_weights(zip_path))
+    det = card["deterministic"] if deterministic is None else bool(deterministic)
+    return CardPolicyScheduler(policy, card, deterministic=det,
+                               use_masks=card.get("action_masks", True), name=zip_path.stem)
+
+
+def _takes_masks(predict: Any) -> bool:
+    """Whether a ``predict`` callable takes an ``action_masks`` keyword."""
+    import inspect
+
+    try:
+        return "action_masks" in inspect.signature(predict).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+class CardPolicyScheduler:
+    """A card-loaded policy as a :class:`~uavsb3.schedulers.base.Scheduler` (parameter
+    sharing: sample ``e * U + u`` is UAV ``u`` of env ``e``).
+
+    :param policy: the rebuilt SB3 policy.
+    :param card: its card.
+    :param deterministic: greedy (True) or sampled actions.
+    :param use_masks: pass ``full_state.action_masks()`` to a ``predict`` that takes masks.
+    :param name: shown in evaluation tables.
+    """
+
+    def __init__(self, policy: Any, card: dict[str, Any], deterministic: bool = True,
+                 use_masks: bool = True, name: str = "policy"):
+        self.policy = policy
+        self.card = card
+        self.deterministic = bool(deterministic)
+        self.name = name
+        self._q_policy = hasattr(policy, "predict_with_state")
+        if self._q_policy and not self.deterministic:
+            raise CardError("deterministic: a DRQN policy acts greedily; its card must say "
+                            "deterministic: true")
+        predict = policy.predict_with_state if self._q_policy else policy.predict
+        self.masked = bool(use_masks) and _takes_masks(predict)
+        self._shape = tuple(card["observation_space"]["shape"])
+        self._state: Any = None
+        self._start: np.ndarray | None = None
+
+    def reset(self, n_envs: int, seeds: Sequence[int | None] | None = None,
+              config: ScenarioConfig | None = None) -> None:
+        if config is not None:
+            check_compatible(self.card, config)
+        self._state = None
+        self._start = None
+
+    def act(self, obs: np.ndarray, full_state: UAVSim | None = None) -> np.ndarray:
+        from uavsb3.schedulers.base import check_obs
+
+        obs = check_obs(obs)
+        E, U = obs.shape[:2]
+        if tuple(obs.shape[2:]) != self._shape:
+            raise CardError(f"obs: the policy's observation shape is {self._shape}, got "
+                            f"{tuple(obs.shape[2:])}")
+        flat = obs.reshape(E * U, *self._shape)
+        if self._start is None or self._start.shape[0] != E * U:
+            self._start, self._state = np.ones(E * U, dtype=bool), None
+        kwargs: dict[str, Any] = {}
+        if self.masked:
+            if full_state is None:
+                raise CardError("full_state: needed for the action masks of a masked policy")
+            kwargs["action_masks"] = np.asarray(full_state.action_masks()).reshape(E * U, -1)
+        if self._q_policy:
+            actions, state, _ = self.policy.predict_with_state(flat, self._state, self._start,
+                                                               **kwargs)
+        else:
+            actions, state = self.policy.predict(flat, state=self._state,
+                                                 episode_start=self._start,
+                                                 deterministic=self.deterministic, **kwargs)
+        self._state = state
+        self._start = np.zeros(E * U, dtype=bool)
+        return np.asarray(actions).reshape(E, U).astype(np.int64)
+
+    def __repr__(self) -> str:
+        return (f"CardPolicyScheduler({self.name}: {self.card['algo']}, "
+                f"deterministic={self.deterministic}, masks={self.masked})")
