@@ -20,6 +20,7 @@ _LAZY = {
     "UAVVecEnv": "uavsb3.envs.vec_env",
     "A2CLSTM": "uavsb3.a2c_lstm",
     "DRQN": "uavsb3.drqn",
+    "MaskableRecurrentPPO": "uavsb3.ppo_mask_recurrent",
     "DualEnergyCnnLstmPolicy": "uavsb3.policies",
     "evaluate": "uavsb3.evaluation",
     "coverage_upper_bound": "uavsb3.bound",

@@ -35,11 +35,13 @@ __all__ = ["ALGOS", "train", "load_hyperparams", "parse_set", "apply_sets", "bui
 ALGOS: dict[str, tuple[str, str]] = {
     "a2c_lstm": ("uavsb3.a2c_lstm", "A2CLSTM"),
     "recurrent_ppo": ("sb3_contrib", "RecurrentPPO"),
+    # RecurrentPPO with the action masks of DESIGN §7 (learn(use_masking=...)).
+    "maskable_recurrent_ppo": ("uavsb3.ppo_mask_recurrent", "MaskableRecurrentPPO"),
     "drqn": ("uavsb3.drqn", "DRQN"),
 }
 
 #: Keys of a hyperparameter entry that are not algorithm constructor arguments.
-_RUN_KEYS = ("policy", "n_envs", "n_timesteps")
+_RUN_KEYS = ("policy", "n_envs", "n_timesteps", "use_masking")
 
 
 def _check_algo(algo: str) -> str:
@@ -247,7 +249,7 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
           sets: dict[str, Any] | None = None, argv: Sequence[str] | None = None) -> Path:
     """Train ``algo`` on ``config`` and return the run folder.
 
-    :param algo: ``a2c_lstm``, ``recurrent_ppo`` or ``drqn``.
+    :param algo: ``a2c_lstm``, ``recurrent_ppo``, ``maskable_recurrent_ppo`` or ``drqn``.
     :param config: the scenario.
     :param timesteps: total timesteps (UAV-steps); None: the entry's ``n_timesteps``.
     :param seed: seed of the algorithm and of the training env (env e starts at ``seed + e``).
@@ -320,9 +322,15 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         raise ValueError(f"checkpoint_freq: expected an integer >= 1, got {checkpoint_freq}")
     checkpoints = AtomicCheckpointCallback(max(1, checkpoint_freq // venv.num_envs),
                                            str(run / "checkpoints"), name_prefix="model")
+    learn_kwargs: dict[str, Any] = {}
+    if "use_masking" in hp:  # a learn() argument (MaskableRecurrentPPO, MaskablePPO style)
+        if "use_masking" not in inspect.signature(model.learn).parameters:
+            raise ValueError(f"hyperparams: use_masking is not an argument of "
+                             f"{type(model).__name__}.learn")
+        learn_kwargs["use_masking"] = bool(hp["use_masking"])
     t0 = time.perf_counter()
     model.learn(timesteps, callback=checkpoints, progress_bar=progress_bar,
-                tb_log_name=algo)
+                tb_log_name=algo, **learn_kwargs)
     wall = time.perf_counter() - t0
     atomic_save(model, run / "model.zip")
     summary = {"wall_s": round(wall, 1), "num_timesteps": int(model.num_timesteps),
