@@ -58,6 +58,9 @@ DEMAND_CHANNEL, SLOT_CHANNEL, MASK_CHANNEL, BATTERY_CHANNEL = 0, 1, 2, 3
 #: high-energy (serving) branch in charge for 70 % of the battery range. Tunable per run.
 DEFAULT_LOW_ENERGY_THRESHOLD = 0.3
 
+#: What each branch of :class:`DualEnergyExtractor` reads (see its ``branch_inputs``).
+BRANCH_INPUTS = ("paper", "all")
+
 
 def check_threshold(low_energy_threshold: float) -> float:
     """Validate a gate threshold (fraction of b_max) and return it as a float."""
@@ -107,11 +110,18 @@ class DualEnergyExtractor(BaseFeaturesExtractor):
     :param branch_features_dim: F, FC features per branch.
     :param low_energy_threshold: gate, as a fraction of b_max in ``[0, 1]``.
     :param conv_channels: output channels of the two conv layers.
+    :param branch_inputs: ``"paper"`` (default): each branch reads its own map as above (paper
+        §V-A); ``"all"``: both branches read every channel (demand, free slots, mask, battery)
+        and differ only in their weights and in when the gate hands them control. A departure
+        from the paper, off by default: with ``"paper"`` a high-battery UAV cannot see that it
+        stands on a station (so cannot learn to finish a charge) and a low-battery one cannot
+        see demand (so cannot serve on its way down); see docs/a2c_lstm.md for its measured
+        effect.
     """
 
     def __init__(self, observation_space: spaces.Space, branch_features_dim: int = 64,
                  low_energy_threshold: float = DEFAULT_LOW_ENERGY_THRESHOLD,
-                 conv_channels: tuple[int, int] = (16, 32)):
+                 conv_channels: tuple[int, int] = (16, 32), branch_inputs: str = "paper"):
         if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 3:
             raise ValueError(f"observation_space must be a Box of shape (C, W, W), "
                              f"got {observation_space!r}")
@@ -129,12 +139,19 @@ class DualEnergyExtractor(BaseFeaturesExtractor):
         super().__init__(observation_space, features_dim=2 * branch_features_dim + 1)
         self.branch_features_dim = branch_features_dim
         self.low_energy_threshold = check_threshold(low_energy_threshold)
-        self.high_cnn, _ = _branch_cnn(3, conv_channels, rows, branch_features_dim)
-        self.low_cnn, _ = _branch_cnn(3, conv_channels, rows, branch_features_dim)
-        self.register_buffer("_high_idx", th.tensor([DEMAND_CHANNEL, MASK_CHANNEL,
-                                                     BATTERY_CHANNEL]), persistent=False)
-        self.register_buffer("_low_idx", th.tensor([SLOT_CHANNEL, MASK_CHANNEL,
-                                                    BATTERY_CHANNEL]), persistent=False)
+        if branch_inputs not in BRANCH_INPUTS:
+            raise ValueError(f"branch_inputs must be one of {BRANCH_INPUTS}, "
+                             f"got {branch_inputs!r}")
+        self.branch_inputs = branch_inputs
+        if branch_inputs == "paper":
+            high_idx = [DEMAND_CHANNEL, MASK_CHANNEL, BATTERY_CHANNEL]
+            low_idx = [SLOT_CHANNEL, MASK_CHANNEL, BATTERY_CHANNEL]
+        else:
+            high_idx = low_idx = list(range(n_ch))
+        self.high_cnn, _ = _branch_cnn(len(high_idx), conv_channels, rows, branch_features_dim)
+        self.low_cnn, _ = _branch_cnn(len(low_idx), conv_channels, rows, branch_features_dim)
+        self.register_buffer("_high_idx", th.tensor(high_idx), persistent=False)
+        self.register_buffer("_low_idx", th.tensor(low_idx), persistent=False)
 
     def gate(self, observations: th.Tensor) -> th.Tensor:
         """``(B,)`` float, 1.0 where the low-energy branch is in charge."""

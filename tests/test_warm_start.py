@@ -1,0 +1,81 @@
+"""Warm start (uavsb3.warm_start): DAgger data layout, the masked cloning loss, and the
+PolicyScheduler a student runs as."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+
+import uavsb3
+from uavsb3 import ScenarioConfig
+from uavsb3.policies import DualEnergyCnnLstmPolicy
+from uavsb3.schedulers.policy import PolicyScheduler, sample_actions
+from uavsb3.warm_start import DaggerSettings, collect, dagger
+
+CFG = ScenarioConfig.preset("paper-uniform", n_uavs=3, grid=(5, 5), horizon=20, n_stations=2,
+                            initial_battery=0.1)
+
+
+def student(**kw) -> DualEnergyCnnLstmPolicy:
+    th.manual_seed(0)
+    return DualEnergyCnnLstmPolicy(spaces.Box(0.0, 1.0, (4, 9, 9), np.float32),
+                                   spaces.Discrete(11), lambda _: 1e-3, **kw)
+
+
+def test_collect_chunks_follow_the_uav_trajectories_and_store_the_state_of_each_chunk():
+    pol = student()
+    data = collect(pol, "greedy", CFG, seeds=[3, 4], beta=1.0, chunk=10)
+    assert len(data) == 2 * 2 * 3  # chunks x envs x UAVs
+    assert data.obs.shape == (12, 10, 4, 9, 9) and data.labels.shape == (12, 10)
+    assert np.all(data.states[:, :, :6] == 0)  # chunk 0 starts every episode from zero
+    assert np.any(data.states[:, :, 6:] != 0)
+    # The teacher alone (beta = 1) reproduces the teacher's own evaluation.
+    ref = uavsb3.evaluate(uavsb3.schedulers.make_scheduler("greedy"), CFG, seeds=[3, 4])
+    assert data.coverage == pytest.approx([r.metrics["coverage_ratio"] for r in ref.records])
+    # Chunk-major layout: chunk 1 of UAV n (index 6 + n) continues chunk 0 of UAV n.
+    battery = data.obs[:, :, 3, 4, 4].astype(np.float64) * CFG.battery_kj
+    step = np.abs(battery[6:, 0] - battery[:6, -1])
+    assert (step <= max(CFG.charge_kj, CFG.serve_kj, CFG.fly_kj) + 0.5).all()
+    assert data.masks.dtype == bool and data.masks[..., 0].all()
+
+
+def test_dagger_runs_its_rounds_and_cloning_lowers_the_loss():
+    pol = student(features_extractor_kwargs=dict(branch_inputs="all"))
+    settings = DaggerSettings(rounds=1, n_envs=2, chunk=10, burn_in=2, batch_chunks=4,
+                              epochs_first=3, epochs=1, learning_rate=3e-3)
+    logs: list[str] = []
+    hist = dagger(pol, CFG, "greedy", settings, evaluate_fn=lambda p: 0.5, log=logs.append)
+    assert [h["beta"] for h in hist] == [1.0, 0.0]
+    assert all(0.0 <= h["accuracy"] <= 1.0 and h["eval"] == 0.5 for h in hist)
+    losses = [float(line.split("loss ")[1].split()[0]) for line in logs if "epoch" in line]
+    assert losses[2] < losses[0]
+
+
+def test_policy_scheduler_never_takes_a_masked_action_and_sampling_is_reproducible():
+    pol = student()
+    res = [uavsb3.evaluate(PolicyScheduler(pol, deterministic=False, seed=1), CFG, seeds=[5, 6])
+           for _ in range(2)]
+    for r in res:
+        for rec in r.records:
+            assert rec.metrics["no_energy_count"] == 0 and rec.metrics["off_grid_count"] == 0
+    assert [x.metrics for x in res[0].records] == [x.metrics for x in res[1].records]
+    with pytest.raises(ValueError, match="full_state"):
+        sched = PolicyScheduler(pol)
+        sched.reset(1)
+        sched.act(np.zeros((1, 3, 4, 9, 9), np.float32))
+
+
+def test_sample_actions_respects_masked_logits_and_argmax():
+    logits = np.array([[0.0, -1e8, 5.0], [-1e8, -1e8, 0.0]])
+    draws = np.stack([sample_actions(logits, False, np.random.default_rng(s)) for s in range(200)])
+    assert set(draws[:, 0]) <= {0, 2} and (draws[:, 1] == 2).all()
+    assert sample_actions(logits, True, np.random.default_rng(0)).tolist() == [2, 2]
+
+
+@pytest.mark.parametrize("bad", [dict(chunk=0), dict(burn_in=50), dict(rounds=-1),
+                                 dict(beta_decay=1.0)])
+def test_bad_settings_are_refused_by_name(bad):
+    with pytest.raises(ValueError, match=next(iter(bad))):
+        DaggerSettings(**bad)

@@ -1,0 +1,105 @@
+"""Run a bare recurrent actor-critic *policy* (no algorithm object) as a Scheduler, with action
+masks, by argmax or by sampling from a seeded generator.
+
+This is what a student of :mod:`uavsb3.warm_start` is while it is being trained, and what a
+policy rebuilt from its weights alone is; :class:`~uavsb3.schedulers.SB3Scheduler` runs whole
+SB3 models.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import torch as th
+from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+
+from uavsb3.config import ScenarioConfig
+from uavsb3.core.sim import N_ACTIONS, UAVSim
+from uavsb3.schedulers.base import check_obs
+
+__all__ = ["PolicyScheduler", "masked_logits"]
+
+#: Logit of a masked action (sb3-contrib's MaskableCategorical uses the same value).
+MASKED_LOGIT = -1e8
+
+
+def masked_logits(logits: th.Tensor, masks: th.Tensor | np.ndarray | None) -> th.Tensor:
+    """``logits`` with the actions a mask rules out set to :data:`MASKED_LOGIT`."""
+    if masks is None:
+        return logits
+    masks = th.as_tensor(masks, dtype=th.bool, device=logits.device).reshape(logits.shape)
+    return th.where(masks, logits, th.full_like(logits, MASKED_LOGIT))
+
+
+class PolicyScheduler:
+    """A :class:`~uavsb3.schedulers.Scheduler` over a ``RecurrentActorCriticPolicy``.
+
+    Every UAV is one sequence of the policy's LSTM; the state is kept between calls and
+    zeroed at :meth:`reset`. Actions are drawn from the masked distribution (DESIGN §7, masks
+    from ``full_state.action_masks()``).
+
+    :param policy: the policy (e.g. :class:`~uavsb3.policies.DualEnergyCnnLstmPolicy`).
+    :param deterministic: argmax (True) or sampling (False).
+    :param use_masks: apply the action masks of the simulator.
+    :param seed: seed of the sampling generator (each :meth:`reset` with seeds re-derives it
+        from them, so the same evaluation seeds give the same sampled actions).
+    """
+
+    def __init__(self, policy: RecurrentActorCriticPolicy, deterministic: bool = False,
+                 use_masks: bool = True, seed: int = 0):
+        if not isinstance(policy, RecurrentActorCriticPolicy):
+            raise ValueError(f"policy: expected a RecurrentActorCriticPolicy, got "
+                             f"{type(policy).__name__}")
+        self.policy = policy
+        self.deterministic = bool(deterministic)
+        self.use_masks = bool(use_masks)
+        self.seed = int(seed)
+        self._rng = np.random.default_rng(self.seed)
+        self._state: tuple[th.Tensor, th.Tensor] | None = None
+
+    def reset(self, n_envs: int, seeds: Sequence[int | None] | None = None,
+              config: ScenarioConfig | None = None) -> None:
+        self._state = None
+        entropy = [self.seed] + [int(s) for s in (seeds or []) if s is not None]
+        self._rng = np.random.default_rng(entropy)
+
+    def logits(self, obs: np.ndarray, masks: np.ndarray | None) -> th.Tensor:
+        """Masked logits of one slot, ``(E*U, 11)``; advances the LSTM state."""
+        flat = obs.reshape(-1, *obs.shape[2:])
+        n = flat.shape[0]
+        if self._state is None or self._state[0].shape[1] != n:
+            shape = (self.policy.lstm_hidden_state_shape[0], n,
+                     self.policy.lstm_hidden_state_shape[2])
+            self._state = (th.zeros(shape), th.zeros(shape))
+        with th.no_grad():
+            dist, self._state = self.policy.get_distribution(
+                th.as_tensor(flat), self._state, th.zeros(n))
+            return masked_logits(dist.distribution.logits, masks)
+
+    def act(self, obs: np.ndarray, full_state: UAVSim | None = None) -> np.ndarray:
+        obs = check_obs(obs)
+        E, U = obs.shape[:2]
+        masks = None
+        if self.use_masks:
+            if full_state is None:
+                raise ValueError("full_state: PolicyScheduler needs the simulator for the "
+                                 "action masks (or use_masks=False)")
+            masks = full_state.action_masks().reshape(E * U, N_ACTIONS)
+        logits = self.logits(obs, masks).numpy()
+        return sample_actions(logits, self.deterministic, self._rng).reshape(E, U)
+
+    def __repr__(self) -> str:
+        return (f"PolicyScheduler({type(self.policy).__name__}, "
+                f"deterministic={self.deterministic}, use_masks={self.use_masks})")
+
+
+def sample_actions(logits: np.ndarray, deterministic: bool,
+                   rng: np.random.Generator) -> np.ndarray:
+    """Argmax or one categorical draw per row of ``logits`` (inverse CDF on ``rng``)."""
+    if deterministic:
+        return logits.argmax(axis=1).astype(np.int64)
+    p = np.exp(logits - logits.max(axis=1, keepdims=True))
+    cdf = np.cumsum(p, axis=1)
+    u = rng.random((len(p), 1)) * cdf[:, -1:]
+    return np.minimum((cdf <= u).sum(axis=1), logits.shape[1] - 1).astype(np.int64)

@@ -1,0 +1,252 @@
+"""Warm start (issue 7, item 6): behaviour cloning and DAgger into a recurrent policy.
+
+A teacher runs through the same :class:`~uavsb3.schedulers.Scheduler` interface as every
+method: the greedy heuristic (same local observations as the student) or EPG (a *privileged*
+teacher: complete information, in-slot best response). The student is any sb3-contrib
+``RecurrentActorCriticPolicy`` (the paper's :class:`~uavsb3.policies.DualEnergyCnnLstmPolicy`)
+and sees only its own observation; it acts by sampling from its masked distribution.
+
+Round 0 clones the teacher's own trajectories; each DAgger round k >= 1 lets the student act
+(each UAV's executed action is the teacher's with probability ``beta_k = 0.5**k``, the last
+round ``0``), labels every visited state with the teacher's action, aggregates and retrains.
+Training unrolls the student's LSTM over chunks of the recorded UAV trajectories from the
+state it had when the chunk began (stored at collection, as the replay of §V-C stores
+``(h, c)``), discards the first ``burn_in`` steps of each chunk and minimises the
+cross-entropy of the masked distribution against the teacher's label.
+
+Why DAgger and not plain cloning: with the teacher's states only, 98-99 % accuracy still
+strands UAVs (1.5 % of samples are switches of action, and a missed switch to CHARGE leaves
+the UAV empty far from a station); DAgger trains on the states the student itself reaches.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch as th
+from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+
+from uavsb3.config import ScenarioConfig
+from uavsb3.core.sim import N_ACTIONS, UAVSim
+from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers.policy import PolicyScheduler, masked_logits
+
+__all__ = ["DaggerSettings", "TeacherData", "collect", "dagger", "train_bc", "TEACHERS"]
+
+TEACHERS = ("greedy", "epg")
+
+
+@dataclass(frozen=True)
+class DaggerSettings:
+    """:param rounds: DAgger rounds after the cloning round 0.
+    :param n_envs: fields per round (each a full episode of ``horizon`` slots).
+    :param chunk: UAV-trajectory chunk length trained on (stored state at its start).
+    :param burn_in: leading steps of a chunk only unrolled, not trained on.
+    :param batch_chunks: chunks per gradient step.
+    :param epochs_first, epochs: passes over the aggregated data after round 0 / later rounds.
+    :param learning_rate: Adam learning rate (cosine-annealed within a round).
+    :param beta_decay: executed action is the teacher's with probability ``beta_decay**k``
+        in round k (the last round: 0, the student alone).
+    :param sample: the student samples its actions (True) or takes the argmax.
+    :param seed: seeds the training fields (``seed * 100_000 + 1_000 * round + e`` -- keep
+        evaluation seeds out of that range), the sampling and torch.
+    """
+
+    rounds: int = 4
+    n_envs: int = 24
+    chunk: int = 50
+    burn_in: int = 10
+    batch_chunks: int = 48
+    epochs_first: int = 4
+    epochs: int = 3
+    learning_rate: float = 1e-3
+    beta_decay: float = 0.5
+    sample: bool = True
+    seed: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("n_envs", "chunk", "batch_chunks", "epochs_first", "epochs", "seed"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name}: expected an integer >= 1, got {v!r}")
+        if isinstance(self.rounds, bool) or not isinstance(self.rounds, int) or self.rounds < 0:
+            raise ValueError(f"rounds: expected an integer >= 0, got {self.rounds!r}")
+        if not 0 <= self.burn_in < self.chunk:
+            raise ValueError(f"burn_in: expected 0 <= burn_in < chunk ({self.chunk}), "
+                             f"got {self.burn_in!r}")
+        if not 0 < self.beta_decay < 1:
+            raise ValueError(f"beta_decay: expected a number in (0, 1), got {self.beta_decay!r}")
+
+
+@dataclass
+class TeacherData:
+    """Chunks of UAV trajectories labelled by the teacher.
+
+    :ivar obs: ``(K, chunk, C, W, W)`` float16 observations.
+    :ivar masks: ``(K, chunk, 11)`` bool action masks.
+    :ivar labels: ``(K, chunk)`` teacher actions.
+    :ivar states: ``(2, n_layers, K, H)`` the student's actor LSTM ``(h, c)`` at each chunk's
+        first step (zeros at an episode start).
+    """
+
+    obs: np.ndarray
+    masks: np.ndarray
+    labels: np.ndarray
+    states: np.ndarray
+    coverage: list[float] = field(default_factory=list)
+
+    def __len__(self) -> int:
+        return self.labels.shape[0]
+
+    @staticmethod
+    def concat(parts: Sequence[TeacherData]) -> TeacherData:
+        return TeacherData(np.concatenate([p.obs for p in parts]),
+                           np.concatenate([p.masks for p in parts]),
+                           np.concatenate([p.labels for p in parts]),
+                           np.concatenate([p.states for p in parts], axis=2),
+                           [c for p in parts for c in p.coverage])
+
+
+def tell_teacher(teacher: object, executed: np.ndarray) -> None:
+    """Make a stateful teacher believe the executed (possibly the student's) actions were its
+    own: EPG's standing profile, the greedy rule's last action."""
+    for attr in ("_standing", "_last_action"):
+        if getattr(teacher, attr, None) is not None:
+            setattr(teacher, attr, executed.copy())
+
+
+def collect(policy: RecurrentActorCriticPolicy, teacher_name: str, config: ScenarioConfig,
+            seeds: Sequence[int], beta: float, chunk: int, sample: bool = True,
+            rng_seed: int = 0) -> TeacherData:
+    """One episode per seed; each UAV executes the teacher's action with probability ``beta``,
+    else the student's; every step is labelled with the teacher's action."""
+    if teacher_name not in TEACHERS:
+        raise ValueError(f"teacher: expected one of {TEACHERS}, got {teacher_name!r}")
+    E, U, T = len(seeds), config.n_uavs, config.horizon
+    if T % chunk:
+        raise ValueError(f"chunk: expected a divisor of the horizon {T}, got {chunk}")
+    sim = UAVSim(config, n_envs=E)
+    sim.reset(seeds=list(seeds))
+    teacher = make_scheduler(teacher_name)
+    teacher.reset(E, seeds=list(seeds), config=config)
+    student = PolicyScheduler(policy, deterministic=not sample, seed=rng_seed)
+    student.reset(E, seeds=list(seeds), config=config)
+    rng = np.random.default_rng([rng_seed, 7])
+    N = E * U
+    obs_shape = sim.observe().shape[2:]
+    obs_buf = np.empty((T, N, *obs_shape), dtype=np.float16)
+    mask_buf = np.empty((T, N, N_ACTIONS), dtype=bool)
+    label_buf = np.empty((T, N), dtype=np.int64)
+    n_layers, _, H = policy.lstm_hidden_state_shape
+    state_buf = np.zeros((2, n_layers, T // chunk, N, H), dtype=np.float32)
+    policy.set_training_mode(False)
+    for t in range(T):
+        obs = sim.observe()
+        masks = sim.action_masks()
+        if t % chunk == 0 and student._state is not None:
+            state_buf[0, :, t // chunk] = student._state[0].numpy()
+            state_buf[1, :, t // chunk] = student._state[1].numpy()
+        a_teacher = teacher.act(obs, sim)
+        a_student = student.act(obs, sim)
+        executed = np.where(rng.random((E, U)) < beta, a_teacher, a_student)
+        obs_buf[t] = obs.reshape(N, *obs_shape)
+        mask_buf[t], label_buf[t] = masks.reshape(N, -1), a_teacher.ravel()
+        tell_teacher(teacher, executed)
+        sim.step(executed)
+    coverage = [sim.episode_metrics(e)["coverage_ratio"] for e in range(E)]
+    K = T // chunk
+
+    def chunks(x: np.ndarray) -> np.ndarray:  # (T, N, ...) -> (K*N, chunk, ...), chunk-major
+        x = x.reshape(K, chunk, N, *x.shape[2:]).swapaxes(1, 2)
+        return x.reshape(K * N, chunk, *x.shape[3:])
+
+    states = state_buf.reshape(2, n_layers, K * N, H)
+    return TeacherData(chunks(obs_buf), chunks(mask_buf), chunks(label_buf), states, coverage)
+
+
+def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
+             settings: DaggerSettings, generator: np.random.Generator,
+             log: Callable[[str], None] = print) -> dict[str, float]:
+    """Minimise the cross-entropy of the masked policy against the teacher's labels over
+    ``epochs`` passes of ``data``; returns the last epoch's loss and label accuracy."""
+    opt = th.optim.Adam([p for p in policy.parameters() if p.requires_grad],
+                        lr=settings.learning_rate)
+    B, L, Pb = settings.batch_chunks, settings.chunk, settings.burn_in
+    n_batches = max(1, len(data) // B)
+    sched = th.optim.lr_scheduler.CosineAnnealingLR(opt, epochs * n_batches)
+    policy.set_training_mode(True)
+    stats: dict[str, float] = {}
+    for epoch in range(epochs):
+        t0, perm = time.time(), generator.permutation(len(data))
+        tot = correct = count = 0.0
+        for i in range(n_batches):
+            idx = np.sort(perm[i * B:(i + 1) * B])
+            obs = th.as_tensor(data.obs[idx].astype(np.float32)).reshape(-1, *data.obs.shape[2:])
+            state = (th.as_tensor(data.states[0][:, idx]), th.as_tensor(data.states[1][:, idx]))
+            dist, _ = policy.get_distribution(obs, state, th.zeros(len(idx) * L))
+            logits = masked_logits(dist.distribution.logits,
+                                   data.masks[idx].reshape(-1, N_ACTIONS))
+            logits = logits.reshape(len(idx), L, N_ACTIONS)[:, Pb:]
+            labels = th.as_tensor(data.labels[idx][:, Pb:])
+            # A teacher action the mask rules out (EPG may pick one) cannot be imitated.
+            valid = th.as_tensor(np.take_along_axis(data.masks[idx][:, Pb:],
+                                                    data.labels[idx][:, Pb:, None], 2)[..., 0])
+            logp = th.log_softmax(logits, dim=-1).gather(-1, labels[..., None])[..., 0]
+            loss = -(logp * valid).sum() / valid.sum().clamp(min=1)
+            opt.zero_grad()
+            loss.backward()
+            th.nn.utils.clip_grad_norm_(policy.parameters(), 1.0)
+            opt.step()
+            sched.step()
+            tot += loss.item() * len(idx)
+            correct += float(((logits.argmax(-1) == labels) & valid).sum())
+            count += float(valid.sum())
+        stats = {"loss": tot / (n_batches * B), "accuracy": correct / max(count, 1.0)}
+        log(f"  epoch {epoch}: loss {stats['loss']:.4f} accuracy {stats['accuracy']:.4f} "
+            f"({time.time() - t0:.1f} s)")
+    policy.set_training_mode(False)
+    return stats
+
+
+def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: str = "epg",
+           settings: DaggerSettings | None = None,
+           evaluate_fn: Callable[[RecurrentActorCriticPolicy], float] | None = None,
+           log: Callable[[str], None] = print) -> list[dict[str, float]]:
+    """Clone ``teacher`` into ``policy`` (round 0), then ``settings.rounds`` DAgger rounds.
+
+    :param policy: the student, trained in place.
+    :param config: the training scenario.
+    :param teacher: ``"greedy"`` or ``"epg"``.
+    :param evaluate_fn: called after every round with the policy (e.g. coverage on
+        validation seeds); its value is logged as ``eval``.
+    :return: one dict per round (beta, data size, rollout coverage, loss, accuracy, eval).
+    """
+    settings = settings or DaggerSettings()
+    th.manual_seed(settings.seed)
+    generator = np.random.default_rng(settings.seed)
+    parts: list[TeacherData] = []
+    history = []
+    for k in range(settings.rounds + 1):
+        beta = 1.0 if k == 0 else (0.0 if k == settings.rounds else settings.beta_decay ** k)
+        seeds = [settings.seed * 100_000 + 1_000 * k + e for e in range(settings.n_envs)]
+        t0 = time.time()
+        part = collect(policy, teacher, config, seeds, beta, settings.chunk,
+                       sample=settings.sample, rng_seed=settings.seed * 1_000 + k)
+        parts.append(part)
+        t_collect = time.time() - t0
+        log(f"round {k}: beta {beta:.3f}, rollout coverage {np.mean(part.coverage):.4f} "
+            f"({t_collect:.1f} s)")
+        stats = train_bc(policy, TeacherData.concat(parts),
+                         settings.epochs_first if k == 0 else settings.epochs, settings,
+                         generator, log)
+        row = {"round": k, "beta": beta, "chunks": sum(len(p) for p in parts),
+               "rollout_coverage": float(np.mean(part.coverage)), **stats,
+               "collect_s": t_collect, "total_s": time.time() - t0}
+        if evaluate_fn is not None:
+            row["eval"] = float(evaluate_fn(policy))
+            log(f"round {k}: eval {row['eval']:.4f}")
+        history.append(row)
+    return history
