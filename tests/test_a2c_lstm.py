@@ -7,11 +7,9 @@ import csv
 import numpy as np
 import pytest
 import torch as th
-from gymnasium import spaces
 from stable_baselines3.common.logger import configure
 
 from uavsb3 import A2CLSTM, ScenarioConfig
-from uavsb3.a2c_lstm.buffer import TrajectoryReplayBuffer
 from uavsb3.envs.vec_env import make_vec_env
 
 SMALL = dict(lstm_hidden_size=8)
@@ -50,7 +48,8 @@ def same_grads(a, b) -> bool:
 # ---------------------------------------------------------------------- construction
 def test_policy_aliases():
     assert set(A2CLSTM.policy_aliases) == {"MlpLstmPolicy", "CnnLstmPolicy",
-                                           "DualEnergyCnnLstmPolicy"}
+                                           "DualEnergyCnnLstmPolicy", "MaskableMlpLstmPolicy",
+                                           "MaskableCnnLstmPolicy"}
     from uavsb3.policies import DualEnergyCnnLstmPolicy
 
     assert A2CLSTM.policy_aliases["DualEnergyCnnLstmPolicy"] is DualEnergyCnnLstmPolicy
@@ -158,17 +157,20 @@ def test_stored_states_are_the_collection_states(policy):
         assert n == 30  # a whole first episode (horizon 30)
         states = model._zero_states(1)
         for t in range(n):
-            for stored, live in ((buf.pi_h, states.pi[0]), (buf.pi_c, states.pi[1]),
-                                 (buf.vf_h, states.vf[0]), (buf.vf_c, states.vf[1])):
+            pi_h, pi_c, vf_h, vf_c = buf.states
+            for stored, live in ((pi_h, states.pi[0]), (pi_c, states.pi[1]),
+                                 (vf_h, states.vf[0]), (vf_c, states.vf[1])):
                 np.testing.assert_allclose(stored[slot, t], live[:, 0].numpy(), atol=1e-5)
             with th.no_grad():
                 obs = th.as_tensor(buf.observations[slot, t:t + 1])
-                _, _, _, states = pol(obs, states, th.zeros(1))
+                masks = None if buf.action_masks is None else buf.action_masks[slot, t:t + 1]
+                _, _, _, states = pol(obs, states, th.zeros(1), **(
+                    {} if masks is None else {"action_masks": masks}))
     # A sampled segment starts from exactly the stored state of its first step.
     batch = buf.sample(16, model.segment_length, np.random.default_rng(0))
     for i, (slot, t0) in enumerate(zip(batch.slots, batch.starts, strict=True)):
-        np.testing.assert_array_equal(batch.pi_states[0][:, i], buf.pi_h[slot, t0])
-        np.testing.assert_array_equal(batch.vf_states[1][:, i], buf.vf_c[slot, t0])
+        np.testing.assert_array_equal(batch.states[0][:, i], buf.states[0][slot, t0])
+        np.testing.assert_array_equal(batch.states[3][:, i], buf.states[3][slot, t0])
         np.testing.assert_array_equal(batch.observations[i, 0], buf.observations[slot, t0])
 
 
@@ -178,81 +180,12 @@ def test_episode_start_state_is_zero():
     # Sub-envs restarted at t = 30 into fresh slots; their first stored state is zero.
     for slot in buf.env_slot:
         assert buf.lengths[slot] == 10
-        assert not buf.pi_h[slot, 0].any() and not buf.vf_c[slot, 0].any()
-        assert buf.pi_h[slot, 1].any()
+        assert not buf.states[0][slot, 0].any() and not buf.states[3][slot, 0].any()
+        assert buf.states[0][slot, 1].any()
 
 
 # ---------------------------------------------------------------------- segment boundaries
-def _synthetic_buffer(max_length: int = 50, capacity: int = 8, n_envs: int = 3):
-    obs_space = spaces.Box(-1e6, 1e6, (2,), np.float32)
-    buf = TrajectoryReplayBuffer(capacity, max_length, obs_space, spaces.Discrete(3),
-                                 (1, 2), (1, 2), n_envs)
-    return buf
-
-
-def _feed(buf: TrajectoryReplayBuffer, lengths_per_env, n_steps: int, rng):
-    """Obs = (episode id, t); terminal obs = (episode id, -1); episodes of random lengths."""
-    n = buf.n_envs
-    ep = np.arange(n)
-    t = np.zeros(n, dtype=int)
-    next_id = n
-    ends = [rng.integers(*lengths_per_env) for _ in range(n)]
-    for _ in range(n_steps):
-        obs = np.stack([ep, t], axis=1).astype(np.float32)
-        done = t + 1 >= np.array(ends)
-        next_obs = np.stack([ep, t + 1], axis=1).astype(np.float32)
-        next_obs[done, 1] = -1.0
-        state = np.stack([ep, t], axis=1).astype(np.float32)[None]  # (1, n, 2)
-        buf.add(obs, next_obs, np.zeros(n, int), t.astype(np.float32), done & (ep % 2 == 0),
-                done, (state, state), (state, state))
-        t += 1
-        for i in np.flatnonzero(done):
-            ep[i], t[i] = next_id, 0
-            next_id += 1
-            ends[i] = rng.integers(*lengths_per_env)
-
-
-def test_segments_never_cross_an_episode_boundary():
-    rng = np.random.default_rng(0)
-    buf = _synthetic_buffer()
-    _feed(buf, (5, 45), 400, rng)
-    P = 6
-    batch = buf.sample(2000, P, rng)
-    ids, ts = batch.observations[..., 0], batch.observations[..., 1]
-    # Every step of a segment, and the next obs of its last step, belong to one episode.
-    assert (ids == ids[:, :1]).all()
-    steps = ts[:, :P]
-    assert (np.diff(steps, axis=1) == 1).all()
-    last_next = ts[:, P]
-    assert ((last_next == steps[:, -1] + 1) | (last_next == -1)).all()
-    # The stored state of t0 is the one given at (episode, t0).
-    np.testing.assert_array_equal(batch.pi_states[0][0], batch.observations[:, 0])
-    # Rewards are t here: consecutive too.
-    assert (np.diff(batch.rewards, axis=1) == 1).all()
-    assert (batch.starts + P <= buf.lengths[batch.slots]).all()
-    # Segments that end an episode carry its terminal obs and its termination flag.
-    ends = last_next == -1
-    assert ends.any()
-    term_expected = (ids[ends, 0] % 2 == 0).astype(np.float32)
-    np.testing.assert_array_equal(batch.terminated[ends, -1], term_expected)
-    assert not batch.terminated[:, :-1].any()
-
-
-def test_long_episode_continues_in_a_new_slot_with_its_state():
-    rng = np.random.default_rng(1)
-    buf = _synthetic_buffer(max_length=10, capacity=8, n_envs=2)
-    _feed(buf, (25, 26), 25, rng)  # 25-step episodes in 10-step slots
-    # 10 + 10 + 5 per sub-env, then two fresh slots for the next episodes.
-    assert buf.lengths.tolist() == [10, 10, 10, 10, 5, 5, 0, 0]
-    batch = buf.sample(500, 4, rng)
-    ids, ts = batch.observations[..., 0], batch.observations[..., 1]
-    assert (ids == ids[:, :1]).all() and (np.diff(ts[:, :4], axis=1) == 1).all()
-    # A chunk starting mid-episode stores the carried (non-zero) state.
-    mid = ts[:, 0] == 10
-    assert mid.any()
-    np.testing.assert_array_equal(batch.pi_states[0][0, mid, 1], 10.0)
-
-
+# (the shared replay itself: tests/test_recurrent_base.py)
 def test_real_env_segments_stay_inside_the_horizon():
     model = A2CLSTM("MlpLstmPolicy", small_env(horizon=24), learning_starts=10**9,
                     buffer_size=24, policy_kwargs=SMALL, seed=0)
@@ -266,12 +199,6 @@ def test_real_env_segments_stay_inside_the_horizon():
     full = np.flatnonzero(buf.lengths == 24)
     assert full.size >= 6
     assert not buf.terminated[full].any()
-
-
-def test_sampling_without_enough_data_is_a_clear_error():
-    buf = _synthetic_buffer()
-    with pytest.raises(ValueError, match="segment_length"):
-        buf.sample(4, 20, np.random.default_rng(0))
 
 
 # ---------------------------------------------------------------------- target critic

@@ -13,7 +13,6 @@ from stable_baselines3.common.logger import configure
 
 from uavsb3 import DRQN
 from uavsb3.config import ScenarioConfig
-from uavsb3.drqn.drqn import SequenceReplayBuffer
 from uavsb3.drqn.policies import DualEnergyQPolicy
 from uavsb3.envs.vec_env import make_vec_env
 from uavsb3.policies import DualEnergyCnnLstmPolicy
@@ -40,77 +39,17 @@ def filled(model: DRQN, steps: int) -> DRQN:
 
 
 # ---------------------------------------------------------------------- replay buffer
-def synthetic_buffer(capacity_rows: int, n_rows: int, done_every: list[int], p: int,
-                     restart_at: int | None = None):
-    """A buffer whose observation value encodes (chronological row, env).
-
-    At ``restart_at`` every sub-env starts a new episode without an episode end (what a second
-    ``learn()`` call that resets the env does).
-    """
-    n_envs = len(done_every)
-    buf = SequenceReplayBuffer(capacity_rows * n_envs, n_envs, (2,), (1, 2))
-    ids = np.arange(n_envs)
-    next_id = n_envs
-    for k in range(n_rows):
-        if k == restart_at:
-            ids = next_id + np.arange(n_envs)
-            next_id += n_envs
-        obs = np.stack([np.full(n_envs, k), np.arange(n_envs)], axis=1).astype(np.float32)
-        dones = np.array([(k + 1) % d == 0 for d in done_every])
-        term = {int(e): np.array([-k, e], np.float32) for e in np.flatnonzero(dones)}
-        buf.add(obs, np.full(n_envs, k % 11), np.full(n_envs, float(k)), dones,
-                np.zeros(n_envs, bool), term, np.full((n_envs, 1, 2), k, np.float32),
-                np.full((n_envs, 1, 2), -k, np.float32), ids.copy())
-        ids[dones] = next_id + np.arange(dones.sum())
-        next_id += dones.sum()
-    return buf
-
-
-@pytest.mark.parametrize("capacity_rows,n_rows,restart_at",
-                         [(200, 90, None), (37, 90, None), (200, 90, 53)])  # wrap-around, restart
-def test_segments_never_cross_episode_boundaries(capacity_rows, n_rows, restart_at):
-    p = 6
-    done_every = [10, 7, 1000]  # env 2 never ends an episode
-    buf = synthetic_buffer(capacity_rows, n_rows, done_every, p, restart_at)
-    starts = buf.valid_starts(p)
-    lo = max(0, n_rows - capacity_rows)
-    expected = set()
-    for env, d in enumerate(done_every):
-        for s in range(lo, n_rows - p + 1):
-            rows = range(s, s + p)
-            if any((r + 1) % d == 0 for r in rows[:-1]):
-                continue  # an episode ends inside the segment
-            if restart_at is not None and s < restart_at <= rows[-1] + 1 and not (
-                    (rows[-1] + 1) % d == 0 and restart_at == rows[-1] + 1):
-                continue  # the segment or its next observation crosses the restart
-            last_done = (rows[-1] + 1) % d == 0
-            if last_done or rows[-1] + 1 < n_rows:
-                expected.add((s, env))
-    assert set(map(tuple, starts.tolist())) == expected
-    batch = buf.get_segments(starts, p)
-    obs = batch.observations.numpy()
-    for b, (s, env) in enumerate(starts):
-        assert np.array_equal(obs[:p, b, 0], np.arange(s, s + p))  # consecutive, one env
-        assert np.all(obs[:p, b, 1] == env)
-        end = s + p - 1
-        if (end + 1) % done_every[env] == 0:  # next obs = the stored terminal observation
-            assert np.array_equal(obs[p, b], [-end, env])
-        else:
-            assert np.array_equal(obs[p, b], [end + 1, env])
-        assert batch.h0[0, b, 0] == s and batch.c0[0, b, 0] == -s  # stored state at the start
-
-
+# (the shared trajectory replay itself: tests/test_recurrent_base.py)
 def test_real_env_segments_stay_in_one_episode():
     horizon, p = 30, 20
     model = filled(make_model(small_venv(horizon=horizon), segment_length=p), 75)
     buf = model.replay_buffer
-    starts = buf.valid_starts(p)
     # 2 finished episodes give horizon - P + 1 starts each; the running one (15 rows) none.
-    assert len(starts) == 2 * (horizon - p + 1) * model.n_envs
-    rows = (starts[:, :1] + np.arange(p)) % buf.capacity
-    ids = buf.episode_ids[rows, starts[:, 1:]]
-    assert np.all(ids == ids[:, :1])
-    assert not buf.dones[rows[:, :-1], starts[:, 1:]].any()
+    assert buf.n_segments(p) == 2 * (horizon - p + 1) * model.n_envs
+    assert sorted(buf.lengths[buf.lengths > 0].tolist()) == [15] * 4 + [30] * 8
+    batch = buf.sample(200, p, np.random.default_rng(0))
+    assert (batch.starts + p <= buf.lengths[batch.slots]).all()
+    assert not batch.terminated.any()  # time-limit ends bootstrap
 
 
 # ---------------------------------------------------------------------- burn-in
@@ -132,14 +71,18 @@ def reference_loss(model: DRQN, batch) -> th.Tensor:
     for k in range(pb, p):
         q, st = q_net(obs[k:k + 1], st)
         q_sa = q[0].gather(1, batch.actions[k][:, None])[:, 0]
-        y = batch.rewards[k] + gamma * batch.bootstrap[k] * q_t[k + 1].max(dim=1).values
+        q_next = q_t[k + 1]
+        if batch.action_masks is not None:  # the max runs over the valid next actions
+            q_next = q_next.masked_fill(~batch.action_masks[k + 1], -float("inf"))
+        y = batch.rewards[k] + gamma * batch.bootstrap[k] * q_next.max(dim=1).values
         losses.append(th.nn.functional.smooth_l1_loss(q_sa, y, reduction="none"))
     return th.stack(losses).mean()
 
 
 def test_loss_only_from_trained_steps_and_state_from_burn_in():
     model = filled(make_model(segment_length=8, burn_in=3), 40)
-    batch = model.replay_buffer.sample(4, 8, np.random.default_rng(0))
+    batch = model.batch_to_tensors(model.replay_buffer.sample(4, 8, np.random.default_rng(0)))
+    assert batch.action_masks is not None  # the UAV env offers masks: on by default
     loss, _ = model.segment_loss(batch)
     assert th.allclose(loss, reference_loss(model, batch), atol=1e-6)
 
@@ -148,7 +91,8 @@ def test_loss_only_from_trained_steps_and_state_from_burn_in():
                   ("observations", "actions", "rewards", "bootstrap", "h0", "c0")}
         for name, fn in changes.items():
             fn(fields[name])
-        return model.segment_loss(type(batch)(**fields, starts=batch.starts))[0]
+        return model.segment_loss(type(batch)(**fields, starts=batch.starts,
+                                              action_masks=batch.action_masks))[0]
 
     def add_to(index, value):
         def fn(t):
@@ -173,7 +117,7 @@ def test_loss_only_from_trained_steps_and_state_from_burn_in():
 
 def test_no_gradient_through_burn_in():
     model = filled(make_model(segment_length=8, burn_in=3), 40)
-    batch = model.replay_buffer.sample(4, 8, np.random.default_rng(1))
+    batch = model.batch_to_tensors(model.replay_buffer.sample(4, 8, np.random.default_rng(1)))
     obs = batch.observations.clone().requires_grad_(True)
     fields = {k: getattr(batch, k) for k in ("actions", "rewards", "bootstrap", "h0", "c0")}
     loss, _ = model.segment_loss(type(batch)(observations=obs, starts=batch.starts, **fields))

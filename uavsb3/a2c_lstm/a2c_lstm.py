@@ -1,14 +1,12 @@
 """A2C-LSTM: the paper's algorithm (§V), an off-policy advantage actor-critic with a recurrent
 policy, a shared trajectory replay with stored LSTM states, burn-in and a soft-updated target
 critic. See ``docs/a2c_lstm.md`` for the mapping to the paper's equations and every choice the
-paper leaves open.
+paper leaves open. Replay, collection (with action masks), logging and ``learn`` are those of
+:class:`~uavsb3.common.recurrent.RecurrentOffPolicyAlgorithm`; this module holds the losses.
 """
 
 from __future__ import annotations
 
-import sys
-import time
-from collections import deque
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -16,53 +14,49 @@ import torch as th
 from gymnasium import spaces
 from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from sb3_contrib.common.recurrent.type_aliases import RNNStates
-from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import (
     FloatSchedule,
     obs_as_tensor,
     polyak_update,
-    safe_mean,
     update_learning_rate,
 )
-from stable_baselines3.common.vec_env import VecEnv
 from torch.nn import functional as F
 
-from uavsb3.a2c_lstm.buffer import SegmentBatch, TrajectoryReplayBuffer
-from uavsb3.a2c_lstm.policies import CnnLstmPolicy, DualEnergyCnnLstmPolicy, MlpLstmPolicy
+from uavsb3.a2c_lstm.buffer import SegmentBatch
+from uavsb3.a2c_lstm.policies import (
+    CnnLstmPolicy,
+    DualEnergyCnnLstmPolicy,
+    MaskableCnnLstmPolicy,
+    MaskableMlpLstmPolicy,
+    MlpLstmPolicy,
+)
+from uavsb3.common.recurrent.base import (
+    EPISODE_INFO_KEYS,
+    RecurrentOffPolicyAlgorithm,
+    fraction,
+    positive_int,
+    takes_action_masks,
+)
 
 __all__ = ["A2CLSTM"]
 
 SelfA2CLSTM = TypeVar("SelfA2CLSTM", bound="A2CLSTM")
 
-#: Episode-end info keys logged as ``rollout/ep_<name>_mean`` (DESIGN §5 metrics).
-EPISODE_INFO_KEYS = {
-    "coverage_ratio": "rollout/ep_coverage_mean",
-    "residual_energy_ratio": "rollout/ep_residual_energy_mean",
-    "share_serve": "rollout/ep_share_serve_mean",
-    "share_charge": "rollout/ep_share_charge_mean",
-    "share_fly": "rollout/ep_share_fly_mean",
-    "share_rest": "rollout/ep_share_rest_mean",
-}
+# Re-exported for callers that read the tag names from here.
+_ = EPISODE_INFO_KEYS
 
 
-def _positive_int(name: str, value: Any, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name}: expected an integer >= {minimum}, got {value!r}")
-    return int(value)
+def _to_rnn(states: tuple[th.Tensor, ...]) -> RNNStates:
+    return RNNStates((states[0], states[1]), (states[2], states[3]))
 
 
-def _fraction(name: str, value: Any, lo_open: bool = False) -> float:
-    ok = isinstance(value, (int, float, np.floating)) and not isinstance(value, bool)
-    if not ok or not (0.0 < value <= 1.0 if lo_open else 0.0 <= value <= 1.0):
-        raise ValueError(f"{name}: expected a number in {'(0' if lo_open else '[0'}, 1], "
-                         f"got {value!r}")
-    return float(value)
+def _from_rnn(states: RNNStates) -> tuple[th.Tensor, ...]:
+    return (states.pi[0], states.pi[1], states.vf[0], states.vf[1])
 
 
-class A2CLSTM(BaseAlgorithm):
+class A2CLSTM(RecurrentOffPolicyAlgorithm):
     """Advantage actor-critic with an LSTM policy trained from a shared trajectory replay
     (paper §V; DESIGN §6).
 
@@ -119,6 +113,10 @@ class A2CLSTM(BaseAlgorithm):
         action is what the replay stores and the actor loss scores.
     :param max_grad_norm: clip the gradient norm of the actor group and of the critic group
         (separately) to this value; ``None`` disables clipping.
+    :param use_masks: collect, store and apply the env's action masks (the policy's
+        ``action_masks=`` in ``forward`` and ``evaluate_actions``; masked actions are never
+        taken, also not by ``exploration_noise``). ``None`` (default): whenever the env offers
+        them and the policy takes them; ``False`` runs the paper's penalty form.
     :param stats_window_size: episodes averaged in the ``rollout/`` logs.
     :param tensorboard_log: TensorBoard log folder (None: no TensorBoard).
     :param policy_kwargs: keyword arguments of the policy.
@@ -132,9 +130,10 @@ class A2CLSTM(BaseAlgorithm):
         "MlpLstmPolicy": MlpLstmPolicy,
         "CnnLstmPolicy": CnnLstmPolicy,
         "DualEnergyCnnLstmPolicy": DualEnergyCnnLstmPolicy,
+        "MaskableMlpLstmPolicy": MaskableMlpLstmPolicy,
+        "MaskableCnnLstmPolicy": MaskableCnnLstmPolicy,
     }
     policy: RecurrentActorCriticPolicy
-    replay_buffer: TrajectoryReplayBuffer
 
     def __init__(
         self,
@@ -159,6 +158,7 @@ class A2CLSTM(BaseAlgorithm):
         reward_scale: float = 1.0,
         exploration_noise: float = 0.0,
         max_grad_norm: float | None = 0.5,
+        use_masks: bool | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -167,66 +167,54 @@ class A2CLSTM(BaseAlgorithm):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ):
+        if gradient_steps == 0:
+            raise ValueError("gradient_steps: expected -1 or an integer >= 1, got 0")
         super().__init__(
             policy,
             env,
-            learning_rate=learning_rate,
-            policy_kwargs=policy_kwargs,
+            learning_rate,
+            buffer_size=buffer_size,
+            trajectory_length=trajectory_length,
+            batch_size=batch_size,
+            segment_length=segment_length,
+            burn_in=burn_in,
+            learning_starts=learning_starts,
+            train_freq=train_freq,
+            gradient_steps=gradient_steps,
+            gamma=gamma,
+            tau=tau,
+            reward_scale=reward_scale,
+            use_masks=use_masks,
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
+            policy_kwargs=policy_kwargs,
             verbose=verbose,
-            device=device,
             seed=seed,
-            support_multi_env=True,
+            device=device,
             supported_action_spaces=(spaces.Discrete, spaces.Box, spaces.MultiDiscrete,
                                      spaces.MultiBinary),
         )
         self.critic_learning_rate = critic_learning_rate
-        self.buffer_size = _positive_int("buffer_size", buffer_size)
-        self.trajectory_length = (None if trajectory_length is None
-                                  else _positive_int("trajectory_length", trajectory_length))
-        self.batch_size = _positive_int("batch_size", batch_size)
-        self.segment_length = _positive_int("segment_length", segment_length)
-        self.burn_in = _positive_int("burn_in", burn_in, minimum=0)
-        if self.burn_in >= self.segment_length:
-            raise ValueError(f"burn_in: expected 0 <= burn_in < segment_length "
-                             f"({self.segment_length}), got {burn_in!r}")
-        self.learning_starts = _positive_int("learning_starts", learning_starts, minimum=0)
-        self.train_freq = _positive_int("train_freq", train_freq)
-        if gradient_steps != -1:
-            _positive_int("gradient_steps", gradient_steps)
-        self.gradient_steps = int(gradient_steps)
-        self.gamma = _fraction("gamma", gamma)
-        self.n_step = _positive_int("n_step", n_step)
-        self.tau = _fraction("tau", tau, lo_open=True)
+        self.n_step = positive_int("n_step", n_step)
         for name, value in (("ent_coef", ent_coef), ("vf_coef", vf_coef)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
                 raise ValueError(f"{name}: expected a number >= 0, got {value!r}")
         self.ent_coef = float(ent_coef)
         self.vf_coef = float(vf_coef)
         self.normalize_advantage = bool(normalize_advantage)
-        if (isinstance(reward_scale, bool) or not isinstance(reward_scale, (int, float))
-                or not reward_scale > 0):
-            raise ValueError(f"reward_scale: expected a number > 0, got {reward_scale!r}")
-        self.reward_scale = float(reward_scale)
-        self.exploration_noise = _fraction("exploration_noise", exploration_noise)
+        self.exploration_noise = fraction("exploration_noise", exploration_noise)
         if max_grad_norm is not None and (isinstance(max_grad_norm, bool)
                                           or not isinstance(max_grad_norm, (int, float))
                                           or max_grad_norm <= 0):
             raise ValueError(f"max_grad_norm: expected a number > 0 or None, got "
                              f"{max_grad_norm!r}")
         self.max_grad_norm = max_grad_norm
-        self._last_lstm_states: RNNStates | None = None
-        self._n_updates = 0
         if _init_setup_model:
             self._setup_model()
 
     # ------------------------------------------------------------------ setup
-    def _setup_model(self) -> None:
-        self._setup_lr_schedule()
+    def _build_networks(self) -> None:
         self.critic_lr_schedule = FloatSchedule(self.critic_learning_rate)
-        self.set_random_seed(self.seed)
-        self._segment_rng = np.random.default_rng(self.seed)
         # Its own stream, so that turning the noise on does not change the segment draws.
         self._noise_rng = np.random.default_rng(None if self.seed is None else self.seed + 1)
         self.policy = self.policy_class(self.observation_space, self.action_space,
@@ -235,8 +223,6 @@ class A2CLSTM(BaseAlgorithm):
             raise ValueError("policy: expected a subclass of sb3-contrib's "
                              f"RecurrentActorCriticPolicy, got {type(self.policy).__name__}")
         self.policy = self.policy.to(self.device)
-        if self.trajectory_length is None:
-            self.trajectory_length = self._env_horizon()
 
         # Two optimizer groups (eqs. 15 and 18): the critic group holds the parameters only the
         # value reaches; everything the action distribution reaches -- including a trunk shared
@@ -258,29 +244,14 @@ class A2CLSTM(BaseAlgorithm):
         self.policy_target.set_training_mode(False)
         for p in self.policy_target.parameters():
             p.requires_grad_(False)
+        self._online_params = list(self.policy.parameters())
+        self._target_params = list(self.policy_target.parameters())
 
-        pi_shape, vf_shape = self._state_shapes()
-        self.replay_buffer = TrajectoryReplayBuffer(
-            self.buffer_size, self.trajectory_length, self.observation_space, self.action_space,
-            pi_shape, vf_shape, self.n_envs)
-        self._last_lstm_states = self._zero_states(self.n_envs)
-        self._ep_returns = np.zeros(self.n_envs, dtype=np.float64)
-        self._ep_lengths = np.zeros(self.n_envs, dtype=np.int64)
-        self._ep_return_buffer: deque[float] = deque(maxlen=self._stats_window_size)
-        self._ep_len_buffer: deque[int] = deque(maxlen=self._stats_window_size)
-        self._ep_info_buffers: dict[str, deque[float]] = {
-            k: deque(maxlen=self._stats_window_size) for k in EPISODE_INFO_KEYS}
+    def _policy_takes_masks(self) -> bool:
+        return (takes_action_masks(self.policy.forward)
+                and takes_action_masks(self.policy.evaluate_actions))
 
-    def _env_horizon(self) -> int:
-        if self.env is not None:
-            try:
-                config = self.env.get_attr("config", indices=[0])[0]
-                return _positive_int("horizon", config.horizon)
-            except (AttributeError, IndexError, ValueError, TypeError):
-                pass
-        return 1000
-
-    def _state_shapes(self) -> tuple[tuple[int, int], tuple[int, int]]:
+    def _lstm_shapes(self) -> tuple[tuple[int, int], tuple[int, int]]:
         # Like RecurrentPPO: the state shape is read off lstm_actor (and lstm_critic if any).
         lstm = self.policy.lstm_actor
         pi = (lstm.num_layers, lstm.hidden_size)
@@ -288,10 +259,15 @@ class A2CLSTM(BaseAlgorithm):
         vf = (critic.num_layers, critic.hidden_size) if critic is not None else pi
         return pi, vf
 
-    def _zero_states(self, n: int) -> RNNStates:
-        (pl, ph), (vl, vh) = self._state_shapes()
-        z = lambda layers, hidden: th.zeros((layers, n, hidden), device=self.device)  # noqa: E731
-        return RNNStates((z(pl, ph), z(pl, ph)), (z(vl, vh), z(vl, vh)))
+    def _state_shapes(self) -> list[tuple[int, int]]:
+        pi, vf = self._lstm_shapes()
+        return [pi, pi, vf, vf]  # actor h, c; critic h, c
+
+    def _flatten_states(self, states: RNNStates) -> tuple[th.Tensor, ...]:
+        return _from_rnn(states)
+
+    def _unflatten_states(self, flat: tuple[th.Tensor, ...]) -> RNNStates:
+        return _to_rnn(flat)
 
     def actor_critic_parameters(self) -> tuple[list[th.nn.Parameter], list[th.nn.Parameter]]:
         """Split the policy's parameters into the actor's and the critic's optimizer groups.
@@ -323,91 +299,53 @@ class A2CLSTM(BaseAlgorithm):
         return actor, critic
 
     # ------------------------------------------------------------------ collection
-    def collect_rollouts(self, env: VecEnv, callback: BaseCallback, n_steps: int) -> bool:
-        """Step every sub-env ``n_steps`` times with the stochastic policy into the replay.
+    def _collect_actions(self, obs: th.Tensor, states: RNNStates,  # type: ignore[override]
+                         action_masks: th.Tensor | None) -> tuple[np.ndarray, RNNStates]:
+        """Sample every sub-env's action from pi(.|o, h) (the paper's noise N), optionally
+        replaced with probability ``exploration_noise`` by a uniformly random valid one."""
+        starts = self._zero_starts(obs.shape[0])
+        if action_masks is None:
+            actions, _, _, new_states = self.policy(obs, states, starts)
+        else:
+            actions, _, _, new_states = self.policy(obs, states, starts,
+                                                    action_masks=action_masks)
+        actions = actions.cpu().numpy()
+        if self.exploration_noise > 0 and isinstance(self.action_space, spaces.Discrete):
+            n = actions.shape[0]
+            noisy = self._noise_rng.random(n) < self.exploration_noise
+            keys = self._noise_rng.random((n, int(self.action_space.n)))
+            if action_masks is not None:
+                keys = np.where(action_masks.cpu().numpy(), keys, -1.0)
+            actions = np.where(noisy, keys.argmax(axis=1), actions)
+        return actions, new_states
 
-        :return: False when a callback asked to stop.
-        """
-        assert self._last_obs is not None and self._last_lstm_states is not None
-        self.policy.set_training_mode(False)
-        callback.on_rollout_start()
-        for _ in range(n_steps):
-            states = self._last_lstm_states
-            with th.no_grad():
-                obs_tensor = obs_as_tensor(self._last_obs, self.device)
-                starts = th.as_tensor(self._last_episode_starts, dtype=th.float32,
-                                      device=self.device)
-                actions, _, _, new_states = self.policy(obs_tensor, states, starts)
-            actions = actions.cpu().numpy()
-            if self.exploration_noise > 0 and isinstance(self.action_space, spaces.Discrete):
-                noisy = self._noise_rng.random(actions.shape[0]) < self.exploration_noise
-                actions = np.where(noisy, self._noise_rng.integers(
-                    0, self.action_space.n, size=actions.shape), actions)
-            env_actions = actions
-            if isinstance(self.action_space, spaces.Box):
-                env_actions = np.clip(actions, self.action_space.low, self.action_space.high)
-            new_obs, rewards, dones, infos = env.step(env_actions)
-            self.num_timesteps += env.num_envs
-            self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
+    def _zero_starts(self, n: int) -> th.Tensor:
+        # The stored (and fed) state is already zero at an episode start (the base zeroes it),
+        # so the policy never has to reset it: constant zero flags.
+        cached = getattr(self, "_zero_starts_cache", None)
+        if cached is None or cached.shape[0] != n:
+            cached = th.zeros(n, device=self.device)
+            self._zero_starts_cache = cached
+        return cached
 
-            callback.update_locals(locals())
-            if not callback.on_step():
-                return False
-
-            next_obs, terminated = new_obs, np.zeros(env.num_envs, dtype=bool)
-            done_idx = np.flatnonzero(dones)
-            if done_idx.size:
-                next_obs = new_obs.copy()
-                for i in done_idx:
-                    info = infos[i]
-                    terminal = info.get("terminal_observation")
-                    truncated = bool(info.get("TimeLimit.truncated", False))
-                    if terminal is not None:
-                        next_obs[i] = terminal
-                    # A time-limit end is bootstrapped from V(terminal obs); a true end is not.
-                    terminated[i] = not (truncated and terminal is not None)
-                self._on_episodes_end(done_idx, infos, rewards)
-            self._ep_returns += rewards
-            self._ep_lengths += 1
-            self._ep_returns[done_idx] = 0.0
-            self._ep_lengths[done_idx] = 0
-
-            self.replay_buffer.add(
-                self._last_obs, next_obs, actions, rewards * self.reward_scale, terminated,
-                dones,
-                (states.pi[0].cpu().numpy(), states.pi[1].cpu().numpy()),
-                (states.vf[0].cpu().numpy(), states.vf[1].cpu().numpy()))
-
-            if done_idx.size:
-                # The stored state of an episode's first step is zero (a fresh LSTM).
-                keep = th.as_tensor(1.0 - dones.astype(np.float32), device=self.device)
-                keep = keep.view(1, -1, 1)
-                new_states = RNNStates(
-                    (new_states.pi[0] * keep, new_states.pi[1] * keep),
-                    (new_states.vf[0] * keep, new_states.vf[1] * keep))
-            self._last_obs = new_obs
-            self._last_episode_starts = dones
-            self._last_lstm_states = new_states
-        callback.on_rollout_end()
-        return True
-
-    def _on_episodes_end(self, done_idx: np.ndarray, infos: Any, rewards: np.ndarray) -> None:
-        for i in done_idx:
-            self._ep_return_buffer.append(float(self._ep_returns[i] + rewards[i]))
-            self._ep_len_buffer.append(int(self._ep_lengths[i] + 1))
-            info = infos[i]
-            for key in EPISODE_INFO_KEYS:
-                if key in info:
-                    self._ep_info_buffers[key].append(float(info[key]))
-        self._episode_num += int(done_idx.size)
+    def _unroll(self, obs: th.Tensor, states: RNNStates, starts: th.Tensor) -> RNNStates:
+        """The actor's and critic's recurrent states after ``obs`` (no heads evaluated), as
+        ``forward`` computes them."""
+        policy = self.policy
+        features = policy.extract_features(obs)
+        if policy.share_features_extractor:
+            pi_features = vf_features = features
+        else:
+            pi_features, vf_features = features
+        _, pi_states = policy._process_sequence(pi_features, states.pi, starts, policy.lstm_actor)
+        if policy.lstm_critic is not None:
+            _, vf_states = policy._process_sequence(vf_features, states.vf, starts,
+                                                    policy.lstm_critic)
+        else:
+            vf_states = pi_states
+        return RNNStates(pi_states, vf_states)
 
     # ------------------------------------------------------------------ training
-    def _n_gradient_steps(self) -> int:
-        if self.gradient_steps > 0:
-            return self.gradient_steps
-        trained = self.batch_size * (self.segment_length - self.burn_in)
-        return max(1, -(-self.train_freq * self.n_envs // trained))
-
     def _update_learning_rate(self, optimizers: Any = None) -> None:
         actor_lr = self.lr_schedule(self._current_progress_remaining)
         critic_lr = self.critic_lr_schedule(self._current_progress_remaining)
@@ -426,18 +364,21 @@ class A2CLSTM(BaseAlgorithm):
             "actions": as_t(batch.actions),
             "rewards": as_t(batch.rewards),
             "terminated": as_t(batch.terminated),
-            "states": RNNStates((as_t(batch.pi_states[0]), as_t(batch.pi_states[1])),
-                                (as_t(batch.vf_states[0]), as_t(batch.vf_states[1]))),
+            "states": _to_rnn(tuple(as_t(s) for s in batch.states)),
+            "action_masks": None if batch.action_masks is None else as_t(batch.action_masks),
         }
 
     def segment_losses(self, observations: th.Tensor, actions: th.Tensor, rewards: th.Tensor,
-                       terminated: th.Tensor, states: RNNStates) -> dict[str, th.Tensor]:
+                       terminated: th.Tensor, states: RNNStates,
+                       action_masks: th.Tensor | None = None) -> dict[str, th.Tensor]:
         """Losses of one batch of segments (paper §V-C).
 
         :param observations: ``(B, P + 1, *obs_shape)``.
         :param actions: ``(B, P, *action_shape)``; ``rewards``, ``terminated``: ``(B, P)``.
         :param states: stored ``RNNStates`` at each segment's first step,
             each ``(n_layers, B, hidden)``.
+        :param action_masks: ``(B, P + 1, n_actions)`` bool masks of the observations (the
+            trained steps' ones go to ``evaluate_actions``), or ``None``.
         :return: ``loss`` (to minimize), ``actor_loss``, ``critic_loss``, ``entropy``,
             ``advantage``, ``values``.
         """
@@ -455,12 +396,7 @@ class A2CLSTM(BaseAlgorithm):
 
         with th.no_grad():
             # Burn-in (§V-C): unroll the first P' steps from the stored state, no loss/gradient.
-            if Pb > 0:
-                _, _, _, start = self.policy(flat(observations[:, :Pb]), states, zeros(Pb))
-                start = RNNStates((start.pi[0].detach(), start.pi[1].detach()),
-                                  (start.vf[0].detach(), start.vf[1].detach()))
-            else:
-                start = states
+            start = self._unroll(flat(observations[:, :Pb]), states, zeros(Pb)) if Pb else states
             # Target critic V(o_{k+1}|w') over the whole segment from the stored state; entry
             # j is V(o_j) so the next-obs values of the trained steps are entries Pb+1 .. P.
             target_v = self.policy_target.predict_values(flat(observations), states.vf,
@@ -470,8 +406,13 @@ class A2CLSTM(BaseAlgorithm):
         act = flat(actions[:, Pb:])
         if isinstance(self.action_space, spaces.Discrete):
             act = act.long().flatten()
-        values, log_prob, entropy = self.policy.evaluate_actions(
-            flat(observations[:, Pb:P]), act, start, zeros(L))
+        obs_trained = flat(observations[:, Pb:P])
+        if action_masks is None:
+            values, log_prob, entropy = self.policy.evaluate_actions(obs_trained, act, start,
+                                                                     zeros(L))
+        else:
+            values, log_prob, entropy = self.policy.evaluate_actions(
+                obs_trained, act, start, zeros(L), action_masks=flat(action_masks[:, Pb:P]))
         values = values.reshape(B, L)
         log_prob = log_prob.reshape(B, L)
         # Eq. (14): A = r + gamma V(o') - V(o); a constant for the actor (eq. 16).
@@ -507,17 +448,20 @@ class A2CLSTM(BaseAlgorithm):
     def _soft_update(self) -> None:
         """w' <- tau w + (1 - tau) w' over the whole target copy (its value path is what the
         target critic evaluates; a shared trunk is part of it)."""
-        polyak_update(self.policy.parameters(), self.policy_target.parameters(), self.tau)
+        polyak_update(self._online_params, self._target_params, self.tau)
 
-    def train(self, gradient_steps: int) -> None:
-        """Make ``gradient_steps`` updates on random segments of the replay."""
+    def train(self, gradient_steps: int, batch_size: int | None = None) -> None:
+        """Make ``gradient_steps`` updates on random segments of the replay.
+
+        :param gradient_steps: updates to make.
+        :param batch_size: segments per update (default ``self.batch_size``).
+        """
         self.policy.set_training_mode(True)
         self._update_learning_rate()
         opt = self.policy.optimizer
+        stats = []
         for _ in range(gradient_steps):
-            batch = self.replay_buffer.sample(self.batch_size, self.segment_length,
-                                              self._segment_rng)
-            out = self.segment_losses(**self.batch_to_tensors(batch))
+            out = self.segment_losses(**self.batch_to_tensors(self.sample_segments(batch_size)))
             opt.zero_grad()
             out["loss"].backward()
             if self.max_grad_norm is not None:
@@ -526,30 +470,18 @@ class A2CLSTM(BaseAlgorithm):
             opt.step()
             self._soft_update()
             self._n_updates += 1
-            self.logger.record_mean("train/actor_loss", out["actor_loss"].item())
-            self.logger.record_mean("train/critic_loss", out["critic_loss"].item())
-            self.logger.record_mean("train/entropy", out["entropy"].item())
-            self.logger.record_mean("train/advantage_mean", out["advantage"].mean().item())
-            self.logger.record_mean("train/value_mean", out["values"].mean().item())
+            stats.append(th.stack([out["actor_loss"].detach(), out["critic_loss"].detach(),
+                                   out["entropy"].detach(), out["advantage"].mean(),
+                                   out["values"].detach().mean()]))
+        if stats:
+            # One host transfer per round instead of five per update.
+            for row in th.stack(stats).tolist():
+                for tag, value in zip(("actor_loss", "critic_loss", "entropy",
+                                       "advantage_mean", "value_mean"), row, strict=True):
+                    self.logger.record_mean(f"train/{tag}", value)
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
 
     # ------------------------------------------------------------------ learn
-    def _dump_logs(self) -> None:
-        elapsed = max((time.time_ns() - self.start_time) / 1e9, sys.float_info.epsilon)
-        fps = int((self.num_timesteps - self._num_timesteps_at_start) / elapsed)
-        self.logger.record("time/episodes", self._episode_num, exclude="tensorboard")
-        if self._ep_return_buffer:
-            self.logger.record("rollout/ep_rew_mean", safe_mean(self._ep_return_buffer))
-            self.logger.record("rollout/ep_len_mean", safe_mean(self._ep_len_buffer))
-        for key, tag in EPISODE_INFO_KEYS.items():
-            if self._ep_info_buffers[key]:
-                self.logger.record(tag, safe_mean(self._ep_info_buffers[key]))
-        self.logger.record("rollout/buffer_transitions", self.replay_buffer.n_transitions)
-        self.logger.record("time/fps", fps)
-        self.logger.record("time/time_elapsed", int(elapsed), exclude="tensorboard")
-        self.logger.record("time/total_timesteps", self.num_timesteps, exclude="tensorboard")
-        self.logger.dump(step=self.num_timesteps)
-
     def learn(
         self: SelfA2CLSTM,
         total_timesteps: int,
@@ -560,53 +492,23 @@ class A2CLSTM(BaseAlgorithm):
         progress_bar: bool = False,
     ) -> SelfA2CLSTM:
         """Collect and train for ``total_timesteps`` timesteps (each VecEnv step adds
-        ``n_envs``, i.e. one per UAV).
+        ``n_envs``, i.e. one per UAV); see
+        :meth:`~uavsb3.common.recurrent.RecurrentOffPolicyAlgorithm.learn`.
 
         :param total_timesteps: timesteps to run (UAV-steps).
         :param callback: SB3 callback(s), called every VecEnv step.
-        :param log_interval: dump the logs every ``log_interval`` rounds of episodes (one round =
-            ``n_envs`` finished trajectories, i.e. one horizon of the UAV envs); the logs are
-            also dumped when ``learn`` ends.
+        :param log_interval: dump the logs every ``log_interval`` rounds of episodes.
         :param tb_log_name: name of the TensorBoard run.
         :param reset_num_timesteps: restart the timestep counter (and the env).
         :param progress_bar: show a tqdm/rich progress bar.
         """
-        _positive_int("total_timesteps", total_timesteps, minimum=0)
-        _positive_int("log_interval", log_interval)
-        last_obs = self._last_obs
-        total_timesteps, callback = self._setup_learn(
-            total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
-        if self._last_obs is not last_obs:
-            # The env was reset: fresh LSTM states, fresh trajectory slots.
-            self._last_lstm_states = self._zero_states(self.n_envs)
-            self.replay_buffer.start_new_trajectories()
-            self._ep_returns[:] = 0.0
-            self._ep_lengths[:] = 0
-        callback.on_training_start(locals(), globals())
-        assert self.env is not None
-        n_grad = self._n_gradient_steps()
-        last_round = self._episode_num // self.n_envs
-        dumped_at = -1
-        while self.num_timesteps < total_timesteps:
-            if not self.collect_rollouts(self.env, callback, self.train_freq):
-                break
-            if (self.num_timesteps >= self.learning_starts
-                    and self.replay_buffer.n_segments(self.segment_length) > 0):
-                self.train(n_grad)
-            rounds = self._episode_num // self.n_envs
-            if rounds - last_round >= log_interval:
-                last_round = rounds
-                self._dump_logs()
-                dumped_at = self.num_timesteps
-        if dumped_at != self.num_timesteps:
-            self._dump_logs()
-        callback.on_training_end()
-        return self
+        return super().learn(total_timesteps, callback, log_interval, tb_log_name,
+                             reset_num_timesteps, progress_bar)
 
     # ------------------------------------------------------------------ save / load
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "policy_target", "_last_lstm_states",
-                "_actor_params", "_critic_params"]
+        return [*super()._excluded_save_params(), "policy_target", "_actor_params",
+                "_critic_params", "_online_params", "_target_params", "_zero_starts_cache"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer", "policy_target"], []

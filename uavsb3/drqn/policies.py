@@ -182,13 +182,17 @@ class DualEnergyQPolicy(BasePolicy):
         return self(observation, state, th.zeros(observation.shape[0], device=self.device))[0]
 
     def predict_with_state(self, observation: np.ndarray, state: tuple[np.ndarray, np.ndarray]
-                           | None = None, episode_start: np.ndarray | None = None
+                           | None = None, episode_start: np.ndarray | None = None,
+                           action_masks: np.ndarray | None = None
                            ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray], np.ndarray]:
         """Greedy actions, the next state and the Q-values, all numpy (no exploration).
 
         :param observation: ``(B, C, W, W)`` or one ``(C, W, W)`` observation.
         :param state: ``(h, c)`` numpy, each ``(L, B, 2H)``; zeros when ``None``.
         :param episode_start: ``(B,)`` bool, True where the state must be reset first.
+        :param action_masks: ``(B, n_actions)`` bool (``(n_actions,)`` for one observation),
+            True = valid; the Q-values of masked actions are returned as -inf, so the greedy
+            action is a valid one. ``None``: no mask.
         """
         self.set_training_mode(False)
         obs_t, vectorized = self.obs_to_tensor(observation)
@@ -208,6 +212,15 @@ class DualEnergyQPolicy(BasePolicy):
             q, st = self.step(obs_t, st, th.as_tensor(starts, dtype=th.float32,
                                                       device=self.device))
         q_np = q.cpu().numpy()
+        if action_masks is not None:
+            masks = np.asarray(action_masks, dtype=bool)
+            if masks.size != q_np.size:
+                raise ValueError(f"action_masks must have shape {q_np.shape} (one row of "
+                                 f"{q_np.shape[1]} per observation), got {masks.shape}")
+            masks = masks.reshape(q_np.shape)
+            if not masks.any(axis=1).all():
+                raise ValueError("action_masks: every row needs a valid action")
+            q_np = np.where(masks, q_np, -np.inf)
         actions = q_np.argmax(axis=1)
         if not vectorized:
             actions = actions[0]

@@ -1,0 +1,1 @@
+"""Pieces shared by the package's algorithms (:mod:`uavsb3.common.recurrent`)."""
