@@ -141,6 +141,8 @@ def main(argv: list[str] | None = None) -> int:
         scheduler = build_scheduler(args.scheduler, args.model, args.algo, args.stochastic,
                                     args.trust_pickle, cfg)
         seeds = parse_seeds(args.seeds)
+        if args.csv is not None and args.csv.is_dir():
+            raise ValueError(f"--csv: {str(args.csv)!r} is a folder; give a file name")
     except ValueError as err:
         parser.error(str(err))
     start = time.perf_counter()

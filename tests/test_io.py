@@ -253,4 +253,6 @@ def test_every_project_writer_goes_through_uavsb3_io():
         for no, line in enumerate(path.read_text().splitlines(), 1):
             if _DIRECT.search(line) and "atomic" not in line:
                 offenders.append(f"{path.relative_to(ROOT)}:{no}: {line.strip()}")
-    assert not offenders, "\n".join(offenders)
+    assert not offenders, ("write through uavsb3.io (atomic_write, atomic_path, "
+                           "atomic_write_text/json/yaml/csv, atomic_savefig, atomic_save_model) "
+                           "instead of:\n" + "\n".join(offenders))

@@ -60,14 +60,13 @@ OBS_CHANNELS: tuple[str, ...] = ("remaining_demand", "free_slots", "mask", "batt
 assert len(OBS_CHANNELS) == N_OBS_CHANNELS, "OBS_CHANNELS must name every observation channel"
 
 #: Policy classes a card may name: import path -> algorithms that train it.
+_ACTOR_CRITIC = ("a2c_lstm", "recurrent_ppo", "maskable_recurrent_ppo")
 POLICY_CLASSES: dict[str, tuple[str, ...]] = {
-    "uavsb3.policies.dual_energy.DualEnergyCnnLstmPolicy": ("a2c_lstm", "recurrent_ppo"),
-    "uavsb3.policies.masking.MaskableMlpLstmPolicy": ("a2c_lstm", "recurrent_ppo"),
-    "uavsb3.policies.masking.MaskableCnnLstmPolicy": ("a2c_lstm", "recurrent_ppo"),
-    "sb3_contrib.common.recurrent.policies.RecurrentActorCriticPolicy":
-        ("a2c_lstm", "recurrent_ppo"),
-    "sb3_contrib.common.recurrent.policies.RecurrentActorCriticCnnPolicy":
-        ("a2c_lstm", "recurrent_ppo"),
+    "uavsb3.policies.dual_energy.DualEnergyCnnLstmPolicy": _ACTOR_CRITIC,
+    "uavsb3.policies.masking.MaskableMlpLstmPolicy": _ACTOR_CRITIC,
+    "uavsb3.policies.masking.MaskableCnnLstmPolicy": _ACTOR_CRITIC,
+    "sb3_contrib.common.recurrent.policies.RecurrentActorCriticPolicy": _ACTOR_CRITIC,
+    "sb3_contrib.common.recurrent.policies.RecurrentActorCriticCnnPolicy": _ACTOR_CRITIC,
     "uavsb3.drqn.policies.DualEnergyQPolicy": ("drqn",),
 }
 
@@ -408,8 +407,9 @@ def read_weights(zip_path: str | Path) -> dict[str, Any]:
             try:
                 info = zf.getinfo(WEIGHTS_MEMBER)
             except KeyError:
-                raise CardError(f"policy: {zip_path.name} has no {WEIGHTS_MEMBER!r} member "
-                                f"(members: {zf.namelist()[:10]}); not an SB3 save") from None
+                raise CardError(f"policy: {zip_path.name} has no {WEIGHTS_MEMBER!r} member: "
+                                f"not an SB3 save, or a truncated one (members found: "
+                                f"{zf.namelist()[:5]})") from None
             if info.file_size > _MAX_WEIGHTS_BYTES:
                 raise CardError(f"policy: {zip_path.name}/{WEIGHTS_MEMBER} is "
                                 f"{info.file_size} bytes (limit {_MAX_WEIGHTS_BYTES})")

@@ -301,8 +301,9 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         Path(runs_root) / run_dir_name(algo, preset, config, int(seed)))
     if run.exists() and any(run.iterdir()):
         raise ValueError(f"run_dir: {str(run)!r} exists and is not empty")
-    run.mkdir(parents=True, exist_ok=True)
 
+    # Everything is validated (model built, callbacks set up) before the run folder is made,
+    # so a bad argument leaves nothing on disk.
     venv = make_vec_env(config, n_envs=n_envs, seed=int(seed))
     model = build_model(algo, venv, hp, seed=int(seed), tensorboard_log=str(run / "tb"),
                         verbose=verbose)
@@ -313,7 +314,6 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         "started": _dt.datetime.now().isoformat(timespec="seconds"),
         "scenario": config.to_dict(), "hyperparams": _plain(hp), "versions": _versions(),
     }
-    atomic_write_yaml(run / "config.yml", record)
 
     if checkpoint_freq is None:
         checkpoint_freq = max(timesteps // 10, venv.num_envs)
@@ -328,6 +328,8 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
             raise ValueError(f"hyperparams: use_masking is not an argument of "
                              f"{type(model).__name__}.learn")
         learn_kwargs["use_masking"] = bool(hp["use_masking"])
+    run.mkdir(parents=True, exist_ok=True)
+    atomic_write_yaml(run / "config.yml", record)
     t0 = time.perf_counter()
     model.learn(timesteps, callback=checkpoints, progress_bar=progress_bar,
                 tb_log_name=algo, **learn_kwargs)

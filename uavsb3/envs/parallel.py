@@ -46,7 +46,7 @@ from pettingzoo import ParallelEnv
 from uavsb3.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, N_OBS_CHANNELS, UAVSim
 
-__all__ = ["UAVParallelEnv", "parallel_env", "resolve_config", "uav_infos"]
+__all__ = ["UAVParallelEnv", "parallel_env", "resolve_config", "uav_infos", "check_vec_actions"]
 
 RENDER_MODES = ("rgb_array", "ansi")
 
@@ -125,8 +125,7 @@ class UAVParallelEnv(ParallelEnv):
         missing = [agent for agent in self.agents if agent not in actions]
         if missing:
             raise ValueError(f"actions: missing action for agent(s) {missing}")
-        acts = np.array([[int(np.asarray(actions[a]).item()) if np.ndim(actions[a]) == 0
-                          else _bad_action(a, actions[a]) for a in self.possible_agents]])
+        acts = np.array([[_action_id(a, actions[a]) for a in self.possible_agents]])
         result = self.sim.step(acts)
         self._last_slot = result
         obs = self._observations()
@@ -170,6 +169,26 @@ def _bad_action(agent: str, value: Any) -> int:
                      f"{N_ACTIONS - 1}], got {value!r}")
 
 
+def _action_id(agent: str, value: Any) -> int:
+    """One agent's action as an int: an integer (or integral float) scalar in [0, 10];
+    anything else (bools, NaN, 1.5, strings, arrays, None) is refused naming the agent."""
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        return _bad_action(agent, value)
+    if arr.ndim != 0 or arr.dtype == bool:
+        return _bad_action(agent, value)
+    if np.issubdtype(arr.dtype, np.floating):
+        if not np.isfinite(arr) or arr != np.round(arr):
+            return _bad_action(agent, value)
+    elif not np.issubdtype(arr.dtype, np.integer):
+        return _bad_action(agent, value)
+    if not 0 <= arr < N_ACTIONS:
+        raise ValueError(f"actions[{agent!r}]: expected ids in [0, {N_ACTIONS - 1}], got "
+                         f"{value!r}")
+    return int(arr)
+
+
 def parallel_env(config: ScenarioConfig | str | None = None, render_mode: str | None = None,
                  **overrides: Any) -> UAVParallelEnv:
     """Build the PettingZoo env.
@@ -179,3 +198,35 @@ def parallel_env(config: ScenarioConfig | str | None = None, render_mode: str | 
     :param overrides: ``ScenarioConfig`` fields to change (e.g. ``n_uavs=4``).
     """
     return UAVParallelEnv(resolve_config(config, **overrides), render_mode=render_mode)
+
+
+def check_vec_actions(actions: Any, num_envs: int) -> np.ndarray:
+    """Validate a VecEnv's actions (one id per sub-env) before any backend touches them.
+
+    :param actions: ``(num_envs,)`` or ``(num_envs, 1)`` integer ids (integral floats allowed)
+        in ``[0, 10]``.
+    :param num_envs: the VecEnv's number of sub-envs.
+    :return: the actions as a ``(num_envs,)`` int64 array.
+    :raises ValueError: naming the shape, dtype or value that is wrong.
+    """
+    try:
+        arr = np.asarray(actions)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"actions: expected an array of {num_envs} action ids, got "
+                         f"{type(actions).__name__} ({err})") from None
+    if arr.shape not in ((num_envs,), (num_envs, 1)):
+        raise ValueError(f"actions: expected shape ({num_envs},), got {arr.shape}")
+    arr = arr.reshape(num_envs)
+    if np.issubdtype(arr.dtype, np.floating):
+        bad = ~np.isfinite(arr) | (arr != np.round(arr))
+        if bad.any():
+            raise ValueError(f"actions: expected integer action ids, got "
+                             f"{arr[bad][0]!r} at sub-env {int(np.flatnonzero(bad)[0])}")
+    elif not np.issubdtype(arr.dtype, np.integer) or arr.dtype == bool:
+        raise ValueError(f"actions: expected integer action ids, got dtype {arr.dtype}")
+    out_of_range = (arr < 0) | (arr >= N_ACTIONS)
+    if out_of_range.any():
+        i = int(np.flatnonzero(out_of_range)[0])
+        raise ValueError(f"actions: expected ids in [0, {N_ACTIONS - 1}], got {arr[i]!r} at "
+                         f"sub-env {i}")
+    return arr.astype(np.int64)

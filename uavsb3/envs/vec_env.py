@@ -22,7 +22,7 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from uavsb3.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, N_OBS_CHANNELS, UAVSim
-from uavsb3.envs.parallel import parallel_env, resolve_config, uav_infos
+from uavsb3.envs.parallel import check_vec_actions, parallel_env, resolve_config, uav_infos
 
 __all__ = ["UAVVecEnv", "make_vec_env", "BACKENDS"]
 
@@ -210,6 +210,10 @@ def _supersuit_vec_env(config: ScenarioConfig, n_envs: int, seed: int | None) ->
             obs, self.reset_infos = self.venv.reset(seed=self._pending_seed)
             self._pending_seed = None
             return obs
+
+        def step_async(self, actions):
+            # Checked here: SuperSuit would fail deep inside numpy on a bad shape or dtype.
+            super().step_async(check_vec_actions(actions, self.num_envs))
 
         def action_masks(self) -> np.ndarray:
             """``(num_envs, 11)`` masks read from each PettingZoo env's simulator (DESIGN §7);
