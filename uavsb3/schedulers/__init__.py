@@ -9,9 +9,13 @@ __all__ = ["Scheduler", "SB3Scheduler", "EPGScheduler", "GreedyScheduler", "Rand
 
 
 def make_scheduler(name: str, **kwargs) -> Scheduler:
-    """Build a baseline by its CLI name: ``epg``, ``greedy``, ``random``, ``serve``."""
+    """Build a baseline by its CLI name: ``epg``, ``epg-simultaneous`` (EPG whose UAVs
+    best-respond at once, not in turn order), ``greedy``, ``random``, ``serve``."""
     table = {"epg": EPGScheduler, "greedy": GreedyScheduler, "random": RandomScheduler,
              "serve": AlwaysServeScheduler}
+    if name == "epg-simultaneous":
+        return EPGScheduler(simultaneous=True, **kwargs)
     if name not in table:
-        raise ValueError(f"scheduler: expected one of {sorted(table)}, got {name!r}")
+        raise ValueError(f"scheduler: expected one of {sorted([*table, 'epg-simultaneous'])}, "
+                         f"got {name!r}")
     return table[name](**kwargs)

@@ -72,10 +72,17 @@ class EPGScheduler:
     :param charge_target: a UAV sent to charge by the safety rule charges until
         ``b >= charge_target * b_max`` (1.0: full).
     :param tie_discount: per-cell discount of a goal's distance in the tie-break, in (0, 1].
+    :param simultaneous: every UAV best-responds to the slot's *standing* profile at once
+        (no UAV sees another's choice of this slot) instead of in turn order to the profile
+        updated by the UAVs before it. The turn-order default uses information no
+        decentralised policy has; this variant is the simultaneous-move control
+        (``make_scheduler("epg-simultaneous")``). Its choices may collide: two UAVs may take
+        the last charging slot (a charging failure) or both complete the same cell.
     """
 
     def __init__(self, gamma: float = 0.5, margin_kj: float | None = None,
-                 charge_target: float = 1.0, tie_discount: float = 0.9):
+                 charge_target: float = 1.0, tie_discount: float = 0.9,
+                 simultaneous: bool = False):
         if isinstance(gamma, bool) or not isinstance(gamma, (int, float)) \
                 or not 0 <= gamma < 1:
             raise ValueError(f"gamma: expected a number in [0, 1), got {gamma!r}")
@@ -91,6 +98,9 @@ class EPGScheduler:
                 or not 0 < tie_discount <= 1:
             raise ValueError(f"tie_discount: expected a number in (0, 1], got "
                              f"{tie_discount!r}")
+        if not isinstance(simultaneous, bool):
+            raise ValueError(f"simultaneous: expected a bool, got {simultaneous!r}")
+        self.simultaneous = simultaneous
         self.gamma = float(gamma)
         self.tie_discount = float(tie_discount)
         self.margin_kj = margin_kj
@@ -296,6 +306,10 @@ class EPGScheduler:
                    ) -> tuple[np.ndarray, np.ndarray | None]:
         """One best-response round in turn order on the current (frozen) slot.
 
+        With ``simultaneous`` every UAV's best response is to the starting profile, and the
+        responses are applied together at the end (the trace then shows the potential of
+        the partly revised final profile).
+
         :param profile: the starting profile (default: :meth:`standing_profile`).
         :param safety: apply the energy-safety rule (and update its latch).
         :param trace: also return the potential after each revision.
@@ -311,6 +325,7 @@ class EPGScheduler:
                    else np.array(profile, dtype=np.int64, copy=True))
         n_now, m_next = self._counts(sim, actions)
         cell, b = sim.cell, sim.battery
+        final = actions.copy() if self.simultaneous else actions
 
         returning = np.zeros((E, U), dtype=bool)
         station = np.zeros((E, U), dtype=np.int64)
@@ -354,12 +369,14 @@ class EPGScheduler:
 
             choice = self._choose(sim, util, allowed, cu, bu, m_minus, cand)
             old = actions[ar, u]
-            if np.any(old != choice):
+            if self.simultaneous:
+                final[ar, u] = choice
+            elif np.any(old != choice):
                 actions[ar, u] = choice
                 n_now, m_next = self._recount(sim, n_now, m_next, u, old, choice)
             if potentials is not None:
-                potentials[k + 1] = self.potential(sim, actions, rank)
-        return actions, potentials
+                potentials[k + 1] = self.potential(sim, final, rank)
+        return final, potentials
 
     def _recount(self, sim: UAVSim, n_now: np.ndarray, m_next: np.ndarray, u: np.ndarray,
                  old: np.ndarray, new: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -437,5 +454,6 @@ class EPGScheduler:
         return np.where(multi, np.where(has_goal, toward, fallback), choice)
 
     def __repr__(self) -> str:
+        extra = ", simultaneous=True" if self.simultaneous else ""
         return (f"EPGScheduler(gamma={self.gamma}, margin_kj={self.margin_kj}, "
-                f"charge_target={self.charge_target})")
+                f"charge_target={self.charge_target}{extra})")

@@ -1,0 +1,745 @@
+"""The paper's Fig. 2 / Fig. 3 sweep as independent cells, and the policies it evaluates.
+
+A :class:`Cell` is one method on one scenario (figure -> preset, charging rate k, swarm size
+U, horizon, seeds). :func:`run_cell` evaluates it through :func:`uavsb3.evaluate` (the
+certified bound through :func:`uavsb3.coverage_upper_bound`, the code path of
+``scripts/bound_table.py``) and returns a plain-JSON record; :func:`run_cells` runs a list of
+cells locally or as Ray tasks, with a progress bar, keeping every finished cell in its own
+cache file so that a crashed sweep resumes where it stopped. :func:`summarise`,
+:func:`plot_figure` and :func:`figures_markdown` turn the records into ``results/fig2.csv``,
+``results/fig2.png`` and ``results/figures.md`` (``scripts/reproduce.py``).
+
+Learned methods (``a2c_lstm``, ``drqn``) use the *shipped* policy in ``policies/`` for the
+figure's preset and k (trained at U = 12, see :func:`find_policy`) at every U: the policy is
+shared by all UAVs and its observation does not depend on U. Without one the cell is
+recorded as skipped, with the reason; no number is made up.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import os
+import tempfile
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uavsb3.config import ScenarioConfig
+
+__all__ = ["Cell", "METHODS", "FIGURES", "RATES", "UAVS", "make_cells", "run_cell",
+           "run_cells", "find_policy", "load_shipped", "policy_misfit", "read_card",
+           "summarise", "write_csv", "plot_figure", "figures_markdown"]
+
+#: Figure number -> scenario preset.
+FIGURES: dict[int, str] = {2: "paper-uniform", 3: "paper-clustered"}
+#: Charging rates k (kJ/slot) of panels (a)-(c).
+RATES: tuple[float, ...] = (0.5, 1.0, 2.0)
+#: Swarm sizes U of the x axis.
+UAVS: tuple[int, ...] = tuple(range(4, 41, 4))
+#: Method name -> label in tables and plots.
+METHODS: dict[str, str] = {
+    "a2c_lstm": "A2CLSTM", "drqn": "DRQN", "epg": "EPG", "epg-simultaneous": "EPG (simult.)",
+    "greedy": "greedy", "serve": "always-SERVE", "bound": "upper bound",
+}
+LEARNED = ("a2c_lstm", "drqn")
+#: U at which the shipped policies are trained (issue 8).
+TRAIN_UAVS = 12
+#: Bump when a cell's record format or evaluation changes: old cache files are then rerun.
+CACHE_VERSION = 1
+
+
+# ---------------------------------------------------------------------------------- policies
+def _norm_algo(name: Any) -> str:
+    return str(name).lower().replace("-", "_").replace("a2clstm", "a2c_lstm")
+
+
+def read_card(path: str | Path) -> dict[str, Any]:
+    """The validated JSON card of a shipped policy (``X.zip`` -> ``X.json``);
+    :func:`uavsb3.policy_card.read_card`. :raises ValueError: naming what is wrong."""
+    from uavsb3.policy_card import read_card as _read
+
+    return _read(path)
+
+
+def policy_misfit(card: dict[str, Any], config: ScenarioConfig) -> str | None:
+    """Why a policy with this card cannot run on ``config`` (None when it fits): observation
+    space, action space or channel layout (:func:`uavsb3.policy_card.check_compatible`)."""
+    from uavsb3.policy_card import check_compatible
+
+    try:
+        check_compatible(card, config)
+    except ValueError as err:
+        return str(err)
+    return None
+
+
+def _card_scenario(card: dict[str, Any]) -> dict[str, Any]:
+    scen = card.get("scenario")
+    return scen if isinstance(scen, dict) else {}
+
+
+def _demand_kind(value: Any) -> str:
+    return value if isinstance(value, str) else "array"
+
+
+def find_policy(algo: str, config: ScenarioConfig, policies_dir: str | Path = "policies",
+                preset: str | None = None) -> Path | None:
+    """The shipped ``.zip`` of ``algo`` for ``config``'s demand kind (or ``preset``) and k.
+
+    A card matches when its ``algo`` is ``algo``, its ``scenario.charge_kj`` is the config's,
+    its ``scenario.preset`` is ``preset`` (when given; else its demand kind equals the
+    config's) and the policy fits the scenario (:func:`policy_misfit`). Among matches, one
+    trained at U = 12 comes first, then by file name. None when nothing matches.
+    """
+    folder = Path(policies_dir)
+    if not folder.is_dir():
+        return None
+    want = _norm_algo(algo)
+    found: list[tuple[bool, str, Path]] = []
+    for card_path in sorted(folder.glob("*.json")):
+        zip_path = card_path.with_suffix(".zip")
+        if not zip_path.is_file():
+            continue
+        try:
+            card = read_card(zip_path)
+        except ValueError:
+            continue
+        if _norm_algo(card.get("algo")) != want:
+            continue
+        scen = _card_scenario(card)
+        k = scen.get("charge_kj", (scen.get("config") or {}).get("charge_kj"))
+        if k is None or not math.isclose(float(k), config.charge_kj):
+            continue
+        if preset is not None:
+            if scen.get("preset") != preset:
+                continue
+        else:
+            demand = (scen.get("config") or {}).get("demand")
+            if demand is None or _demand_kind(demand) != _demand_kind(config.demand):
+                continue
+        if policy_misfit(card, config) is not None:
+            continue
+        found.append((scen.get("n_uavs") != TRAIN_UAVS, zip_path.name, zip_path))
+    return min(found)[2] if found else None
+
+
+def load_shipped(path: str | Path, config: ScenarioConfig | None = None) -> Any:
+    """Load a shipped policy as a :class:`~uavsb3.schedulers.Scheduler` through its card
+    (:func:`uavsb3.policy_card.load_policy`: weights only, nothing unpickled).
+
+    :raises ValueError: naming the reason when the files are bad or the policy does not fit
+        ``config``.
+    """
+    from uavsb3.policy_card import load_policy
+
+    return load_policy(path, config)
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+# ---------------------------------------------------------------------------------- cells
+@dataclass(frozen=True)
+class Cell:
+    """One method on one scenario of the sweep.
+
+    :ivar figure: 2 (``paper-uniform``) or 3 (``paper-clustered``).
+    :ivar method: a key of :data:`METHODS`.
+    :ivar charge_kj: k.
+    :ivar n_uavs: U.
+    :ivar horizon: T.
+    :ivar seeds: evaluation seeds (one env each; every method gets the same fields).
+    :ivar policies_dir: where learned methods look for their shipped policy.
+    """
+
+    figure: int
+    method: str
+    charge_kj: float
+    n_uavs: int
+    horizon: int
+    seeds: tuple[int, ...]
+    policies_dir: str = "policies"
+
+    def __post_init__(self) -> None:
+        if self.figure not in FIGURES:
+            raise ValueError(f"figure: expected one of {sorted(FIGURES)}, got {self.figure!r}")
+        if self.method not in METHODS:
+            raise ValueError(f"method: expected one of {list(METHODS)}, got {self.method!r}")
+        if not self.seeds:
+            raise ValueError("seeds: expected at least one seed")
+
+    @property
+    def preset(self) -> str:
+        return FIGURES[self.figure]
+
+    def config(self) -> ScenarioConfig:
+        return ScenarioConfig.preset(self.preset, n_uavs=self.n_uavs,
+                                     charge_kj=self.charge_kj, horizon=self.horizon)
+
+    def key(self) -> str:
+        """File-name-safe identity of the cell (method, k, U, T, seeds)."""
+        seeds = ",".join(map(str, self.seeds))
+        digest = hashlib.sha1(seeds.encode()).hexdigest()[:8]
+        return (f"{self.method}_k{self.charge_kj:g}_U{self.n_uavs}_T{self.horizon}"
+                f"_n{len(self.seeds)}-{digest}")
+
+    def policy(self) -> Path | None:
+        """The shipped policy of a learned method (None: none, or not a learned method)."""
+        if self.method not in LEARNED:
+            return None
+        return find_policy(self.method, self.config(), self.policies_dir, preset=self.preset)
+
+    def fingerprint(self) -> dict[str, Any]:
+        """What a cached record must match to be reused (the cell, plus the policy file)."""
+        fp: dict[str, Any] = {"version": CACHE_VERSION, **asdict(self)}
+        fp["seeds"] = list(self.seeds)
+        fp.pop("policies_dir")
+        path = self.policy()
+        fp["policy_sha256"] = None if path is None else _sha256(path)
+        return fp
+
+
+def make_cells(figure: int, *, rates: Sequence[float] = RATES, uavs: Sequence[int] = UAVS,
+               methods: Sequence[str] = tuple(METHODS), seeds: Sequence[int] = range(5),
+               horizon: int = 1000, policies_dir: str | Path = "policies") -> list[Cell]:
+    """Every (k, U, method) cell of one figure, k-major then U then method."""
+    seeds = tuple(int(s) for s in seeds)
+    return [Cell(int(figure), m, float(k), int(u), int(horizon), seeds, str(policies_dir))
+            for k in rates for u in uavs for m in methods]
+
+
+def run_cell(cell: Cell) -> dict[str, Any]:
+    """Evaluate one cell; a plain-JSON record with one entry per seed in ``episodes``.
+
+    Learned methods without a fitting shipped policy give ``status = "skipped"`` and a
+    ``note``; the bound gives per seed ``coverage_ratio`` = the certified bound of that
+    seed's field (no residual energy).
+    """
+    import torch
+
+    torch.set_num_threads(1)
+    from uavsb3.evaluation import evaluate
+
+    cfg = cell.config()
+    start = time.perf_counter()
+    rec: dict[str, Any] = {"cell": cell.key(), "fingerprint": cell.fingerprint(),
+                           "figure": cell.figure, "preset": cell.preset,
+                           "method": cell.method, "charge_kj": cell.charge_kj,
+                           "n_uavs": cell.n_uavs, "horizon": cell.horizon,
+                           "seeds": list(cell.seeds), "status": "ok", "note": "",
+                           "source": "", "episodes": []}
+    if cell.method == "bound":
+        from uavsb3.bound import coverage_upper_bound
+
+        for s in cell.seeds:
+            b = coverage_upper_bound(cfg, seed=int(s))
+            rec["episodes"].append({"seed": int(s), "coverage_ratio": float(b.value),
+                                    "optimal": bool(b.optimal)})
+        rec["source"] = "uavsb3.coverage_upper_bound (proven, no time limit)"
+    else:
+        if cell.method in LEARNED:
+            path = cell.policy()
+            if path is None:
+                rec.update(status="skipped", note=(
+                    f"no shipped policy: no {METHODS[cell.method]} card in "
+                    f"{cell.policies_dir}/ for {cell.preset}, k = {cell.charge_kj:g} that "
+                    f"fits the scenario"))
+                rec["seconds"] = time.perf_counter() - start
+                return rec
+            scheduler = load_shipped(path, cfg)
+            rec["source"] = str(path)
+        else:
+            from uavsb3.schedulers import make_scheduler
+
+            scheduler = make_scheduler(cell.method)
+            rec["source"] = repr(scheduler)
+        result = evaluate(scheduler, cfg, list(cell.seeds))
+        rec["episodes"] = [{"seed": r.seed, **{k: (float(v) if isinstance(v, float) else int(v))
+                                               for k, v in r.metrics.items()}}
+                           for r in result.records]
+    rec["seconds"] = time.perf_counter() - start
+    return rec
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _cached(cell: Cell, cache_dir: Path) -> dict[str, Any] | None:
+    path = cache_dir / f"{cell.key()}.json"
+    if not path.is_file():
+        return None
+    try:
+        rec = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    # A skipped cell is cheap and may have a policy by now: always rerun it.
+    if rec.get("status") != "ok" or rec.get("fingerprint") != cell.fingerprint():
+        return None
+    return rec
+
+
+def run_cells(cells: Sequence[Cell], cache_dir: str | Path, backend: str = "local",
+              progress: bool = True, ray_address: str | None = None,
+              on_record: Callable[[dict[str, Any]], None] | None = None
+              ) -> list[dict[str, Any]]:
+    """Run the cells not yet in ``cache_dir`` and return every cell's record, in order.
+
+    :param cells: from :func:`make_cells`.
+    :param cache_dir: one ``<cell key>.json`` per finished cell, written atomically; cells
+        whose file matches their fingerprint (same cell, same policy file) are not rerun.
+    :param backend: ``"local"`` (this process, one cell at a time) or ``"ray"`` (one Ray
+        task per cell; ``ray.init`` is called when Ray is not initialised yet).
+    :param progress: a tqdm bar over the cells.
+    :param ray_address: passed to ``ray.init(address=...)`` (None: a local Ray, or the one
+        ``RAY_ADDRESS`` names).
+    :param on_record: called with each record as it finishes (fresh or from the cache).
+    """
+    from tqdm.auto import tqdm
+
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend: expected 'local' or 'ray', got {backend!r}")
+    cache = Path(cache_dir)
+    cache.mkdir(parents=True, exist_ok=True)
+    records: dict[int, dict[str, Any]] = {}
+    todo: list[int] = []
+    for i, cell in enumerate(cells):
+        rec = _cached(cell, cache)
+        if rec is not None:
+            rec["cached"] = True
+            records[i] = rec
+        else:
+            todo.append(i)
+    bar = tqdm(total=len(cells), initial=len(records), desc=f"cells ({backend})",
+               unit="cell", disable=not progress)
+    for i in sorted(records):
+        if on_record is not None:
+            on_record(records[i])
+
+    def finish(i: int, rec: dict[str, Any]) -> None:
+        if rec["status"] == "ok":
+            _atomic_write_text(cache / f"{cells[i].key()}.json", json.dumps(rec, indent=1))
+        rec["cached"] = False
+        records[i] = rec
+        bar.set_postfix_str(f"{cells[i].method} k={cells[i].charge_kj:g} "
+                            f"U={cells[i].n_uavs} {rec['seconds']:.1f}s")
+        bar.update(1)
+        if on_record is not None:
+            on_record(rec)
+
+    try:
+        if backend == "local":
+            for i in todo:
+                finish(i, run_cell(cells[i]))
+        else:
+            try:
+                import ray
+            except ImportError:
+                raise ValueError("backend: 'ray' needs Ray (pip install 'uavsb3[ray]' or "
+                                 "pip install ray)") from None
+            if not ray.is_initialized():
+                ray.init(address=ray_address, ignore_reinit_error=True,
+                         log_to_driver=False)
+            remote = ray.remote(num_cpus=1)(run_cell)
+            pending = {remote.remote(cells[i]): i for i in todo}
+            while pending:
+                done, _ = ray.wait(list(pending), num_returns=1)
+                for ref in done:
+                    finish(pending.pop(ref), ray.get(ref))
+    finally:
+        bar.close()
+    return [records[i] for i in range(len(cells))]
+
+
+# ---------------------------------------------------------------------------------- tables
+SUMMARY_METRICS = ("coverage_ratio", "residual_energy_ratio", "share_serve", "share_fly",
+                   "share_charge", "share_rest", "charge_fail_count", "off_grid_count",
+                   "no_energy_count")
+
+
+def summarise(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One row per record: mean and 95 % t-interval of coverage and residual energy over the
+    seeds, means of the shares and failure counts, the status and the source."""
+    from uavsb3.evaluation import mean_ci
+
+    rows = []
+    for rec in records:
+        row: dict[str, Any] = {k: rec[k] for k in ("figure", "preset", "method", "charge_kj",
+                                                     "n_uavs", "horizon")}
+        row["label"] = METHODS[rec["method"]]
+        row["n_seeds"] = len(rec["seeds"])
+        row["seeds"] = " ".join(map(str, rec["seeds"]))
+        row["status"] = rec["status"]
+        eps = rec.get("episodes") or []
+        for m in SUMMARY_METRICS:
+            vals = [e[m] for e in eps if m in e]
+            if m in ("coverage_ratio", "residual_energy_ratio"):
+                if vals:
+                    mean, lo, hi = mean_ci(vals)
+                else:
+                    mean = lo = hi = float("nan")
+                row[f"{m}_mean"], row[f"{m}_ci_low"], row[f"{m}_ci_high"] = mean, lo, hi
+            else:
+                row[m] = float(np.mean(vals)) if vals else float("nan")
+        row["seconds"] = float(rec.get("seconds", float("nan")))
+        row["source"] = rec.get("source", "")
+        row["note"] = rec.get("note", "")
+        rows.append(row)
+    return rows
+
+
+def _fmt(v: Any) -> Any:
+    if isinstance(v, float):
+        return "" if math.isnan(v) else f"{v:.6g}"
+    return v
+
+
+def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
+    """Write summary (or episode) rows as CSV, atomically; NaN becomes an empty field."""
+    import io
+
+    path = Path(path)
+    buf = io.StringIO()
+    fields: list[str] = []
+    for r in rows:
+        fields += [k for k in r if k not in fields]
+    writer = csv.DictWriter(buf, fieldnames=fields)
+    writer.writeheader()
+    writer.writerows({k: _fmt(r.get(k, "")) for k in fields} for r in rows)
+    _atomic_write_text(path, buf.getvalue())
+    return path
+
+
+def episode_rows(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One row per (record, seed) with every per-episode metric."""
+    out = []
+    for rec in records:
+        for ep in rec.get("episodes") or []:
+            out.append({"figure": rec["figure"], "preset": rec["preset"],
+                        "method": rec["method"], "charge_kj": rec["charge_kj"],
+                        "n_uavs": rec["n_uavs"], "horizon": rec["horizon"], **ep})
+    return out
+
+
+# ---------------------------------------------------------------------------------- plots
+_STYLE = {
+    "a2c_lstm": dict(color="tab:red", marker="o"),
+    "drqn": dict(color="tab:blue", marker="s"),
+    "epg": dict(color="tab:green", marker="^"),
+    "epg-simultaneous": dict(color="tab:olive", marker="v", linestyle="--"),
+    "greedy": dict(color="tab:purple", marker="D", linestyle=":"),
+    "serve": dict(color="tab:gray", marker="x", linestyle=":"),
+    "bound": dict(color="black", marker="", linestyle="--"),
+}
+
+
+def plot_figure(rows: Sequence[dict[str, Any]], path: str | Path, figure: int,
+                energy_k: float = 1.0, title_note: str = "") -> Path:
+    """Panels (a)-(c): coverage vs U per k; (d): residual energy vs U at ``energy_k``.
+
+    Lines are means over seeds, bands the 95 % t-intervals; skipped cells are absent (the
+    legend says so).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ok = [r for r in rows if r["status"] == "ok" and r["figure"] == figure]
+    rates = sorted({r["charge_kj"] for r in rows if r["figure"] == figure})
+    methods = [m for m in METHODS if any(r["method"] == m for r in rows)]
+    skipped = sorted({METHODS[r["method"]] for r in rows
+                      if r["status"] != "ok" and r["figure"] == figure})
+    n_cov = max(1, len(rates[:3]))
+    fig, axes = plt.subplots(1, n_cov + 1, figsize=(4.8 * (n_cov + 1), 4.4),
+                             constrained_layout=True)
+    letters = "abc"
+    for j, k in enumerate(rates[:3]):
+        ax = axes[j]
+        _draw(ax, ok, methods, k, "coverage_ratio")
+        ax.set_title(f"({letters[j]}) coverage, k = {k:g} kJ/slot")
+        ax.set_xlabel("number of UAVs U")
+        ax.set_ylabel("coverage ratio")
+        ax.set_ylim(0, 1.02)
+    ek = energy_k if energy_k in rates else (rates[len(rates) // 2] if rates else energy_k)
+    ax = axes[n_cov]
+    _draw(ax, ok, [m for m in methods if m != "bound"], ek, "residual_energy_ratio")
+    ax.set_title(f"(d) residual energy, k = {ek:g} kJ/slot")
+    ax.set_xlabel("number of UAVs U")
+    ax.set_ylabel("residual energy ratio")
+    ax.set_ylim(0, 1.02)
+    uavs = sorted({int(r["n_uavs"]) for r in rows if r["figure"] == figure})
+    for a in axes:
+        a.set_xticks(uavs)
+    handles, labels = axes[0].get_legend_handles_labels()
+    if skipped:
+        labels = [*labels, "no shipped policy: " + ", ".join(skipped)]
+        handles = [*handles, plt.Line2D([], [], linestyle="none")]
+    fig.legend(handles, labels, loc="outside lower center",
+               ncol=min(len(labels), 8 if n_cov >= 3 else 4),
+               frameon=False)
+    fig.suptitle(f"Fig. {figure} reproduction: {FIGURES[figure]}{title_note}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110)
+        os.replace(tmp, path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+        plt.close(fig)
+    return path
+
+
+def _draw(ax: Any, rows: Sequence[dict[str, Any]], methods: Sequence[str], k: float,
+          metric: str) -> None:
+    for m in methods:
+        pts = sorted((r["n_uavs"], r[f"{metric}_mean"], r[f"{metric}_ci_low"],
+                      r[f"{metric}_ci_high"]) for r in rows
+                     if r["method"] == m and math.isclose(r["charge_kj"], k))
+        pts = [p for p in pts if not math.isnan(p[1])]
+        if not pts:
+            continue
+        x, y, lo, hi = (np.array(v, dtype=float) for v in zip(*pts, strict=True))
+        style = _STYLE.get(m, {})
+        ax.plot(x, y, label=METHODS[m], markersize=4, **style)
+        band = ~np.isnan(lo)
+        if band.any():
+            ax.fill_between(x[band], lo[band], hi[band], color=style.get("color"), alpha=0.15,
+                            linewidth=0)
+    ax.grid(alpha=0.3)
+
+
+# ---------------------------------------------------------------------------------- report
+def _table(rows: Sequence[dict[str, Any]]) -> dict[tuple[str, float, int], dict[str, Any]]:
+    return {(r["method"], float(r["charge_kj"]), int(r["n_uavs"])): r for r in rows}
+
+
+def _cmp(a: dict[str, Any] | None, b: dict[str, Any] | None, metric: str = "coverage_ratio"
+         ) -> str | None:
+    """'>' / '<' when a's 95 % interval lies above / below b's, '≈' when they overlap;
+    None when either is missing."""
+    if a is None or b is None or a["status"] != "ok" or b["status"] != "ok":
+        return None
+    am, bm = a[f"{metric}_mean"], b[f"{metric}_mean"]
+    if math.isnan(am) or math.isnan(bm):
+        return None
+    alo, ahi = a[f"{metric}_ci_low"], a[f"{metric}_ci_high"]
+    blo, bhi = b[f"{metric}_ci_low"], b[f"{metric}_ci_high"]
+    if any(math.isnan(v) for v in (alo, ahi, blo, bhi)):
+        return ">" if am > bm else "<" if am < bm else "≈"
+    if alo > bhi:
+        return ">"
+    if ahi < blo:
+        return "<"
+    return "≈"
+
+
+def _cell_text(r: dict[str, Any] | None, metric: str = "coverage_ratio") -> str:
+    if r is None:
+        return "—"
+    if r["status"] != "ok":
+        return "no shipped policy"
+    m, lo, hi = r[f"{metric}_mean"], r[f"{metric}_ci_low"], r[f"{metric}_ci_high"]
+    if math.isnan(m):
+        return "—"
+    return f"{m:.3f}" if math.isnan(lo) else f"{m:.3f} ± {(hi - lo) / 2:.3f}"
+
+
+def _gap(bound: dict[str, Any] | None, r: dict[str, Any] | None) -> str:
+    if bound is None or r is None or bound["status"] != "ok" or r["status"] != "ok":
+        return "—"
+    return f"{bound['coverage_ratio_mean'] - r['coverage_ratio_mean']:.3f}"
+
+
+def _claims(figure: int, k: float, u: int) -> list[tuple[str, str, str, str]]:
+    """The paper's claims (§VI, §VII) that apply to one cell: (id, text, a, relation b)."""
+    out = []
+    if figure == 2:
+        if k <= 0.5:
+            out += [("2.1", "k = 0.5: EPG outperforms A2C", "epg", "a2c_lstm"),
+                    ("2.1", "k = 0.5: EPG outperforms DRQN", "epg", "drqn")]
+        elif u >= 12:
+            out += [("2.2", "k ≥ 1, U ≥ 12: EPG's superiority disappears (A2C ≥ EPG)",
+                     "a2c_lstm", "epg")]
+        else:
+            out += [("2.2'", "k ≥ 1, U < 12: EPG still ahead of A2C (implied)", "epg",
+                     "a2c_lstm")]
+    else:
+        out += [("3.1", "clustered demand: A2C outperforms EPG (§VII)", "a2c_lstm", "epg")]
+    out += [("7.1", "A2C outperforms DRQN in coverage (§VII)", "a2c_lstm", "drqn")]
+    return out
+
+
+def _verdict(claim_a: str, claim_b: str, rel: str | None, weak: bool) -> str:
+    if rel is None:
+        return "cannot check"
+    if weak:  # "a ≥ b": fails only when a is clearly below b
+        return "holds" if rel in (">", "≈") else "does not hold"
+    return "holds" if rel == ">" else ("not shown (CIs overlap)" if rel == "≈"
+                                       else "does not hold")
+
+
+def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str,
+                     wall_s: dict[int, float] | None = None) -> str:
+    """``results/figures.md``: per figure and k, the coverage table, who wins each cell, the
+    gap to the bound, and the paper's claims checked cell by cell."""
+    wall_s = wall_s or {}
+    md = ["# Fig. 2 / Fig. 3 reproduction", "",
+          f"Written by `{command}` (scripts/reproduce.py, uavsb3.experiments). Every coverage "
+          "and energy number comes from `uavsb3.evaluate`, the bound from "
+          "`uavsb3.coverage_upper_bound` (per seed's field, proven). Values are means over "
+          "the seeds ± the half-width of the 95 % t-interval. A comparison `>`/`<` means the "
+          "two intervals do not overlap; `≈` that they do.", "",
+          "The paper's §VI gives its results as plots only (no numbers), so its claims are "
+          "checked as the qualitative statements it makes about them.", ""]
+    for figure in sorted(tables):
+        rows = tables[figure]
+        if not rows:
+            continue
+        t = _table(rows)
+        r0 = rows[0]
+        seeds = r0["seeds"]
+        md += [f"## Fig. {figure}: {FIGURES[figure]}", "",
+               f"T = {r0['horizon']}, seeds {seeds}"
+               + (f"; sweep wall time {wall_s[figure]:.0f} s (sum of the cells' own times)"
+                  if figure in wall_s else "") + "."]
+        sources = sorted({(r["method"], r["charge_kj"], r["source"]) for r in rows
+                          if r["method"] in LEARNED and r["status"] == "ok"})
+        missing = sorted({(r["method"], r["charge_kj"]) for r in rows
+                          if r["method"] in LEARNED and r["status"] != "ok"})
+        for m, k, src in sources:
+            md.append(f"- {METHODS[m]}, k = {k:g}: `{src}`")
+        for m, k in missing:
+            md.append(f"- {METHODS[m]}, k = {k:g}: **no shipped policy** (rows skipped)")
+        md.append("")
+        methods = [m for m in METHODS if any(r["method"] == m for r in rows)]
+        rates = sorted({float(r["charge_kj"]) for r in rows})
+        uavs = sorted({int(r["n_uavs"]) for r in rows})
+        checks: list[str] = []
+        for k in rates:
+            md += [f"### k = {k:g} kJ/slot: coverage ratio", "",
+                   "| U | " + " | ".join(METHODS[m] for m in methods)
+                   + " | best of A2C/DRQN/EPG | A2C vs EPG | A2C vs DRQN | bound − A2C "
+                   "| bound − best |",
+                   "|---" * (len(methods) + 6) + "|"]
+            for u in uavs:
+                cells = [t.get((m, k, u)) for m in methods]
+                learned = [(t.get((m, k, u)), m) for m in ("a2c_lstm", "drqn", "epg")]
+                learned = [(r, m) for r, m in learned if r is not None and r["status"] == "ok"]
+                best = max(learned, key=lambda p: p[0]["coverage_ratio_mean"], default=None)
+                a2c = t.get(("a2c_lstm", k, u))
+                rel = _cmp(a2c, t.get(("epg", k, u)))
+                rel_d = _cmp(a2c, t.get(("drqn", k, u)))
+                bound = t.get(("bound", k, u))
+                gap = _gap(bound, best[0] if best else None)
+                gap_a = _gap(bound, a2c)
+                md.append(f"| {u} | " + " | ".join(_cell_text(c) for c in cells)
+                          + f" | {METHODS[best[1]] if best else '—'} | "
+                          + ("A2C " + rel + " EPG" if rel else "—") + " | "
+                          + ("A2C " + rel_d + " DRQN" if rel_d else "—")
+                          + f" | {gap_a} | {gap} |")
+                for cid, text, a, b in _claims(figure, k, u):
+                    rel_ab = _cmp(t.get((a, k, u)), t.get((b, k, u)))
+                    weak = cid == "2.2"
+                    checks.append(f"| {cid} | {k:g} | {u} | {text} | "
+                                  f"{METHODS[a]} {rel_ab or '?'} {METHODS[b]} | "
+                                  f"{_verdict(a, b, rel_ab, weak)} |")
+            md.append("")
+        md += ["### Residual energy ratio", "",
+               "| k | U | " + " | ".join(METHODS[m] for m in methods if m != "bound") + " |",
+               "|---|---" + "|---" * len([m for m in methods if m != "bound"]) + "|"]
+        for k in rates:
+            for u in uavs:
+                md.append(f"| {k:g} | {u} | " + " | ".join(
+                    _cell_text(t.get((m, k, u)), "residual_energy_ratio")
+                    for m in methods if m != "bound") + " |")
+        md.append("")
+        energy = _energy_claims(figure, t, rates, uavs)
+        md += ["### The paper's claims, cell by cell", "",
+               "| claim | k | U | statement | ours | verdict |", "|---|---|---|---|---|---|",
+               *checks, *energy, ""]
+    if 2 in tables and 3 in tables:
+        t2, t3 = _table(tables[2]), _table(tables[3])
+        md += ["## Fig. 3 against Fig. 2 (claim 3.2: EPG's coverage drops with clustered "
+               "demand, A2C's and DRQN's do not)", "",
+               "| k | U | EPG fig2 → fig3 | A2C fig2 → fig3 | DRQN fig2 → fig3 |",
+               "|---|---|---|---|---|"]
+        keys = sorted({(k, u) for (_, k, u) in t3} & {(k, u) for (_, k, u) in t2})
+        for k, u in keys:
+            md.append(f"| {k:g} | {u} | " + " | ".join(
+                f"{_cell_text(t2.get((m, k, u)))} → {_cell_text(t3.get((m, k, u)))}"
+                for m in ("epg", "a2c_lstm", "drqn")) + " |")
+        md.append("")
+    return "\n".join(md) + "\n"
+
+
+def _want(rel: str | None, want: str) -> str:
+    """Verdict of a strict claim 'a {want} b' given the observed relation."""
+    if rel is None:
+        return "cannot check"
+    if rel == want:
+        return "holds"
+    return "not shown (CIs overlap)" if rel == "≈" else "does not hold"
+
+
+def _energy_claims(figure: int, t: dict, rates: Sequence[float], uavs: Sequence[int]
+                   ) -> list[str]:
+    out = []
+    for k in rates:
+        if figure == 2 and uavs:
+            u = min(uavs)
+            for m in ("a2c_lstm", "drqn"):
+                rel = _cmp(t.get(("epg", k, u)), t.get((m, k, u)), "residual_energy_ratio")
+                out.append(f"| 2.3 | {k:g} | {u} | small U: EPG has lower residual energy "
+                           f"than {METHODS[m]} | EPG {rel or '?'} {METHODS[m]} | "
+                           f"{_want(rel, '<')} |")
+            lo, hi = t.get(("epg", k, min(uavs))), t.get(("epg", k, max(uavs)))
+            rel = _cmp(hi, lo, "residual_energy_ratio")
+            out.append(f"| 2.4 | {k:g} | {min(uavs)}→{max(uavs)} | EPG's residual energy rises "
+                       f"with U (idle UAVs charge) | U={max(uavs)} {rel or '?'} U={min(uavs)} | "
+                       f"{_want(rel, '>')} |")
+        if figure == 3:
+            for u in uavs:
+                for m in ("a2c_lstm", "drqn"):
+                    rel = _cmp(t.get(("epg", k, u)), t.get((m, k, u)), "residual_energy_ratio")
+                    out.append(f"| 3.3 | {k:g} | {u} | EPG keeps more energy than "
+                               f"{METHODS[m]} (charges too long) | EPG {rel or '?'} "
+                               f"{METHODS[m]} | "
+                               f"{_want(rel, '>')} |")
+        for m in ("a2c_lstm", "drqn"):
+            vals = [t.get((m, k, u)) for u in uavs]
+            vals = [v["residual_energy_ratio_mean"] for v in vals
+                    if v is not None and v["status"] == "ok"]
+            spread = (max(vals) - min(vals)) if len(vals) >= 2 else None
+            out.append(f"| {figure}.5 | {k:g} | all | {METHODS[m]}'s residual energy is "
+                       f"consistent across U | range {spread:.3f} |"
+                       if spread is not None else
+                       f"| {figure}.5 | {k:g} | all | {METHODS[m]}'s residual energy is "
+                       "consistent across U | ? | cannot check |")
+            if spread is not None:
+                out[-1] += " holds |" if spread <= 0.1 else " does not hold (range > 0.1) |"
+    return out
