@@ -126,6 +126,10 @@ class ScenarioConfig:
     :param charge_kj: charging rate k_u per slot.
     :param service_radius_m: a UAV serves the cells whose centres are this close.
     :param obs_radius_m: a UAV observes the cells whose centres are this close.
+    :param obs_own_action: add three observation channels (DESIGN §4 allows more) holding what
+        the UAV's own last action did: served, charged, moved (1.0 broadcast over the window,
+        else 0). A UAV knows its own past, so this stays decentralised; off by default (the
+        paper's four channels).
     :param horizon: slots per episode T.
     :param rewards: the shaping constants.
     """
@@ -146,6 +150,7 @@ class ScenarioConfig:
     charge_kj: float = 1.0
     service_radius_m: float = 62.5
     obs_radius_m: float = 112.5
+    obs_own_action: bool = False
     horizon: int = 1000
     rewards: RewardConfig = field(default_factory=RewardConfig)
 
@@ -160,6 +165,9 @@ class ScenarioConfig:
         set_("grid", (int(grid[0]), int(grid[1])))
         rows, cols = self.grid
         _check_number("cell_m", self.cell_m, 0, lo_open=True)
+        if not isinstance(self.obs_own_action, (bool, np.bool_)):
+            _fail("obs_own_action", "true or false", self.obs_own_action)
+        set_("obs_own_action", bool(self.obs_own_action))
         _check_number("n_uavs", self.n_uavs, 1, 1000, integer=True)
         _check_number("uniform_demand", self.uniform_demand, 0, 1000, integer=True)
         set_("demand", self._validated_demand())

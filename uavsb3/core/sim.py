@@ -21,7 +21,8 @@ from uavsb3.config import ScenarioConfig
 from uavsb3.core.geometry import MOVES, Geometry, geometry_for
 
 __all__ = ["UAVSim", "SlotResult", "REST", "SERVE", "CHARGE", "N_ACTIONS", "ACTION_NAMES",
-           "N_OBS_CHANNELS", "CLUSTER_PEAK", "clustered_demand"]
+           "N_OBS_CHANNELS", "OBS_CHANNEL_NAMES", "CLUSTER_PEAK", "clustered_demand",
+           "obs_channel_names"]
 
 REST, SERVE, CHARGE = 0, 1, 2
 N_ACTIONS = 11
@@ -29,6 +30,14 @@ ACTION_NAMES = ("rest", "serve", "charge", "fly_n", "fly_ne", "fly_e", "fly_se",
                 "fly_sw", "fly_w", "fly_nw")
 #: Observation channels (DESIGN §4): remaining demand, free slots, mask, own battery.
 N_OBS_CHANNELS = 4
+#: Their names, then those of the optional own-last-action channels (``obs_own_action``).
+OBS_CHANNEL_NAMES = ("remaining_demand", "free_slots", "mask", "battery")
+OWN_ACTION_CHANNEL_NAMES = ("served_last", "charged_last", "moved_last")
+
+
+def obs_channel_names(config: ScenarioConfig) -> tuple[str, ...]:
+    """The observation channels of a scenario, in order."""
+    return OBS_CHANNEL_NAMES + (OWN_ACTION_CHANNEL_NAMES if config.obs_own_action else ())
 #: Peak demand at a cluster centre for ``demand="clustered"`` (paper §VI-A: "zero to seven").
 CLUSTER_PEAK = 7
 _N_CLUSTERS = 2
@@ -104,6 +113,9 @@ class UAVSim:
         self.slots = np.zeros((E, n), dtype=np.int64)
         self.servers_last = np.zeros((E, n), dtype=np.int64)
         self.chargers_last = np.zeros((E, n), dtype=np.int64)
+        # What each UAV's last action did (served, charged, moved), for obs_own_action.
+        self.own_last = np.zeros((E, U, 3), dtype=np.float32)
+        self.n_obs_channels = len(obs_channel_names(config))
         self.t = np.zeros(E, dtype=np.int64)
         self.turn_key = np.zeros(E, dtype=np.uint64)
         self.needs_reset = np.ones(E, dtype=bool)
@@ -173,6 +185,7 @@ class UAVSim:
         self.station_dist[e] = self._station_distance(self.slots[e])
         self.servers_last[e] = 0
         self.chargers_last[e] = 0
+        self.own_last[e] = 0.0
         self.t[e] = 0
         self.needs_reset[e] = False
         self.ssl_sum[e] = 0.0
@@ -277,6 +290,8 @@ class UAVSim:
                                  * (rw.shaping_gamma * b_new - b))
         self.servers_last = n_servers
         self.chargers_last = self._count_per_cell(cell, charged)
+        if cfg.obs_own_action:
+            self.own_last = np.stack([serve_ok, charged, moved], axis=-1).astype(np.float32)
         self.t += 1
 
         ssl = z.sum(axis=1).astype(np.float64)
@@ -356,12 +371,14 @@ class UAVSim:
         maps[1, :, :n] = self.free_slots() / self.slot_scale
         cell = self.cell
         flat = (g.window_cells[cell] + (np.arange(E) * (n + 1))[:, None, None]).ravel()
-        obs = np.empty((E, U, N_OBS_CHANNELS, W * W), dtype=np.float32)
+        obs = np.empty((E, U, self.n_obs_channels, W * W), dtype=np.float32)
         obs[:, :, 0] = maps[0].ravel()[flat].reshape(E, U, W * W)
         obs[:, :, 1] = maps[1].ravel()[flat].reshape(E, U, W * W)
         obs[:, :, 2] = g.window_mask[cell]
         obs[:, :, 3] = (self.battery / self.config.battery_kj)[..., None]
-        return obs.reshape(E, U, N_OBS_CHANNELS, W, W)
+        if self.config.obs_own_action:
+            obs[:, :, N_OBS_CHANNELS:] = self.own_last[..., None]
+        return obs.reshape(E, U, self.n_obs_channels, W, W)
 
     # ------------------------------------------------------------------ action masks
     def action_masks(self) -> np.ndarray:

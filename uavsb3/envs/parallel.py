@@ -44,7 +44,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from uavsb3.config import ScenarioConfig
-from uavsb3.core.sim import N_ACTIONS, N_OBS_CHANNELS, UAVSim
+from uavsb3.core.sim import N_ACTIONS, UAVSim
 
 __all__ = ["UAVParallelEnv", "parallel_env", "resolve_config", "uav_infos", "check_vec_actions"]
 
@@ -97,7 +97,7 @@ class UAVParallelEnv(ParallelEnv):
         self.agents: list[str] = []
         self._index = {agent: u for u, agent in enumerate(self.possible_agents)}
         w = self.sim.geometry.window
-        self._obs_space = spaces.Box(0.0, 1.0, (N_OBS_CHANNELS, w, w), np.float32)
+        self._obs_space = spaces.Box(0.0, 1.0, (self.sim.n_obs_channels, w, w), np.float32)
         self._act_space = spaces.Discrete(N_ACTIONS)
         self._last_slot = None
 

@@ -21,7 +21,7 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv
 
 from uavsb3.config import ScenarioConfig
-from uavsb3.core.sim import N_ACTIONS, N_OBS_CHANNELS, UAVSim
+from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.envs.parallel import check_vec_actions, parallel_env, resolve_config, uav_infos
 
 __all__ = ["UAVVecEnv", "make_vec_env", "BACKENDS"]
@@ -93,7 +93,7 @@ class UAVVecEnv(VecEnv):
         self.n_physical = n_envs
         self.n_uavs = config.n_uavs
         w = self.sim.geometry.window
-        obs_space = spaces.Box(0.0, 1.0, (N_OBS_CHANNELS, w, w), np.float32)
+        obs_space = spaces.Box(0.0, 1.0, (self.sim.n_obs_channels, w, w), np.float32)
         self.render_mode = render_mode  # read back by VecEnv.__init__ through get_attr
         super().__init__(n_envs * config.n_uavs, obs_space, spaces.Discrete(N_ACTIONS))
         self._pending_seeds: list[int | None] = [None] * n_envs
