@@ -53,7 +53,11 @@ def _positive_float(text: str) -> float:
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--algo", required=True, choices=sorted(ALGOS))
+    p.add_argument("--algo", choices=sorted(ALGOS), help="the learner (required unless --resume)")
+    p.add_argument("--resume", type=Path, metavar="RUN_DIR",
+                   help="continue a killed run from its newest complete checkpoint, as its "
+                        "config.yml recorded it (only --torch-threads, --no-progress and "
+                        "--verbose may be given with it)")
     p.add_argument("--preset", default="paper-uniform", choices=sorted(PRESETS))
     p.add_argument("--scenario-yaml", type=Path, help="scenario YAML (replaces --preset's)")
     p.add_argument("--n-uavs", type=_positive_int, help="U (default: the scenario's, 12)")
@@ -80,7 +84,12 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    args = parser().parse_args(argv)
+    p = parser()
+    args = p.parse_args(argv)
+    if args.resume is not None:
+        return _resume(p, args)
+    if args.algo is None:
+        p.error("--algo: required (unless --resume RUN_DIR)")
     try:
         if args.scenario_yaml is not None:
             if not args.scenario_yaml.is_file():
@@ -106,6 +115,27 @@ def main(argv: list[str] | None = None) -> int:
     eval_file = run / "eval.yml"
     if eval_file.exists():
         print(eval_file.read_text())
+    return 0
+
+
+def _resume(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from uavsb3.resume import resume_run
+
+    allowed = {"resume", "torch_threads", "no_progress", "verbose"}
+    given = sorted(k for k, v in vars(args).items()
+                   if k not in allowed and v != p.get_default(k))
+    if given:
+        p.error(f"--resume: continues the run as its config.yml recorded it; drop "
+                f"{', '.join('--' + k.replace('_', '-') for k in given)}")
+    if not args.resume.is_dir():
+        p.error(f"--resume: no such run folder {str(args.resume)!r}")
+    try:
+        run = resume_run(args.resume, progress_bar=not args.no_progress,
+                         torch_threads=args.torch_threads, verbose=args.verbose)
+    except ValueError as err:
+        print(f"train.py: error: {err}", file=sys.stderr)
+        return 2
+    print(run)
     return 0
 
 

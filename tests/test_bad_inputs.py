@@ -88,6 +88,7 @@ SCENARIO_BAD: dict[str, list[tuple[Any, str]]] = {
     "service_radius_m": [(-1.0, "service_radius_m")],
     "obs_radius_m": [(10.0, "obs_radius_m")],
     "horizon": [(0, "horizon"), (1.5, "horizon")],
+    "obs_own_action": [("yes", "obs_own_action"), (2, "obs_own_action")],
     "rewards": [("x", "rewards"), ({"bonus": 1}, r"rewards: unknown field\(s\) \['bonus'\]"),
                 ({"fly": float("nan")}, "rewards.fly"), ({"serve_scale": -1}, "serve_scale")],
 }

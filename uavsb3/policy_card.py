@@ -45,7 +45,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from uavsb3.config import ScenarioConfig
-from uavsb3.core.sim import N_ACTIONS, N_OBS_CHANNELS
+from uavsb3.core.sim import (
+    N_ACTIONS,
+    OBS_CHANNEL_NAMES,
+    OWN_ACTION_CHANNEL_NAMES,
+    obs_channel_names,
+)
 
 if TYPE_CHECKING:
     from uavsb3.core.sim import UAVSim
@@ -55,9 +60,9 @@ __all__ = ["write_card", "read_card", "load_policy", "card_for", "check_compatib
 
 CARD_VERSION = 1
 
-#: The observation channels of DESIGN §4, in order (what a card's ``obs_channels`` must say).
-OBS_CHANNELS: tuple[str, ...] = ("remaining_demand", "free_slots", "mask", "battery")
-assert len(OBS_CHANNELS) == N_OBS_CHANNELS, "OBS_CHANNELS must name every observation channel"
+#: The observation channels of DESIGN §4, in order (a card's ``obs_channels`` says these,
+#: plus the own-last-action ones when its scenario has ``obs_own_action``).
+OBS_CHANNELS: tuple[str, ...] = OBS_CHANNEL_NAMES
 
 #: Policy classes a card may name: import path -> algorithms that train it.
 _ACTOR_CRITIC = ("a2c_lstm", "recurrent_ppo", "maskable_recurrent_ppo")
@@ -328,7 +333,7 @@ def card_for(model: Any, config: ScenarioConfig, *, preset: str | None,
                               "low": _bound(space.low), "high": _bound(space.high),
                               "dtype": str(space.dtype)},
         "action_space": {"n": int(model.action_space.n)},
-        "obs_channels": list(OBS_CHANNELS),
+        "obs_channels": list(obs_channel_names(config)),
         "scenario": {"preset": preset, "n_uavs": config.n_uavs, "charge_kj": config.charge_kj,
                      "config": config.to_dict()},
         "warm_start": warm_start,
@@ -358,16 +363,21 @@ def scenario_spaces(config: ScenarioConfig) -> tuple[tuple[int, ...], int, tuple
     from uavsb3.core.geometry import geometry_for
 
     w = geometry_for(config).window
-    return (N_OBS_CHANNELS, w, w), N_ACTIONS, OBS_CHANNELS
+    names = obs_channel_names(config)
+    return (len(names), w, w), N_ACTIONS, names
 
 
 def check_compatible(card: dict[str, Any], config: ScenarioConfig | None = None) -> None:
     """Refuse a card whose channel layout is not this project's, or whose spaces are not the
     scenario's (when ``config`` is given). :raises CardError: naming the difference."""
     problems = []
-    if list(card["obs_channels"]) != list(OBS_CHANNELS):
+    # This project's layouts: DESIGN §4's channels, optionally the own-last-action ones.
+    layouts = [list(OBS_CHANNELS), list(OBS_CHANNELS + OWN_ACTION_CHANNEL_NAMES)]
+    if config is not None:
+        layouts = [list(obs_channel_names(config))]
+    if list(card["obs_channels"]) not in layouts:
         problems.append(f"channel layout: the card's obs_channels {card['obs_channels']} != "
-                        f"the environment's {list(OBS_CHANNELS)}")
+                        f"the environment's {' or '.join(map(str, layouts))}")
     if config is not None:
         shape, n, _ = scenario_spaces(config)
         card_shape = tuple(card["observation_space"]["shape"])

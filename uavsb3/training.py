@@ -27,6 +27,7 @@ from stable_baselines3.common.callbacks import CheckpointCallback
 
 from uavsb3.config import ScenarioConfig
 from uavsb3.io import atomic_save_model, atomic_write_yaml
+from uavsb3.resume import ResumableCheckpointCallback
 
 __all__ = ["ALGOS", "train", "load_hyperparams", "parse_set", "apply_sets", "build_model",
            "atomic_save", "AtomicCheckpointCallback", "evaluate_coverage", "run_dir_name"]
@@ -320,8 +321,11 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     checkpoint_freq = _to_int("checkpoint_freq", checkpoint_freq)
     if checkpoint_freq < 1:
         raise ValueError(f"checkpoint_freq: expected an integer >= 1, got {checkpoint_freq}")
-    checkpoints = AtomicCheckpointCallback(max(1, checkpoint_freq // venv.num_envs),
-                                           str(run / "checkpoints"), name_prefix="model")
+    record["checkpoint_freq"] = checkpoint_freq
+    # Resumable checkpoints (model, replay, RNG and env state) at round boundaries:
+    # scripts/train.py --resume RUN_DIR continues from the newest complete one.
+    checkpoints = ResumableCheckpointCallback(checkpoint_freq, run / "checkpoints",
+                                              name_prefix="model")
     learn_kwargs: dict[str, Any] = {}
     if "use_masking" in hp:  # a learn() argument (MaskableRecurrentPPO, MaskablePPO style)
         if "use_masking" not in inspect.signature(model.learn).parameters:

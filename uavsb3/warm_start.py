@@ -51,6 +51,9 @@ class DaggerSettings:
     :param beta_decay: executed action is the teacher's with probability ``beta_decay**k``
         in round k (the last round: 0, the student alone).
     :param sample: the student samples its actions (True) or takes the argmax.
+    :param class_weight_power: each label's loss is weighted by ``freq(label) ** -power``
+        (normalised to mean 1); 0 is the plain cross-entropy. Moves toward a station are 1-2 %
+        of EPG's labels, yet a missed one strands the UAV.
     :param seed: seeds the training fields (``seed * 100_000 + 1_000 * round + e`` -- keep
         evaluation seeds out of that range), the sampling and torch.
     """
@@ -65,6 +68,7 @@ class DaggerSettings:
     learning_rate: float = 1e-3
     beta_decay: float = 0.5
     sample: bool = True
+    class_weight_power: float = 0.0
     seed: int = 1
 
     def __post_init__(self) -> None:
@@ -77,6 +81,9 @@ class DaggerSettings:
         if not 0 <= self.burn_in < self.chunk:
             raise ValueError(f"burn_in: expected 0 <= burn_in < chunk ({self.chunk}), "
                              f"got {self.burn_in!r}")
+        if not 0 <= self.class_weight_power <= 1:
+            raise ValueError(f"class_weight_power: expected a number in [0, 1], "
+                             f"got {self.class_weight_power!r}")
         if not 0 < self.beta_decay < 1:
             raise ValueError(f"beta_decay: expected a number in (0, 1), got {self.beta_decay!r}")
 
@@ -178,6 +185,9 @@ def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
     n_batches = max(1, len(data) // B)
     sched = th.optim.lr_scheduler.CosineAnnealingLR(opt, epochs * n_batches)
     policy.set_training_mode(True)
+    counts = np.bincount(data.labels.ravel(), minlength=N_ACTIONS).astype(np.float64)
+    class_w = np.where(counts > 0, (counts / counts.sum()) ** -settings.class_weight_power, 0.0)
+    class_w = th.as_tensor(class_w / (class_w * counts).sum() * counts.sum(), dtype=th.float32)
     stats: dict[str, float] = {}
     for epoch in range(epochs):
         t0, perm = time.time(), generator.permutation(len(data))
@@ -195,7 +205,8 @@ def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
             valid = th.as_tensor(np.take_along_axis(data.masks[idx][:, Pb:],
                                                     data.labels[idx][:, Pb:, None], 2)[..., 0])
             logp = th.log_softmax(logits, dim=-1).gather(-1, labels[..., None])[..., 0]
-            loss = -(logp * valid).sum() / valid.sum().clamp(min=1)
+            weight = valid * class_w[labels]
+            loss = -(logp * weight).sum() / weight.sum().clamp(min=1e-8)
             opt.zero_grad()
             loss.backward()
             th.nn.utils.clip_grad_norm_(policy.parameters(), 1.0)

@@ -80,20 +80,30 @@ def battery_of(obs: th.Tensor) -> th.Tensor:
     return obs[:, BATTERY_CHANNEL, half_r, half_c]
 
 
-def _branch_cnn(in_channels: int, conv_channels: tuple[int, int], window: int,
-                features_dim: int) -> tuple[nn.Sequential, int]:
-    # Two 3x3 valid convolutions (paper §V-A: "two convolutional layers"): 9x9 → 7x7 → 5x5, so
-    # every output unit sees a 5x5 patch and the flatten keeps where things are in the window.
-    c1, c2 = conv_channels
-    net = nn.Sequential(
-        nn.Conv2d(in_channels, c1, kernel_size=3),
-        nn.ReLU(),
-        nn.Conv2d(c1, c2, kernel_size=3),
-        nn.ReLU(),
-        nn.Flatten(),
-    )
-    n_flat = c2 * (window - 4) ** 2
-    return nn.Sequential(net, nn.Linear(n_flat, features_dim), nn.ReLU()), n_flat
+#: Battery levels (fractions of b_max) of the optional thermometer code of the own battery:
+#: fine near empty (where a UAV must decide to head for a station) and near full.
+THERMOMETER_LEVELS = (0.01, 0.025, 0.05, 0.075, 0.1, 0.15, 0.2, 0.25, 0.375, 0.5, 0.75, 0.95,
+                      0.975, 0.995, 1.0)
+BATTERY_ENCODINGS = ("channel", "thermometer")
+
+
+class _Branch(nn.Sequential):
+    """Two 3x3 valid convolutions (paper §V-A: "two convolutional layers"): 9x9 → 7x7 → 5x5, so
+    every output unit sees a 5x5 patch and the flatten keeps where things are in the window;
+    then FC (ReLU), optionally also fed a thermometer code of the battery. (A Sequential of
+    conv block, Linear, ReLU: the same parameter names as before the option existed.)"""
+
+    def __init__(self, in_channels: int, conv_channels: tuple[int, int], window: int,
+                 features_dim: int, n_extra: int = 0):
+        c1, c2 = conv_channels
+        conv = nn.Sequential(nn.Conv2d(in_channels, c1, kernel_size=3), nn.ReLU(),
+                             nn.Conv2d(c1, c2, kernel_size=3), nn.ReLU(), nn.Flatten())
+        super().__init__(conv, nn.Linear(c2 * (window - 4) ** 2 + n_extra, features_dim),
+                         nn.ReLU())
+
+    def forward(self, x: th.Tensor, extra: th.Tensor | None = None) -> th.Tensor:
+        flat = self[0](x)
+        return self[2](self[1](flat if extra is None else th.cat([flat, extra], dim=1)))
 
 
 class DualEnergyExtractor(BaseFeaturesExtractor):
@@ -110,6 +120,10 @@ class DualEnergyExtractor(BaseFeaturesExtractor):
     :param branch_features_dim: F, FC features per branch.
     :param low_energy_threshold: gate, as a fraction of b_max in ``[0, 1]``.
     :param conv_channels: output channels of the two conv layers.
+    :param battery_encoding: ``"channel"`` (default): the battery reaches the branches only as
+        channel 3; ``"thermometer"``: each branch's FC layer also gets ``b >= level`` for the
+        :data:`THERMOMETER_LEVELS` (a broadcast value of 0.05 at 10 kJ is a weak input to a
+        convolution; the decision to leave for a station is taken at such levels).
     :param branch_inputs: ``"paper"`` (default): each branch reads its own map as above (paper
         §V-A); ``"all"``: both branches read every channel (demand, free slots, mask, battery)
         and differ only in their weights and in when the gate hands them control. A departure
@@ -121,7 +135,8 @@ class DualEnergyExtractor(BaseFeaturesExtractor):
 
     def __init__(self, observation_space: spaces.Space, branch_features_dim: int = 64,
                  low_energy_threshold: float = DEFAULT_LOW_ENERGY_THRESHOLD,
-                 conv_channels: tuple[int, int] = (16, 32), branch_inputs: str = "paper"):
+                 conv_channels: tuple[int, int] = (16, 32), branch_inputs: str = "paper",
+                 battery_encoding: str = "channel"):
         if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 3:
             raise ValueError(f"observation_space must be a Box of shape (C, W, W), "
                              f"got {observation_space!r}")
@@ -148,8 +163,14 @@ class DualEnergyExtractor(BaseFeaturesExtractor):
             low_idx = [SLOT_CHANNEL, MASK_CHANNEL, BATTERY_CHANNEL]
         else:
             high_idx = low_idx = list(range(n_ch))
-        self.high_cnn, _ = _branch_cnn(len(high_idx), conv_channels, rows, branch_features_dim)
-        self.low_cnn, _ = _branch_cnn(len(low_idx), conv_channels, rows, branch_features_dim)
+        if battery_encoding not in BATTERY_ENCODINGS:
+            raise ValueError(f"battery_encoding must be one of {BATTERY_ENCODINGS}, "
+                             f"got {battery_encoding!r}")
+        self.battery_encoding = battery_encoding
+        n_extra = len(THERMOMETER_LEVELS) if battery_encoding == "thermometer" else 0
+        self.register_buffer("_levels", th.tensor(THERMOMETER_LEVELS) - 1e-6, persistent=False)
+        self.high_cnn = _Branch(len(high_idx), conv_channels, rows, branch_features_dim, n_extra)
+        self.low_cnn = _Branch(len(low_idx), conv_channels, rows, branch_features_dim, n_extra)
         self.register_buffer("_high_idx", th.tensor(high_idx), persistent=False)
         self.register_buffer("_low_idx", th.tensor(low_idx), persistent=False)
 
@@ -158,8 +179,11 @@ class DualEnergyExtractor(BaseFeaturesExtractor):
         return (battery_of(observations) < self.low_energy_threshold).float()
 
     def forward(self, observations: th.Tensor) -> th.Tensor:
-        high = self.high_cnn(observations.index_select(1, self._high_idx))
-        low = self.low_cnn(observations.index_select(1, self._low_idx))
+        extra = None
+        if self.battery_encoding == "thermometer":
+            extra = (battery_of(observations)[:, None] >= self._levels[None, :]).float()
+        high = self.high_cnn(observations.index_select(1, self._high_idx), extra)
+        low = self.low_cnn(observations.index_select(1, self._low_idx), extra)
         return th.cat([high, low, self.gate(observations)[:, None]], dim=1)
 
 
