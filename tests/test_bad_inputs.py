@@ -245,6 +245,9 @@ TRAIN_BAD = [
     ("checkpoint_freq_zero", (*TRAIN, "--checkpoint-freq", "0"), "--checkpoint-freq"),
     ("run_dir_not_empty", (*TRAIN[:-1], "{folder}/full"), "not empty"),
     ("unknown_flag", (*TRAIN, "--learning-rate", "1"), "unrecognized arguments"),
+    ("resume_missing", ("--resume", "{folder}/nothing"), "--resume: no such run folder"),
+    ("resume_not_a_run", ("--resume", "{folder}/full"), "--resume: .* not a run folder"),
+    ("resume_with_algo", ("--resume", "{folder}/full", "--algo", "drqn"), "drop --algo"),
 ]
 
 

@@ -16,7 +16,7 @@ import pytest
 import torch as th
 
 from uavsb3 import ScenarioConfig
-from uavsb3.resume import ResumableCheckpointCallback, latest_checkpoint, resume_run
+from uavsb3.resume import ResumableCheckpointCallback, _valid, latest_checkpoint, resume_run
 from uavsb3.training import algo_class, train
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -167,8 +167,8 @@ def test_sigkill_then_resume_subprocess(tmp_path):
     resumed = A2CLSTM.load(killed / "model.zip")
     assert resumed.num_timesteps == 3000
     for m in (killed / "checkpoints").glob("checkpoint_*_steps.json"):
-        assert latest_checkpoint(killed / "checkpoints") is not None
+        assert _valid(m) is not None, f"{m.name}: a file does not match its hash"
         n = json.loads(m.read_text())["num_timesteps"]
-        A2CLSTM.load(killed / "checkpoints" / f"model_{n}_steps.zip")
+        assert A2CLSTM.load(killed / "checkpoints" / f"model_{n}_steps.zip").num_timesteps == n
     assert_same(A2CLSTM.load(tmp_path / "whole" / "model.zip").policy.state_dict(),
                 resumed.policy.state_dict())
