@@ -76,6 +76,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-seeds", type=_non_negative_int, default=0, metavar="N",
                    help="evaluate the final model, random and always-SERVE on seeds "
                         "10000..10000+N-1 into eval.yml")
+    p.add_argument("--eval-freq", type=_non_negative_int, metavar="TIMESTEPS",
+                   help="timesteps between evaluations of the policy beside EPG, greedy, the "
+                        "shipped DRQN and the bound (TensorBoard eval/*, best_model.zip; on "
+                        "the --eval-seeds seeds, else 10000..10004); default: a tenth of the "
+                        "run but at least one episode of every env apart; 0: off")
+    p.add_argument("--policies", type=Path, default=Path("policies"),
+                   help="folder of shipped policies (the DRQN reference of --eval-freq)")
     p.add_argument("--torch-threads", type=_positive_int, default=1)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--verbose", type=int, default=0)
@@ -101,13 +108,15 @@ def main(argv: list[str] | None = None) -> int:
                    if v is not None}
         if changes:
             config = config.replace(**changes)
+        eval_freq = "auto" if args.eval_freq is None else args.eval_freq
         run = train(args.algo, config, args.timesteps, args.seed, n_envs=args.n_envs,
                     hyperparams=args.hyperparams, preset=args.preset, run_dir=args.run_dir,
                     runs_root=args.runs_root, checkpoint_freq=args.checkpoint_freq,
                     eval_seeds=list(range(10_000, 10_000 + args.eval_seeds)),
                     progress_bar=not args.no_progress, torch_threads=args.torch_threads,
                     verbose=args.verbose, sets=parse_set(args.sets),
-                    argv=["scripts/train.py", *argv])
+                    argv=["scripts/train.py", *argv], eval_freq=eval_freq,
+                    policies_dir=args.policies)
     except ValueError as err:
         print(f"train.py: error: {err}", file=sys.stderr)
         return 2

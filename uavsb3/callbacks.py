@@ -25,7 +25,7 @@
     ``eval/residual_energy_ratio`` beside reference values computed once, on the same seeds,
     when training starts: ``eval/epg_coverage_ratio``, ``eval/greedy_coverage_ratio``,
     ``eval/drqn_coverage_ratio`` (the shipped DRQN policy in ``policies/`` that fits the
-    scenario; omitted, with one message, when there is none) and ``eval/upper_bound`` (the
+    scenario; omitted, with one warning, when there is none) and ``eval/upper_bound`` (the
     mean certified bound, :func:`uavsb3.coverage_upper_bound`, of the seeds' fields). The
     best model so far is saved atomically (temporary file in the same folder, then
     ``os.replace``) to ``<best_model_dir>/best_model.zip`` with its evaluation in
@@ -190,7 +190,9 @@ class BaselineEvalCallback(BaseCallback):
         ``policies_dir`` for a shipped DRQN policy that fits ``config``.
     :param policies_dir: folder of shipped policies (``<name>.zip`` + ``<name>.json``).
     :param deterministic: greedy (True) or sampled actions of the evaluated policy.
-    :param bound_time_limit: seconds per HiGHS solve of the bound (None: proven exact).
+    :param bound_time_limit: seconds per HiGHS solve of the bound. The default 2 s keeps
+        the start quick (a proven clustered bound at U = 12 takes minutes); the value stays
+        certified, a stopped solve only loosens it a little. None: proven exact.
     :param verbose: 1 prints the evaluations and the references.
     :ivar references_values: ``{tag: value}`` of the references.
     :ivar evaluations: one ``{"timestep", "coverage_ratio", "residual_energy_ratio"}`` dict
@@ -204,7 +206,7 @@ class BaselineEvalCallback(BaseCallback):
                  eval_freq: int = 50_000, best_model_dir: str | Path | None = None,
                  references: Sequence[str] = REFERENCES, drqn_policy: str | Path | None = None,
                  policies_dir: str | Path = "policies", deterministic: bool = True,
-                 bound_time_limit: float | None = None, verbose: int = 0):
+                 bound_time_limit: float | None = 2.0, verbose: int = 0):
         from uavsb3.evaluation import parse_seeds
 
         super().__init__(verbose)

@@ -273,6 +273,11 @@ def run_cell(cell: Cell) -> dict[str, Any]:
     return rec
 
 
+def _run_many(cells: Sequence[Cell]) -> list[dict[str, Any]]:
+    """:func:`run_cell` on each cell, in one process (for the bound's shared cache)."""
+    return [run_cell(c) for c in cells]
+
+
 def _atomic_write_text(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -362,12 +367,25 @@ def run_cells(cells: Sequence[Cell], cache_dir: str | Path, backend: str = "loca
             if not ray.is_initialized():
                 ray.init(address=ray_address, ignore_reinit_error=True,
                          log_to_driver=False)
+            # One task per cell, except the bound: its cells share the F(n) tables of each
+            # seed's demand map (an in-process cache), so they run together in one task.
             remote = ray.remote(num_cpus=1)(run_cell)
-            pending = {remote.remote(cells[i]): i for i in todo}
+            remote_many = ray.remote(num_cpus=1)(_run_many)
+            pending: dict[Any, list[int]] = {}
+            bounds = [i for i in todo if cells[i].method == "bound"]
+            if bounds:
+                pending[remote_many.remote([cells[i] for i in bounds])] = bounds
+            for i in todo:
+                if cells[i].method != "bound":
+                    pending[remote.remote(cells[i])] = [i]
             while pending:
                 done, _ = ray.wait(list(pending), num_returns=1)
                 for ref in done:
-                    finish(pending.pop(ref), ray.get(ref))
+                    idx = pending.pop(ref)
+                    out = ray.get(ref)
+                    for i, rec in zip(idx, out if len(idx) > 1 or isinstance(out, list)
+                                      else [out], strict=True):
+                        finish(i, rec)
     finally:
         bar.close()
     return [records[i] for i in range(len(cells))]

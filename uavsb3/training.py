@@ -247,7 +247,8 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
           runs_root: str | Path = "runs", checkpoint_freq: int | None = None,
           eval_seeds: Sequence[int] = (), progress_bar: bool = False,
           torch_threads: int | None = 1, verbose: int = 0,
-          sets: dict[str, Any] | None = None, argv: Sequence[str] | None = None) -> Path:
+          sets: dict[str, Any] | None = None, argv: Sequence[str] | None = None,
+          eval_freq: int | str | None = None, policies_dir: str | Path = "policies") -> Path:
     """Train ``algo`` on ``config`` and return the run folder.
 
     :param algo: ``a2c_lstm``, ``recurrent_ppo``, ``maskable_recurrent_ppo`` or ``drqn``.
@@ -261,6 +262,12 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     :param runs_root: parent of default run folders.
     :param checkpoint_freq: timesteps between checkpoints; None: about 10 per run.
     :param eval_seeds: evaluate the final model and the baselines on these seeds (eval.yml).
+    :param eval_freq: timesteps between the :class:`~uavsb3.callbacks.BaselineEvalCallback`
+        evaluations (``eval/*`` in TensorBoard, ``best_model.zip`` in the run folder), on
+        ``eval_seeds`` or, when none are given, seeds 10000-10004; ``"auto"``: a tenth of the
+        run, but at least one episode of every env apart; None or 0: off. The
+        :class:`~uavsb3.callbacks.CoverageCallback` (``uav/*`` per episode) always runs.
+    :param policies_dir: where the evaluation callback looks for a shipped DRQN reference.
     :param progress_bar: show SB3's tqdm/rich progress bar.
     :param torch_threads: ``torch.set_num_threads`` (1 is fastest for these small batches,
         see results/bench_train.md); None leaves torch's default.
@@ -334,8 +341,21 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         learn_kwargs["use_masking"] = bool(hp["use_masking"])
     run.mkdir(parents=True, exist_ok=True)
     atomic_write_yaml(run / "config.yml", record)
+    from uavsb3.callbacks import BaselineEvalCallback, CoverageCallback
+
+    callbacks: list[Any] = [checkpoints, CoverageCallback(n_uavs=config.n_uavs)]
+    if eval_freq == "auto":
+        eval_freq = max(timesteps // 10, config.horizon * venv.num_envs)
+    if eval_freq:
+        eval_freq = _to_int("eval_freq", eval_freq)
+        if eval_freq < 1:
+            raise ValueError(f"eval_freq: expected an integer >= 0, got {eval_freq}")
+        callbacks.append(BaselineEvalCallback(
+            config, seeds=list(eval_seeds) or list(range(10_000, 10_005)),
+            eval_freq=eval_freq, best_model_dir=run, policies_dir=policies_dir,
+            verbose=verbose))
     t0 = time.perf_counter()
-    model.learn(timesteps, callback=checkpoints, progress_bar=progress_bar,
+    model.learn(timesteps, callback=callbacks, progress_bar=progress_bar,
                 tb_log_name=algo, **learn_kwargs)
     wall = time.perf_counter() - t0
     atomic_save(model, run / "model.zip")
