@@ -39,8 +39,6 @@ read ``self.locals["infos"]``/``["dones"]`` and call ``model.predict`` through
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -159,16 +157,9 @@ class CoverageCallback(BaseCallback):
 
 
 def _atomic_json(path: Path, data: Any) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(data, fh, indent=2)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    from uavsb3.io import atomic_write_text
+
+    atomic_write_text(path, json.dumps(data, indent=2))
 
 
 class BaselineEvalCallback(BaseCallback):

@@ -21,8 +21,6 @@ import csv
 import hashlib
 import json
 import math
-import os
-import tempfile
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass
@@ -279,17 +277,9 @@ def _run_many(cells: Sequence[Cell]) -> list[dict[str, Any]]:
 
 
 def _atomic_write_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    from uavsb3.io import atomic_write_text
+
+    atomic_write_text(path, text)
 
 
 def _cached(cell: Cell, cache_dir: Path) -> dict[str, Any] | None:
@@ -519,17 +509,12 @@ def plot_figure(rows: Sequence[dict[str, Any]], path: str | Path, figure: int,
                ncol=min(len(labels), 8 if n_cov >= 3 else 4),
                frameon=False)
     fig.suptitle(f"Fig. {figure} reproduction: {FIGURES[figure]}{title_note}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
-    os.close(fd)
+    from uavsb3.io import atomic_savefig
+
     try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, path)
+        return atomic_savefig(fig, path, dpi=110)
     finally:
-        Path(tmp).unlink(missing_ok=True)
         plt.close(fig)
-    return path
 
 
 def _draw(ax: Any, rows: Sequence[dict[str, Any]], methods: Sequence[str], k: float,
