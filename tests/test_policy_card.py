@@ -63,14 +63,34 @@ def shipped(tmp_path_factory):
                        n_steps=8, batch_size=24, n_epochs=1, seed=0,
                        policy_kwargs={**DUAL_SMALL, "activation_fn": th.nn.Tanh})
     ppo.learn(48)
+    from uavsb3 import DRQN
+
+    drqn = DRQN("DualEnergyCnnLstmPolicy", make_vec_env(CONFIG, n_envs=1, seed=0),
+                learning_starts=30, buffer_size=300, gradient_steps=1, seed=0,
+                policy_kwargs=DUAL_SMALL)
+    drqn.learn(90)
     return {"a2c_lstm": (a2c, ship(a2c, folder, "a2c")),
-            "recurrent_ppo": (ppo, ship(ppo, folder, "ppo", deterministic=False))}
+            "recurrent_ppo": (ppo, ship(ppo, folder, "ppo", deterministic=False)),
+            "drqn": (drqn, ship(drqn, folder, "drqn"))}
+
+
+def _masked_predict(model):
+    """The SB3-loaded model acting through the first ``predict`` that takes masks: the
+    algorithm's own, else its policy's."""
+    import inspect
+
+    if "action_masks" in inspect.signature(model.predict).parameters:
+        return model
+
+    class Acting:
+        predict = staticmethod(model.policy.predict)
+    return Acting()
 
 
 def play(scheduler_or_model, seeds=(3, 4), slots: int = 25, masks: bool = True,
          deterministic: bool = True) -> list[np.ndarray]:
-    """Actions of every slot; an SB3-loaded model acts through its policy's own predict
-    (with the env's masks)."""
+    """Actions of every slot; an SB3-loaded model acts through its own predict (see
+    :func:`_masked_predict`), with the env's masks."""
     sim = UAVSim(CONFIG, len(seeds))
     sim.reset(seeds=list(seeds))
     out = []
@@ -87,7 +107,7 @@ def play(scheduler_or_model, seeds=(3, 4), slots: int = 25, masks: bool = True,
     for _ in range(slots):
         obs = sim.observe().reshape(n, *sim.observe().shape[2:])
         kw = {"action_masks": sim.action_masks().reshape(n, -1)} if masks else {}
-        a, state = model.policy.predict(obs, state=state, episode_start=start,
+        a, state = model.predict(obs, state=state, episode_start=start,
                                  deterministic=deterministic, **kw)
         start = np.zeros(n, dtype=bool)
         a = np.asarray(a).reshape(len(seeds), CONFIG.n_uavs)
@@ -96,16 +116,20 @@ def play(scheduler_or_model, seeds=(3, 4), slots: int = 25, masks: bool = True,
     return out
 
 
-@pytest.mark.parametrize("algo", ["a2c_lstm", "recurrent_ppo"])
+@pytest.mark.parametrize("algo", ["a2c_lstm", "recurrent_ppo", "drqn"])
 def test_round_trip_acts_like_the_sb3_loaded_model(shipped, algo):
     from sb3_contrib import RecurrentPPO
+
+    from uavsb3 import DRQN
 
     model, zip_path = shipped[algo]
     card = read_card(zip_path)
     assert card["algo"] == algo and card["uav_steps"] == model.num_timesteps
     assert json.loads(zip_path.with_suffix(".json").read_text()) == card  # plain JSON
-    sb3_loaded = (A2CLSTM if algo == "a2c_lstm" else RecurrentPPO).load(zip_path)
-    for name, p in sb3_loaded.policy.state_dict().items():
+    cls = {"a2c_lstm": A2CLSTM, "recurrent_ppo": RecurrentPPO, "drqn": DRQN}[algo]
+    loaded = cls.load(zip_path)
+    sb3_loaded = _masked_predict(loaded)
+    for name, p in loaded.policy.state_dict().items():
         assert th.equal(p, load_policy(zip_path).policy.state_dict()[name])
     scheduler = load_policy(zip_path, CONFIG, deterministic=True)
     assert scheduler.masked
