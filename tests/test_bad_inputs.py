@@ -294,6 +294,51 @@ for _id, _argv, _match in EVAL_BAD:
     row(f"cli.evaluate.{_id}", cli("evaluate", *_argv), SystemExit, _match, setup=eval_setup)
 
 
+# ---------------------------------------------------------------------- Python API calls
+def _api(name: str):
+    from uavsb3.core import UAVSim
+    from uavsb3.evaluation import evaluate, parse_seeds
+    from uavsb3.schedulers import make_scheduler
+    from uavsb3.training import load_hyperparams, train
+
+    small = ScenarioConfig(**SMALL)
+    greedy = make_scheduler("greedy")
+    return {
+        "evaluate.scheduler": lambda: evaluate(object(), small, [0]),
+        "evaluate.config": lambda: evaluate(greedy, "paper", [0]),
+        "evaluate.seeds_empty": lambda: evaluate(greedy, small, []),
+        "evaluate.n_episodes": lambda: evaluate(greedy, small, [0], n_episodes=0),
+        "evaluate.batch_size": lambda: evaluate(greedy, small, [0], batch_size=0),
+        "make_scheduler.name": lambda: make_scheduler("oracle"),
+        "make_scheduler.epg_gamma": lambda: make_scheduler("epg", gamma=1.5),
+        "parse_seeds.text": lambda: parse_seeds("a-b"),
+        "parse_seeds.bool": lambda: parse_seeds([True]),
+        "sim.n_envs": lambda: UAVSim(small, 0),
+        "train.algo": lambda: train("sac", small, 10, 0),
+        "train.seed": lambda: train("a2c_lstm", small, 10, -1),
+        "train.timesteps": lambda: train("a2c_lstm", small, 0, 0),
+        "train.n_envs": lambda: train("a2c_lstm", small, 10, 0, n_envs=0),
+        "train.unknown_hyperparameter": lambda: train("a2c_lstm", small, 10, 0,
+                                                      sets={"gama": 0.9}),
+        "hyperparams.algo": lambda: load_hyperparams("sac"),
+        "hyperparams.file": lambda: load_hyperparams("a2c_lstm", path="none.yml"),
+    }[name]()
+
+
+API_BAD = [
+    ("evaluate.scheduler", "scheduler"), ("evaluate.config", "config"),
+    ("evaluate.seeds_empty", "seeds"), ("evaluate.n_episodes", "n_episodes"),
+    ("evaluate.batch_size", "batch_size"), ("make_scheduler.name", "scheduler: expected"),
+    ("make_scheduler.epg_gamma", "gamma"), ("parse_seeds.text", "seeds"),
+    ("parse_seeds.bool", "seeds"), ("sim.n_envs", "n_envs"), ("train.algo", "algo"),
+    ("train.seed", "seed"), ("train.timesteps", "timesteps"), ("train.n_envs", "n_envs"),
+    ("train.unknown_hyperparameter", "gama"), ("hyperparams.algo", "algo"),
+    ("hyperparams.file", "hyperparams: no such file"),
+]
+for _id, _match in API_BAD:
+    row(f"api.{_id}", lambda folder, n=_id: _api(n), ValueError, _match)
+
+
 # ---------------------------------------------------------------------- policy files and cards
 _CARD: dict[str, Any] = {}
 _ZIP: dict[str, bytes] = {}
