@@ -32,6 +32,13 @@ SMALL = {
 
 def _model(algo: str, venv, tb: Path, seed: int = 0):
     """``algo`` on ``venv``; SB3 seeds the env with the model's seed (env e: seed + e)."""
+    if algo in ("ppo", "maskable_ppo"):  # plain SB3 / sb3-contrib algorithms
+        if algo == "ppo":
+            from stable_baselines3 import PPO as cls
+        else:
+            from sb3_contrib import MaskablePPO as cls
+        return cls("MlpPolicy", venv, n_steps=T, batch_size=24, n_epochs=1, seed=seed,
+                   tensorboard_log=str(tb))
     hp = load_hyperparams(algo, "paper-uniform")
     hp.update(SMALL[algo])
     hp["policy_kwargs"] = {**hp.get("policy_kwargs", {}), "lstm_hidden_size": 8}
@@ -75,10 +82,12 @@ class Replay:
         return a
 
 
-@pytest.mark.parametrize("algo", ["recurrent_ppo", "a2c_lstm", "drqn"])
-def test_coverage_callback_logs_what_evaluate_reports(tmp_path, algo):
+@pytest.mark.parametrize("algo,backend", [("recurrent_ppo", "native"), ("a2c_lstm", "native"),
+                                          ("drqn", "native"), ("ppo", "supersuit"),
+                                          ("maskable_ppo", "native")])
+def test_coverage_callback_logs_what_evaluate_reports(tmp_path, algo, backend):
     n_envs, seed = 2, 40
-    venv = make_vec_env(CFG, n_envs=n_envs)
+    venv = make_vec_env(CFG, n_envs=n_envs, backend=backend)
     model = _model(algo, venv, tmp_path / "tb", seed=seed)
     cov, rec = CoverageCallback(), ActionRecorder()
     model.learn(2 * T * venv.num_envs, callback=[cov, rec], tb_log_name=algo)
