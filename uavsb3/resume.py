@@ -294,7 +294,12 @@ def resume_run(run_dir: str | Path, progress_bar: bool = False, torch_threads: i
         model.verbose = verbose
     done = int(model.num_timesteps)
     freq = int(record.get("checkpoint_freq") or max(target // 10, model.n_envs))
-    callback = ResumableCheckpointCallback(freq, run / "checkpoints")
+    from uavsb3.callbacks import CoverageCallback
+
+    # The run's logging callback again; the evaluation callback (best_model.zip) is not
+    # re-created (it reads nothing the learner's state depends on).
+    callback = [ResumableCheckpointCallback(freq, run / "checkpoints"),
+                CoverageCallback(n_uavs=int(record["scenario"]["n_uavs"]))]
     t0 = time.perf_counter()
     if done < target:
         learn_kwargs = {}
