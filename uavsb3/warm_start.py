@@ -51,6 +51,11 @@ class DaggerSettings:
     :param beta_decay: executed action is the teacher's with probability ``beta_decay**k``
         in round k (the last round: 0, the student alone).
     :param sample: the student samples its actions (True) or takes the argmax.
+    :param switch_weight: a sample whose label differs from the UAV's previous executed action
+        (a *switch*: serve -> fly to a station, fly -> charge, charge -> serve) weighs
+        ``1 + switch_weight``. About 1 % of EPG's labels are switches and the rest repeat the
+        last action, so plain cloning (worse with the own-last-action channels, which make
+        "repeat" 98 % accurate) learns to repeat and strands the UAV empty far from a station.
     :param class_weight_power: each label's loss is weighted by ``freq(label) ** -power``
         (normalised to mean 1); 0 is the plain cross-entropy. Moves toward a station are 1-2 %
         of EPG's labels, yet a missed one strands the UAV.
@@ -68,6 +73,7 @@ class DaggerSettings:
     learning_rate: float = 1e-3
     beta_decay: float = 0.5
     sample: bool = True
+    switch_weight: float = 0.0
     class_weight_power: float = 0.0
     seed: int = 1
 
@@ -81,6 +87,8 @@ class DaggerSettings:
         if not 0 <= self.burn_in < self.chunk:
             raise ValueError(f"burn_in: expected 0 <= burn_in < chunk ({self.chunk}), "
                              f"got {self.burn_in!r}")
+        if not self.switch_weight >= 0:
+            raise ValueError(f"switch_weight: expected a number >= 0, got {self.switch_weight!r}")
         if not 0 <= self.class_weight_power <= 1:
             raise ValueError(f"class_weight_power: expected a number in [0, 1], "
                              f"got {self.class_weight_power!r}")
@@ -95,6 +103,7 @@ class TeacherData:
     :ivar obs: ``(K, chunk, C, W, W)`` float16 observations.
     :ivar masks: ``(K, chunk, 11)`` bool action masks.
     :ivar labels: ``(K, chunk)`` teacher actions.
+    :ivar prev: ``(K, chunk)`` the action the UAV executed the slot before (REST at t = 0).
     :ivar states: ``(2, n_layers, K, H)`` the student's actor LSTM ``(h, c)`` at each chunk's
         first step (zeros at an episode start).
     """
@@ -102,6 +111,7 @@ class TeacherData:
     obs: np.ndarray
     masks: np.ndarray
     labels: np.ndarray
+    prev: np.ndarray
     states: np.ndarray
     coverage: list[float] = field(default_factory=list)
 
@@ -113,6 +123,7 @@ class TeacherData:
         return TeacherData(np.concatenate([p.obs for p in parts]),
                            np.concatenate([p.masks for p in parts]),
                            np.concatenate([p.labels for p in parts]),
+                           np.concatenate([p.prev for p in parts]),
                            np.concatenate([p.states for p in parts], axis=2),
                            [c for p in parts for c in p.coverage])
 
@@ -147,6 +158,7 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: str, config: Scena
     obs_buf = np.empty((T, N, *obs_shape), dtype=np.float16)
     mask_buf = np.empty((T, N, N_ACTIONS), dtype=bool)
     label_buf = np.empty((T, N), dtype=np.int64)
+    prev_buf = np.zeros((T, N), dtype=np.int64)
     n_layers, _, H = policy.lstm_hidden_state_shape
     state_buf = np.zeros((2, n_layers, T // chunk, N, H), dtype=np.float32)
     policy.set_training_mode(False)
@@ -161,6 +173,8 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: str, config: Scena
         executed = np.where(rng.random((E, U)) < beta, a_teacher, a_student)
         obs_buf[t] = obs.reshape(N, *obs_shape)
         mask_buf[t], label_buf[t] = masks.reshape(N, -1), a_teacher.ravel()
+        if t + 1 < T:
+            prev_buf[t + 1] = executed.ravel()
         tell_teacher(teacher, executed)
         sim.step(executed)
     coverage = [sim.episode_metrics(e)["coverage_ratio"] for e in range(E)]
@@ -171,7 +185,8 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: str, config: Scena
         return x.reshape(K * N, chunk, *x.shape[3:])
 
     states = state_buf.reshape(2, n_layers, K * N, H)
-    return TeacherData(chunks(obs_buf), chunks(mask_buf), chunks(label_buf), states, coverage)
+    return TeacherData(chunks(obs_buf), chunks(mask_buf), chunks(label_buf), chunks(prev_buf),
+                       states, coverage)
 
 
 def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
@@ -191,7 +206,7 @@ def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
     stats: dict[str, float] = {}
     for epoch in range(epochs):
         t0, perm = time.time(), generator.permutation(len(data))
-        tot = correct = count = 0.0
+        tot = correct = count = sw_correct = sw_count = 0.0
         for i in range(n_batches):
             idx = np.sort(perm[i * B:(i + 1) * B])
             obs = th.as_tensor(data.obs[idx].astype(np.float32)).reshape(-1, *data.obs.shape[2:])
@@ -205,7 +220,8 @@ def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
             valid = th.as_tensor(np.take_along_axis(data.masks[idx][:, Pb:],
                                                     data.labels[idx][:, Pb:, None], 2)[..., 0])
             logp = th.log_softmax(logits, dim=-1).gather(-1, labels[..., None])[..., 0]
-            weight = valid * class_w[labels]
+            switch = th.as_tensor(data.labels[idx][:, Pb:] != data.prev[idx][:, Pb:])
+            weight = valid * class_w[labels] * (1.0 + settings.switch_weight * switch)
             loss = -(logp * weight).sum() / weight.sum().clamp(min=1e-8)
             opt.zero_grad()
             loss.backward()
@@ -213,11 +229,17 @@ def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
             opt.step()
             sched.step()
             tot += loss.item() * len(idx)
-            correct += float(((logits.argmax(-1) == labels) & valid).sum())
+            hit = (logits.argmax(-1) == labels) & valid
+            correct += float(hit.sum())
             count += float(valid.sum())
-        stats = {"loss": tot / (n_batches * B), "accuracy": correct / max(count, 1.0)}
+            sw_correct += float((hit & switch).sum())
+            sw_count += float((valid & switch).sum())
+        stats = {"loss": tot / (n_batches * B), "accuracy": correct / max(count, 1.0),
+                 "switch_accuracy": sw_correct / max(sw_count, 1.0),
+                 "switch_share": sw_count / max(count, 1.0)}
         log(f"  epoch {epoch}: loss {stats['loss']:.4f} accuracy {stats['accuracy']:.4f} "
-            f"({time.time() - t0:.1f} s)")
+            f"switches {stats['switch_share']:.4f} of labels, accuracy "
+            f"{stats['switch_accuracy']:.4f} ({time.time() - t0:.1f} s)")
     policy.set_training_mode(False)
     return stats
 
