@@ -83,6 +83,13 @@ def parser() -> argparse.ArgumentParser:
                         "run but at least one episode of every env apart; 0: off")
     p.add_argument("--policies", type=Path, default=Path("policies"),
                    help="folder of shipped policies (the DRQN reference of --eval-freq)")
+    p.add_argument("--warm-start", choices=["greedy", "epg"],
+                   help="clone this teacher into the policy by DAgger before RL "
+                        "(uavsb3.warm_start; knobs: the entry's warm_start mapping or "
+                        "--set warm_start.<field>=...)")
+    p.add_argument("--critic-warmup", type=_non_negative_int, default=0, metavar="TIMESTEPS",
+                   help="after --warm-start: UAV-steps of RL with the actor frozen, so the "
+                        "critic fits the clone's returns first")
     p.add_argument("--torch-threads", type=_positive_int, default=1)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--verbose", type=int, default=0)
@@ -116,7 +123,8 @@ def main(argv: list[str] | None = None) -> int:
                     progress_bar=not args.no_progress, torch_threads=args.torch_threads,
                     verbose=args.verbose, sets=parse_set(args.sets),
                     argv=["scripts/train.py", *argv], eval_freq=eval_freq,
-                    policies_dir=args.policies)
+                    policies_dir=args.policies, warm_start=args.warm_start,
+                    critic_warmup=args.critic_warmup)
     except ValueError as err:
         print(f"train.py: error: {err}", file=sys.stderr)
         return 2

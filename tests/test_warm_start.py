@@ -79,3 +79,35 @@ def test_sample_actions_respects_masked_logits_and_argmax():
 def test_bad_settings_are_refused_by_name(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         DaggerSettings(**bad)
+
+
+def test_train_with_warm_start_clones_then_fits_the_critic_with_the_actor_frozen(tmp_path):
+    import yaml
+
+    from uavsb3.training import train
+    from uavsb3.warm_start import critic_only, critic_parameters
+
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=3, grid=(5, 5), horizon=20)
+    hp = {"policy": "DualEnergyCnnLstmPolicy", "learning_starts": 0, "buffer_size": 6,
+          "policy_kwargs": {"lstm_hidden_size": 8}, "scenario": {"obs_own_action": True},
+          "warm_start": {"rounds": 1, "n_envs": 1, "chunk": 10, "burn_in": 2,
+                         "batch_chunks": 2, "epochs_first": 1, "epochs": 1}}
+    run = train("a2c_lstm", cfg, 120, seed=1, n_envs=1, hyperparams=hp, run_dir=tmp_path / "r",
+                warm_start="greedy", critic_warmup=60, eval_freq=0)
+    record = yaml.safe_load((run / "warm_start.yml").read_text())
+    assert record["teacher"] == "greedy" and len(record["rounds"]) == 2
+    assert record["critic_warmup"]["timesteps"] == 60
+    config = yaml.safe_load((run / "config.yml").read_text())
+    assert config["scenario"]["obs_own_action"] is True  # the entry's scenario mapping
+    assert config["warm_start"]["teacher"] == "greedy"
+    assert (run / "model.zip").exists()
+    # critic_only: the actor's parameters do not move, the critic's do.
+    pol = student()
+    critic = {id(p) for p in critic_parameters(pol)}
+    assert critic and all("critic" in n or "value_net" in n
+                          for n, p in pol.named_parameters() if id(p) in critic)
+    with critic_only(pol):
+        frozen = [n for n, p in pol.named_parameters() if not p.requires_grad]
+        assert "features_extractor.high_cnn.1.weight" in frozen
+        assert "action_net.high.weight" in frozen
+    assert all(p.requires_grad for p in pol.parameters())

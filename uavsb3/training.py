@@ -248,7 +248,9 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
           eval_seeds: Sequence[int] = (), progress_bar: bool = False,
           torch_threads: int | None = 1, verbose: int = 0,
           sets: dict[str, Any] | None = None, argv: Sequence[str] | None = None,
-          eval_freq: int | str | None = None, policies_dir: str | Path = "policies") -> Path:
+          eval_freq: int | str | None = None, policies_dir: str | Path = "policies",
+          warm_start: str | None = None, warm_start_settings: dict[str, Any] | None = None,
+          critic_warmup: int = 0) -> Path:
     """Train ``algo`` on ``config`` and return the run folder.
 
     :param algo: ``a2c_lstm``, ``recurrent_ppo``, ``maskable_recurrent_ppo`` or ``drqn``.
@@ -274,6 +276,17 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     :param verbose: verbosity of the algorithm.
     :param sets: ``--set`` overrides (see :func:`apply_sets`).
     :param argv: the command line, recorded in config.yml.
+    :param warm_start: ``"greedy"`` or ``"epg"``: before RL, clone that teacher into the
+        policy by DAgger (:func:`uavsb3.warm_start.dagger`; history in ``warm_start.yml``);
+        None: train from scratch. The entry's ``warm_start`` mapping (DaggerSettings fields)
+        and ``warm_start_settings`` (which wins) set its knobs.
+    :param critic_warmup: UAV-steps of RL with every parameter the action distribution
+        depends on frozen, after the warm start and before ``timesteps`` of fine-tuning, so
+        the critic fits the clone's returns before the actor moves (0: off).
+
+    The hyperparameter entry may hold a ``scenario`` mapping of ScenarioConfig fields that
+    the recipe trains with (e.g. ``rewards.energy_potential``, ``obs_own_action``); it is
+    applied before ``sets``.
     """
     import torch
 
@@ -287,9 +300,14 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     else:
         hp = load_hyperparams(algo, preset, hyperparams)
     scenario = config.to_dict()
+    recipe_scenario = hp.pop("scenario", None) or {}
+    if recipe_scenario:
+        apply_sets(hp, scenario, {f"scenario.{k}": v for k, v in _flatten(recipe_scenario)})
+        config = ScenarioConfig.from_dict(scenario)
     if sets:
         apply_sets(hp, scenario, sets)
         config = ScenarioConfig.from_dict(scenario)
+    ws_settings = {**(hp.pop("warm_start", None) or {}), **(warm_start_settings or {})}
     if n_envs is None:
         n_envs = _to_int("n_envs", hp.get("n_envs", 1))
     hp["n_envs"] = n_envs = _to_int("n_envs", n_envs)
@@ -321,6 +339,9 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         "command": list(argv) if argv is not None else sys.argv,
         "started": _dt.datetime.now().isoformat(timespec="seconds"),
         "scenario": config.to_dict(), "hyperparams": _plain(hp), "versions": _versions(),
+        "warm_start": None if warm_start is None else {
+            "teacher": warm_start, "settings": _plain(ws_settings),
+            "critic_warmup": int(critic_warmup)},
     }
 
     if checkpoint_freq is None:
@@ -355,8 +376,12 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
             eval_freq=eval_freq, best_model_dir=run, policies_dir=policies_dir,
             verbose=verbose))
     t0 = time.perf_counter()
+    reset = True
+    if warm_start is not None:
+        _warm_start(model, config, warm_start, ws_settings, run, critic_warmup, learn_kwargs)
+        reset = False
     model.learn(timesteps, callback=callbacks, progress_bar=progress_bar,
-                tb_log_name=algo, **learn_kwargs)
+                tb_log_name=algo, reset_num_timesteps=reset, **learn_kwargs)
     wall = time.perf_counter() - t0
     atomic_save(model, run / "model.zip")
     summary = {"wall_s": round(wall, 1), "num_timesteps": int(model.num_timesteps),
@@ -369,3 +394,41 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         atomic_write_yaml(run / "eval.yml", results)
     venv.close()
     return run
+
+
+def _flatten(mapping: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    """``{"rewards": {"fly": 0}}`` -> ``[("rewards.fly", 0)]``."""
+    out: list[tuple[str, Any]] = []
+    for key, value in mapping.items():
+        if isinstance(value, dict):
+            out += _flatten(value, f"{prefix}{key}.")
+        else:
+            out.append((f"{prefix}{key}", value))
+    return out
+
+
+def _warm_start(model: Any, config: ScenarioConfig, teacher: str, settings: dict[str, Any],
+                run: Path, critic_warmup: int, learn_kwargs: dict[str, Any]) -> None:
+    """DAgger from ``teacher`` into ``model.policy``, then ``critic_warmup`` UAV-steps of RL
+    with the actor frozen; the history goes to ``run/warm_start.yml``."""
+    from uavsb3.warm_start import DaggerSettings, critic_only, dagger
+
+    lines: list[str] = []
+    t0 = time.perf_counter()
+    history = dagger(model.policy, config, teacher, DaggerSettings(**settings),
+                     log=lines.append)
+    target = getattr(model, "policy_target", None)
+    if target is not None:  # A2CLSTM's target critic starts from the clone too
+        target.load_state_dict(model.policy.state_dict())
+    record: dict[str, Any] = {"teacher": teacher, "settings": _plain(settings),
+                              "rounds": _plain(history),
+                              "dagger_wall_s": round(time.perf_counter() - t0, 1)}
+    critic_warmup = _to_int("critic_warmup", critic_warmup)
+    if critic_warmup > 0:
+        t1 = time.perf_counter()
+        with critic_only(model.policy):
+            model.learn(critic_warmup, tb_log_name="critic_warmup", **learn_kwargs)
+        record["critic_warmup"] = {"timesteps": critic_warmup,
+                                   "wall_s": round(time.perf_counter() - t1, 1)}
+    record["log"] = lines
+    atomic_write_yaml(run / "warm_start.yml", record)

@@ -21,8 +21,9 @@ the UAV empty far from a station); DAgger trains on the states the student itsel
 
 from __future__ import annotations
 
+import contextlib
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,7 +35,8 @@ from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.schedulers import make_scheduler
 from uavsb3.schedulers.policy import PolicyScheduler, masked_logits
 
-__all__ = ["DaggerSettings", "TeacherData", "collect", "dagger", "train_bc", "TEACHERS"]
+__all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_parameters",
+           "dagger", "train_bc", "TEACHERS"]
 
 TEACHERS = ("greedy", "epg")
 
@@ -283,3 +285,36 @@ def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: 
             log(f"round {k}: eval {row['eval']:.4f}")
         history.append(row)
     return history
+
+
+def critic_parameters(policy: RecurrentActorCriticPolicy) -> list[th.nn.Parameter]:
+    """The parameters only the value depends on (not the action distribution), found by
+    graph reachability on one probe forward pass."""
+    params = [p for p in policy.parameters() if p.requires_grad]
+    obs = th.as_tensor(np.stack([policy.observation_space.sample() for _ in range(2)]))
+    n_layers, _, hidden = policy.lstm_hidden_state_shape
+    zeros = th.zeros(n_layers, 2, hidden)
+    from sb3_contrib.common.recurrent.type_aliases import RNNStates
+
+    states = RNNStates((zeros, zeros), (zeros, zeros))
+    actions = th.zeros(2, dtype=th.long)
+    values, log_prob, _ = policy.evaluate_actions(obs, actions, states, th.zeros(2))
+    pi = th.autograd.grad(log_prob.sum(), params, allow_unused=True, retain_graph=True)
+    vf = th.autograd.grad(values.sum(), params, allow_unused=True)
+    return [p for p, g_pi, g_vf in zip(params, pi, vf, strict=True)
+            if g_pi is None and g_vf is not None]
+
+
+@contextlib.contextmanager
+def critic_only(policy: RecurrentActorCriticPolicy) -> Iterator[None]:
+    """Freeze every parameter the action distribution depends on (a shared trunk too), so
+    that RL inside the block fits the critic to the current policy's returns only."""
+    keep = {id(p) for p in critic_parameters(policy)}
+    frozen = [p for p in policy.parameters() if p.requires_grad and id(p) not in keep]
+    for p in frozen:
+        p.requires_grad_(False)
+    try:
+        yield
+    finally:
+        for p in frozen:
+            p.requires_grad_(True)
