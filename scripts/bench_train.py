@@ -1,10 +1,18 @@
 #!/usr/bin/env python
-"""Training throughput of A2CLSTM and RecurrentPPO (+ dual policy) on this CPU.
+"""Training throughput of A2CLSTM on this CPU: the paper's settings (before) and the recipe's
+fast settings (after) side by side, and the ratio each lever gives on the way.
 
-Times the two halves of ``learn`` separately (by wrapping ``collect_rollouts`` and ``train``
-on the model instance), reports UAV-steps/s of each, projects the wall time of the paper's
-protocol (U = 12, 100 episodes x 1000 slots = 1.2M UAV-steps) and profiles A2CLSTM with
-cProfile. Writes Markdown (with the command line and machine info) to ``--out``.
+Every row builds A2CLSTM through ``uavsb3.training.build_model`` from an entry of
+``uavsb3/hyperparams/a2c_lstm.yml`` -- ``paper`` (B = 8, n_envs = 4: 48 UAV sub-envs, the
+full-size dual policy) for *before*, ``default`` (the recipe) for *after* -- plus the levers of
+that row, and times one ``learn`` on ``paper-uniform``, U = 12, k = 1 with ``learning_starts =
+0`` (every collected chunk is followed by its updates, at the entry's replay ratio), wrapping
+``collect_rollouts`` and ``train`` to split the time. UAV-steps/s: collection = timesteps /
+time in ``collect_rollouts``; updates = timesteps / time in ``train``; overall = timesteps /
+wall time of ``learn``. The ladder rows change one lever at a time, from *before* to *after*;
+the ratio column is each row's overall rate over the previous row's. Optionally profiles the
+*after* settings with cProfile. Writes Markdown (with the command line, the machine and its
+load) to ``--out``.
 
     python scripts/bench_train.py --out results/bench_train.md
 """
@@ -20,7 +28,9 @@ import pstats
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import torch as th
 
 from uavsb3.config import ScenarioConfig
@@ -41,18 +51,30 @@ def cpu_name() -> str:
     return platform.processor() or "unknown"
 
 
-def timed_learn(algo: str, n_envs: int, timesteps: int, threads: int, seed: int,
-                overrides: dict) -> dict:
-    """Build ``algo`` from its package hyperparameters and time one ``learn``."""
-    th.set_num_threads(threads)
-    config = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)
-    hp = load_hyperparams(algo, "paper-uniform")
-    hp.update(overrides)
-    venv = make_vec_env(config, n_envs=n_envs, seed=seed)
-    model = build_model(algo, venv, hp, seed=seed)
-    clock = {"collect": 0.0, "train": 0.0}
+def merged(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
+    out = {**base, **{k: v for k, v in overrides.items() if k != "policy_kwargs"}}
+    if "policy_kwargs" in overrides:
+        out["policy_kwargs"] = {**base.get("policy_kwargs", {}), **overrides["policy_kwargs"]}
+    return out
 
-    def wrap(name: str, key: str) -> None:
+
+def build(hp: dict[str, Any], seed: int) -> Any:
+    config = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)
+    venv = make_vec_env(config, n_envs=int(hp["n_envs"]), seed=seed)
+    return build_model("a2c_lstm", venv, {**hp, "learning_starts": 0}, seed=seed)
+
+
+def timed_learn(hp: dict[str, Any], threads: int, timesteps: int, seed: int) -> dict[str, Any]:
+    """Build A2CLSTM from ``hp``, fill its replay until segments can be drawn (untimed), then
+    time one ``learn`` of at least ``timesteps`` (the steady state: every chunk trains)."""
+    th.set_num_threads(threads)
+    model = build(hp, seed)
+    chunk = model.train_freq * model.n_envs
+    model.learn(-(-model.segment_length // model.train_freq) * chunk)
+    updates0 = model._n_updates
+    clock = {"collect_rollouts": 0.0, "train": 0.0}
+
+    def wrap(name: str) -> None:
         inner = getattr(model, name)
 
         def timed(*args, **kwargs):
@@ -60,28 +82,30 @@ def timed_learn(algo: str, n_envs: int, timesteps: int, threads: int, seed: int,
             try:
                 return inner(*args, **kwargs)
             finally:
-                clock[key] += time.perf_counter() - t0
+                clock[name] += time.perf_counter() - t0
 
         setattr(model, name, timed)
 
-    wrap("collect_rollouts", "collect")
-    wrap("train", "train")
-    t0 = time.perf_counter()
-    model.learn(timesteps)
-    wall = time.perf_counter() - t0
-    n = model.num_timesteps
-    return {"algo": algo, "n_envs": n_envs, "num_envs": venv.num_envs, "threads": threads,
-            "timesteps": n, "wall": wall, "collect": clock["collect"], "train": clock["train"],
-            "collect_rate": n / clock["collect"], "train_rate": n / max(clock["train"], 1e-9),
-            "overall_rate": n / wall, "projected_min": PAPER_UAV_STEPS / (n / wall) / 60}
+    wrap("collect_rollouts")
+    wrap("train")
+    load0 = os.getloadavg()[0]
+    t0, c0 = time.perf_counter(), time.process_time()
+    start = model.num_timesteps
+    model.learn(timesteps, reset_num_timesteps=False)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    n = model.num_timesteps - start
+    trained = ((model._n_updates - updates0) * model.batch_size
+               * (model.segment_length - model.burn_in))
+    return {"num_envs": model.n_envs, "threads": threads, "timesteps": n, "wall": wall,
+            "collect_rate": n / clock["collect_rollouts"],
+            "train_rate": n / max(clock["train"], 1e-9), "overall_rate": n / wall,
+            "cpu_rate": n / cpu, "cpu_share": cpu / wall,
+            "replay_ratio": trained / n, "load": (load0 + os.getloadavg()[0]) / 2}
 
 
-def profile_a2c(n_envs: int, timesteps: int, threads: int, top: int) -> str:
+def profile(hp: dict[str, Any], threads: int, timesteps: int, top: int) -> str:
     th.set_num_threads(threads)
-    config = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)
-    hp = load_hyperparams("a2c_lstm", "paper-uniform")
-    hp["learning_starts"] = 0
-    model = build_model("a2c_lstm", make_vec_env(config, n_envs=n_envs, seed=0), hp, seed=0)
+    model = build(hp, 0)
     prof = cProfile.Profile()
     prof.enable()
     model.learn(timesteps)
@@ -98,74 +122,128 @@ def profile_a2c(n_envs: int, timesteps: int, threads: int, top: int) -> str:
     return "\n".join(lines)
 
 
+def ladder(paper: dict[str, Any], default: dict[str, Any], threads_after: int
+           ) -> list[tuple[str, dict[str, Any], int]]:
+    """Rows from *before* (``paper``) to *after* (``default``), one lever at a time:
+    ``(label, hyperparameters, torch threads)``."""
+    speed_keys = ("n_envs", "batch_size", "segment_length", "burn_in", "train_freq",
+                  "gradient_steps")
+    rows = [("before: `paper` entry", paper, 1)]
+    hp = dict(paper)
+    hp = merged(hp, {"n_envs": default["n_envs"]})
+    rows.append((f"+ n_envs {paper['n_envs']} -> {default['n_envs']} "
+                 f"({12 * default['n_envs']} UAV sub-envs)", hp, 1))
+    seg = {k: default[k] for k in speed_keys if k != "n_envs" and default[k] != paper[k]}
+    if seg:
+        hp = merged(hp, seg)
+        rows.append(("+ segments " + ", ".join(f"{k} {paper[k]} -> {v}" for k, v in seg.items()),
+                     hp, 1))
+    pk = {k: v for k, v in default.get("policy_kwargs", {}).items()
+          if paper.get("policy_kwargs", {}).get(k) != v}
+    if pk:
+        hp = merged(hp, {"policy_kwargs": pk})
+        rows.append(("+ policy " + ", ".join(f"{k}={v}" for k, v in pk.items()), hp, 1))
+    rest = {k: v for k, v in default.items() if k != "policy_kwargs" and hp.get(k) != v}
+    if rest:
+        hp = merged(hp, rest)
+        rows.append(("+ " + ", ".join(f"{k}={v}" for k, v in rest.items()), hp, 1))
+    if threads_after != 1:
+        rows.append((f"+ torch threads 1 -> {threads_after}", hp, threads_after))
+    rows.append(("after: `default` entry", default, threads_after))
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", type=Path, default=Path("results/bench_train.md"))
-    p.add_argument("--n-envs", type=int, default=4)
-    p.add_argument("--a2c-timesteps", type=int, default=48_000)
-    p.add_argument("--ppo-rollouts", type=int, default=2,
-                   help="RecurrentPPO rollouts to time (each n_steps x num_envs UAV-steps)")
-    p.add_argument("--threads", type=int, nargs="+", default=[1, 2],
-                   help="torch thread counts to compare")
-    p.add_argument("--profile-timesteps", type=int, default=24_000)
+    p.add_argument("--timesteps", type=int, default=96_000,
+                   help="UAV-steps per timed learn (rounded up to whole collection chunks)")
+    p.add_argument("--threads", type=int, default=1,
+                   help="torch threads of the *after* row (the before rows use 1)")
+    p.add_argument("--profile-timesteps", type=int, default=0,
+                   help="cProfile the after settings for this many UAV-steps (0: no profile)")
     p.add_argument("--top", type=int, default=15)
+    p.add_argument("--repeats", type=int, default=3,
+                   help="timed runs per row (interleaved); the table shows the fastest run "
+                        "(the least disturbed by other processes) and the median")
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args(argv)
-    if args.n_envs < 1 or args.a2c_timesteps < 1 or args.ppo_rollouts < 1:
-        p.error("--n-envs, --a2c-timesteps and --ppo-rollouts must be >= 1")
+    if (args.timesteps < 1 or args.threads < 1 or args.repeats < 1
+            or args.profile_timesteps < 0):
+        p.error("--timesteps, --threads and --repeats must be >= 1, --profile-timesteps >= 0")
 
+    paper = load_hyperparams("a2c_lstm", "paper")
+    default = load_hyperparams("a2c_lstm", "default")
     load_before = os.getloadavg()
-    rows = []
-    ppo_hp = load_hyperparams("recurrent_ppo", "paper-uniform")
-    ppo_steps = args.ppo_rollouts * ppo_hp["n_steps"] * args.n_envs * 12
-    for threads in args.threads:
-        rows.append(timed_learn("a2c_lstm", args.n_envs, args.a2c_timesteps, threads,
-                                args.seed, {"learning_starts": 0}))
-        rows.append(timed_learn("recurrent_ppo", args.n_envs, ppo_steps, threads, args.seed,
-                                {}))
-    profile = profile_a2c(args.n_envs, args.profile_timesteps, min(args.threads), args.top)
+    results = []
+    rows = ladder(paper, default, args.threads)
+    runs: list[list[dict[str, Any]]] = [[] for _ in rows]
+    for rep in range(args.repeats):  # interleaved, so a burst of load hits every row alike
+        for i, (label, hp, threads) in enumerate(rows):
+            r = timed_learn(hp, threads, args.timesteps, args.seed)
+            runs[i].append(r)
+            print(f"[{rep + 1}/{args.repeats}] {label}: {r['overall_rate']:,.0f} UAV-steps/s "
+                  f"overall (collect {r['collect_rate']:,.0f}, update {r['train_rate']:,.0f}; "
+                  f"{r['cpu_rate']:,.0f} per CPU-second; load {r['load']:.2f})", flush=True)
+    for (label, _, _), reps in zip(rows, runs, strict=True):
+        best = dict(max(reps, key=lambda r: r["overall_rate"]))
+        best["label"] = label
+        best["median_rate"] = float(np.median([r["overall_rate"] for r in reps]))
+        best["best_cpu_rate"] = max(r["cpu_rate"] for r in reps)
+        results.append(best)
+    prof = (profile(default, args.threads, args.profile_timesteps, args.top)
+            if args.profile_timesteps else None)
     load_after = os.getloadavg()
 
-    hp = load_hyperparams("a2c_lstm", "paper-uniform")
+    before, after = results[0], results[-1]
     md = [
-        "# Training throughput (written by `scripts/bench_train.py`)",
+        "# Training throughput of A2CLSTM (written by `scripts/bench_train.py`)",
         "",
         f"Command: `python scripts/bench_train.py {' '.join(argv or sys.argv[1:])}`".rstrip(),
         "",
         f"Machine: {cpu_name()}, {os.cpu_count()} logical CPUs, {platform.platform()}, "
         f"Python {platform.python_version()}, torch {th.__version__}. Load average "
         f"(1/5/15 min) before: {load_before[0]:.2f}/{load_before[1]:.2f}/{load_before[2]:.2f}, "
-        f"after: {load_after[0]:.2f}/{load_after[1]:.2f}/{load_after[2]:.2f} (a load above "
-        f"the core count means other processes shared the CPU and the rates are lower bounds).",
+        f"after: {load_after[0]:.2f}/{load_after[1]:.2f}/{load_after[2]:.2f}; the `load` "
+        f"column is the 1-minute load average around each row (this process counts 1; above "
+        f"{os.cpu_count()} other processes shared the cores and that row's rates are lower "
+        f"bounds).",
         "",
-        f"Scenario: `paper-uniform`, U = 12, k = 1 kJ, n_envs = {args.n_envs} "
-        f"({args.n_envs * 12} UAV sub-envs). Hyperparameters: the package files "
-        f"(`uavsb3/hyperparams/*.yml`); A2CLSTM with `learning_starts=0` so that every "
-        f"collected chunk is followed by its updates (train_freq = {hp['train_freq']} slots, "
-        f"gradient_steps = {hp['gradient_steps']} = replay ratio 1, "
-        f"B = {hp['batch_size']}, P = {hp['segment_length']}, P' = {hp['burn_in']}).",
+        "Scenario: `paper-uniform`, U = 12, k = 1 kJ. Every row: `learning_starts = 0`; the "
+        "replay ratio (trained steps per collected UAV-step) is measured. Hyperparameters: "
+        "`uavsb3/hyperparams/a2c_lstm.yml`, entry `paper` (before) and `default` (after, the "
+        "recipe), the rows between change one lever at a time.",
         "",
-        "UAV-steps/s: collection = timesteps / time in `collect_rollouts`; updates = "
-        "timesteps / time in `train` (the rate at which the update side consumes collected "
-        "UAV-steps); overall = timesteps / wall time of `learn`. Projection: the paper's "
-        f"protocol, {PAPER_UAV_STEPS:,} UAV-steps, at the overall rate.",
+        f"**Before: {before['overall_rate']:,.0f} UAV-steps/s overall; after: "
+        f"{after['overall_rate']:,.0f} UAV-steps/s overall "
+        f"({after['overall_rate'] / before['overall_rate']:.1f}x).** The paper's protocol "
+        f"({PAPER_UAV_STEPS:,} UAV-steps) projects to "
+        f"{PAPER_UAV_STEPS / before['overall_rate'] / 60:.1f} min before and "
+        f"{PAPER_UAV_STEPS / after['overall_rate'] / 60:.1f} min after.",
         "",
-        "| algorithm | torch threads | timesteps | collection UAV-steps/s | "
-        "update UAV-steps/s | overall UAV-steps/s | paper protocol (projected) |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "| settings | sub-envs | B x P (P') | policy (F, H, convs) | replay ratio | "
+        "collection UAV-steps/s | update UAV-steps/s | overall UAV-steps/s (best) | "
+        "overall (median) | per CPU-second (best) | ratio to previous row | load |",
+        "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    for r in rows:
-        md.append(f"| {r['algo']} | {r['threads']} | {r['timesteps']:,} | "
-                  f"{r['collect_rate']:,.0f} | {r['train_rate']:,.0f} | "
-                  f"{r['overall_rate']:,.0f} | {r['projected_min']:.1f} min |")
-    md += [
-        "",
-        f"## Where A2CLSTM's time goes (cProfile, {args.profile_timesteps:,} timesteps, "
-        f"{min(args.threads)} torch thread(s), top {args.top} by own time)",
-        "",
-        profile,
-        "",
-    ]
+    prev = None
+    for r, (_, hp, _) in zip(results, rows, strict=True):
+        ratio = "" if prev is None else f"{r['overall_rate'] / prev['overall_rate']:.2f}x"
+        pk = hp.get("policy_kwargs", {})
+        net = (f"{pk.get('branch_features_dim', 64)}, {pk.get('lstm_hidden_size', 64)}, "
+               f"{tuple(pk.get('conv_channels', (16, 32)))}")
+        md.append(f"| {r['label']} | {r['num_envs']} | {hp['batch_size']} x "
+                  f"{hp['segment_length']} ({hp['burn_in']}) | {net} | "
+                  f"{r['replay_ratio']:.2f} | {r['collect_rate']:,.0f} | "
+                  f"{r['train_rate']:,.0f} | {r['overall_rate']:,.0f} | "
+                  f"{r['median_rate']:,.0f} | {r['best_cpu_rate']:,.0f} | {ratio} | "
+                  f"{r['load']:.2f} |")
+        prev = r
+    md.append("")
+    if prof is not None:
+        md += [f"## Where the after settings' time goes (cProfile, "
+               f"{args.profile_timesteps:,} timesteps, top {args.top} by own time)", "",
+               prof, ""]
     atomic_write_text(args.out, "\n".join(md))
     print("\n".join(md))
     return 0

@@ -42,7 +42,9 @@ def test_a2c_lstm_run_folder(tmp_path):
     hp = config["hyperparams"]
     assert hp["buffer_size"] == 6 and hp["learning_starts"] == 0
     assert hp["policy_kwargs"]["lstm_hidden_size"] == 8
-    assert hp["burn_in"] == 5 and hp["segment_length"] == 20  # from the package file
+    package = load_hyperparams("a2c_lstm", "paper-uniform")
+    assert (hp["burn_in"], hp["segment_length"]) == (package["burn_in"],
+                                                     package["segment_length"])  # the file's
     assert hp["n_timesteps"] == 240 and hp["n_envs"] == 1
     assert {"torch", "stable_baselines3", "sb3_contrib", "uavsb3"} <= set(config["versions"])
     assert config["command"][0] == "scripts/train.py"
@@ -93,7 +95,7 @@ def test_other_learners_train(tmp_path, algo, sets):
 @pytest.mark.parametrize("args, message", [
     (["--set", "no_such_arg=1"], "no_such_arg"),
     (["--set", "scenario.no_such_field=1"], "no_such_field"),
-    (["--set", "burn_in=30"], "burn_in"),
+    (["--set", "burn_in=100"], "burn_in"),  # >= segment_length
     (["--set", "novalue"], "key=value"),
     (["--hyperparams", "/nonexistent.yml"], "hyperparams"),
     (["--scenario-yaml", "/nonexistent.yml"], "scenario-yaml"),
@@ -134,7 +136,7 @@ def test_hyperparameter_files_and_sets():
         assert hp["n_timesteps"] == 1_200_000 and isinstance(hp["n_timesteps"], int)
         assert all(not isinstance(v, str) for k, v in hp.items() if k != "policy"), hp
         assert load_hyperparams(algo, "some-custom-scenario") == load_hyperparams(algo)
-    hp = load_hyperparams("a2c_lstm")
+    hp = load_hyperparams("a2c_lstm", "paper")  # the paper's settings (default: the recipe's)
     assert (hp["learning_rate"], hp["critic_learning_rate"], hp["tau"]) == (1e-3, 2e-3, 0.005)
     assert (hp["batch_size"], hp["segment_length"], hp["burn_in"], hp["buffer_size"]) == (
         8, 20, 5, 400)

@@ -436,6 +436,9 @@ class RecurrentOffPolicyAlgorithm(BaseAlgorithm):
         """
         if action_masks is None:
             return self.policy.predict(observation, state, episode_start, deterministic)
+        if not takes_action_masks(self.policy.predict):
+            raise ValueError(f"action_masks: {type(self.policy).__name__}.predict takes no "
+                             f"masks (use a Maskable* policy, uavsb3.policies.masking)")
         return self.policy.predict(observation, state, episode_start, deterministic,
                                    action_masks=action_masks)
 

@@ -81,11 +81,15 @@ class TrajectoryReplayBuffer:
     :param n_envs: number of sub-envs writing into the replay (must be <= ``n_trajectories``).
     :param n_action_masks: number of discrete actions whose masks are stored with every
         observation; ``None``: no masks.
+    :param prefault: touch every page of the arrays now (about 0.3 s per GB with huge pages)
+        rather than at the first write of each slot row during collection, where the page
+        faults cost about ten times more (measured: ~11 ms per step of 384 sub-envs on the 2-core
+        VM); ``False`` leaves unused capacity unmapped (address space, not memory).
     """
 
     def __init__(self, n_trajectories: int, max_length: int, observation_space: spaces.Space,
                  action_space: spaces.Space, state_shapes: Sequence[tuple[int, int]],
-                 n_envs: int, n_action_masks: int | None = None):
+                 n_envs: int, n_action_masks: int | None = None, prefault: bool = True):
         C = _check_count("n_trajectories", n_trajectories)
         L = _check_count("max_length", max_length)
         self.n_envs = _check_count("n_envs", n_envs)
@@ -99,7 +103,7 @@ class TrajectoryReplayBuffer:
         self.obs_shape = tuple(observation_space.shape)
         self.action_shape = tuple(action_space.shape or ())
         self.state_shapes = [tuple(int(d) for d in s) for s in state_shapes]
-        # np.zeros maps pages lazily, so an unused capacity costs address space, not memory.
+        # np.zeros maps pages lazily (see prefault).
         self.observations = np.zeros((C, L + 1, *self.obs_shape), dtype=observation_space.dtype)
         action_dtype = np.int64 if isinstance(action_space, spaces.Discrete) else np.float32
         self.actions = np.zeros((C, L, *self.action_shape), dtype=action_dtype)
@@ -111,6 +115,10 @@ class TrajectoryReplayBuffer:
             "n_action_masks", n_action_masks)
         self.action_masks = (None if self.n_action_masks is None
                              else np.ones((C, L + 1, self.n_action_masks), dtype=bool))
+        if prefault:
+            for arr in (self.observations, self.actions, self.rewards, self.terminated,
+                        *self.states):
+                arr.fill(0)
         #: transitions stored in each slot
         self.lengths = np.zeros(C, dtype=np.int64)
         #: slot each sub-env is writing, and whether a slot is being written
@@ -154,7 +162,8 @@ class TrajectoryReplayBuffer:
             next_action_masks: np.ndarray | None = None) -> None:
         """Store one step of every sub-env.
 
-        :param obs: ``(n_envs, *obs_shape)`` the observations the actions were chosen on.
+        :param obs: ``(n_envs, *obs_shape)`` the observations the actions were chosen on. Only
+            a slot's first one is written: the others are the previous step's ``next_obs``.
         :param next_obs: ``(n_envs, *obs_shape)`` the next observations (the
             ``terminal_observation`` where the episode ended, not the reset one).
         :param actions: ``(n_envs, *action_shape)``.
@@ -175,7 +184,9 @@ class TrajectoryReplayBuffer:
                              + " masks, so they must " + ("not " if self.action_masks is None
                                                            else "") + "be given")
         slots, t = self.env_slot, self.lengths[self.env_slot]
-        self.observations[slots, t] = obs
+        first = np.flatnonzero(t == 0)
+        if first.size:
+            self.observations[slots[first], 0] = obs[first]
         self.observations[slots, t + 1] = next_obs
         self.actions[slots, t] = np.asarray(actions).reshape(self.n_envs, *self.action_shape)
         self.rewards[slots, t] = rewards
