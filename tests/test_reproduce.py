@@ -76,7 +76,7 @@ def test_quick_figure_end_to_end(tmp_path, capsys):
         assert by[method, 4]["coverage_ratio_mean"] == ""
         assert "no shipped policy" in by[method, 4]["note"]
     md = (out / "figures_quick.md").read_text()
-    assert "no shipped policy" in md and "cannot check" in md
+    assert "no shipped policy" in md and "cannot check" in md and "claims: summary" in md
     assert "| 8 |" in md and "python scripts/reproduce.py --figure 2 --quick" in md
     png = (out / "fig2_quick.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"

@@ -682,22 +682,48 @@ def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str,
                     for m in methods if m != "bound") + " |")
         md.append("")
         energy = _energy_claims(figure, t, rates, uavs)
-        md += ["### The paper's claims, cell by cell", "",
+        md += ["### The paper's claims: summary", "",
+               "| claim | statement | holds | does not hold | not shown (CIs overlap) "
+               "| cannot check |", "|---|---|---|---|---|---|",
+               *_claim_summary([*checks, *energy]), "",
+               "### The paper's claims, cell by cell", "",
                "| claim | k | U | statement | ours | verdict |", "|---|---|---|---|---|---|",
                *checks, *energy, ""]
     if 2 in tables and 3 in tables:
         t2, t3 = _table(tables[2]), _table(tables[3])
         md += ["## Fig. 3 against Fig. 2 (claim 3.2: EPG's coverage drops with clustered "
                "demand, A2C's and DRQN's do not)", "",
-               "| k | U | EPG fig2 → fig3 | A2C fig2 → fig3 | DRQN fig2 → fig3 |",
-               "|---|---|---|---|---|"]
+               "| k | U | EPG fig2 → fig3 | EPG drops | A2C fig2 → fig3 | A2C does not drop "
+               "| DRQN fig2 → fig3 | DRQN does not drop |",
+               "|---|---|---|---|---|---|---|---|"]
         keys = sorted({(k, u) for (_, k, u) in t3} & {(k, u) for (_, k, u) in t2})
         for k, u in keys:
-            md.append(f"| {k:g} | {u} | " + " | ".join(
-                f"{_cell_text(t2.get((m, k, u)))} → {_cell_text(t3.get((m, k, u)))}"
-                for m in ("epg", "a2c_lstm", "drqn")) + " |")
+            parts = []
+            for m in ("epg", "a2c_lstm", "drqn"):
+                a, b = t2.get((m, k, u)), t3.get((m, k, u))
+                rel = _cmp(b, a)
+                # EPG: fig3 clearly below fig2; the learners: fig3 not clearly below.
+                verdict = _want(rel, "<") if m == "epg" else _verdict(m, m, rel, True)
+                parts.append(f"{_cell_text(a)} → {_cell_text(b)} | {verdict}")
+            md.append(f"| {k:g} | {u} | " + " | ".join(parts) + " |")
         md.append("")
     return "\n".join(md) + "\n"
+
+
+def _claim_summary(rows: Sequence[str]) -> list[str]:
+    """Count the verdicts of the cell-by-cell claim rows per (claim, statement)."""
+    counts: dict[tuple[str, str], dict[str, int]] = {}
+    for row in rows:
+        cells = [c.strip() for c in row.strip().strip("|").split("|")]
+        cid, statement, verdict = cells[0], cells[3], cells[-1]
+        bucket = ("holds" if verdict == "holds" else "cannot check" if verdict ==
+                  "cannot check" else "not shown" if verdict.startswith("not shown")
+                  else "does not hold")
+        c = counts.setdefault((cid, statement), {})
+        c[bucket] = c.get(bucket, 0) + 1
+    return [f"| {cid} | {st} | " + " | ".join(str(c.get(b, 0)) for b in (
+        "holds", "does not hold", "not shown", "cannot check")) + " |"
+        for (cid, st), c in counts.items()]
 
 
 def _want(rel: str | None, want: str) -> str:
