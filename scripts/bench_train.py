@@ -149,7 +149,11 @@ def ladder(paper: dict[str, Any], default: dict[str, Any], threads_after: int
         rows.append(("+ " + ", ".join(f"{k}={v}" for k, v in rest.items()), hp, 1))
     if threads_after != 1:
         rows.append((f"+ torch threads 1 -> {threads_after}", hp, threads_after))
-    rows.append(("after: `default` entry", default, threads_after))
+    label, last, threads = rows[-1]
+    if last == default and threads == threads_after:  # the ladder ends at the recipe
+        rows[-1] = (f"after: `default` entry ({label.lstrip('+ ')})", default, threads)
+    else:
+        rows.append(("after: `default` entry", default, threads_after))
     return rows
 
 
@@ -209,10 +213,18 @@ def main(argv: list[str] | None = None) -> int:
         f"{os.cpu_count()} other processes shared the cores and that row's rates are lower "
         f"bounds).",
         "",
-        "Scenario: `paper-uniform`, U = 12, k = 1 kJ. Every row: `learning_starts = 0`; the "
-        "replay ratio (trained steps per collected UAV-step) is measured. Hyperparameters: "
-        "`uavsb3/hyperparams/a2c_lstm.yml`, entry `paper` (before) and `default` (after, the "
-        "recipe), the rows between change one lever at a time.",
+        "Scenario: `paper-uniform`, U = 12, k = 1 kJ, masks on (the env offers them). Every "
+        "row builds A2CLSTM from `uavsb3/hyperparams/a2c_lstm.yml` -- entry `paper` (before: "
+        "the paper's B = 8, 4 fields, the package's full-size dual policy) or `default` "
+        "(after: the recipe) -- with `learning_starts = 0`, fills the replay until segments "
+        "exist (untimed), then times `learn` of "
+        f"{args.timesteps:,} UAV-steps: collection + updates at the entry's replay ratio "
+        "(trained steps per collected UAV-step, measured). The rows between change one lever "
+        "at a time. Each row ran "
+        f"{args.repeats} times, interleaved with the others; the table shows the fastest run "
+        "(the one least disturbed by the other processes on the machine) and the median. "
+        "*Per CPU-second* is timesteps / CPU time of this process: the rate with a core to "
+        "itself (one torch thread), less sensitive to the load than the wall-clock rates.",
         "",
         f"**Before: {before['overall_rate']:,.0f} UAV-steps/s overall; after: "
         f"{after['overall_rate']:,.0f} UAV-steps/s overall "

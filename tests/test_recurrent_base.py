@@ -299,8 +299,8 @@ def test_replay_buffer_save_load_round_trip(tmp_path, algo):
 
     model = build(small_env())
     model.learn(40 * model.n_envs)
-    path = tmp_path / "replay.pkl"
-    model.save_replay_buffer(path)
+    path = model.save_replay_buffer(tmp_path / "replay")  # SB3 convention: .pkl appended
+    assert path == tmp_path / "replay.pkl" and not list(tmp_path.glob("*.tmp*"))
     fresh = build(small_env())
     fresh.load_replay_buffer(path)
     a, b = model.replay_buffer, fresh.replay_buffer

@@ -23,6 +23,7 @@ A subclass provides its networks (:meth:`_build_networks`), the shapes of its st
 from __future__ import annotations
 
 import inspect
+import pickle
 import sys
 import time
 import warnings
@@ -35,12 +36,13 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
+from stable_baselines3.common.save_util import load_from_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import safe_mean
 from stable_baselines3.common.vec_env import VecEnv
 
 from uavsb3.common.recurrent.buffers import TrajectoryReplayBuffer
+from uavsb3.io import atomic_write
 
 __all__ = ["RecurrentOffPolicyAlgorithm", "EPISODE_INFO_KEYS", "env_action_masks",
            "env_offers_masks", "takes_action_masks"]
@@ -520,10 +522,16 @@ class RecurrentOffPolicyAlgorithm(BaseAlgorithm):
                 "_ep_returns", "_ep_lengths", "_ep_return_buffer", "_ep_len_buffer",
                 "_ep_info_buffers"]
 
-    def save_replay_buffer(self, path: str | Path) -> None:
-        """Pickle the replay to ``path`` (SB3 ``OffPolicyAlgorithm`` convention; ``.pkl`` is
-        appended by SB3 when the path has no suffix)."""
-        save_to_pkl(path, self.replay_buffer, self.verbose)
+    def save_replay_buffer(self, path: str | Path) -> Path:
+        """Pickle the replay to ``path`` (SB3 ``OffPolicyAlgorithm`` convention: ``.pkl`` is
+        appended when the path has no suffix), atomically (:func:`uavsb3.io.atomic_write`: a
+        kill mid-save leaves the previous file intact). Returns the path written."""
+        path = Path(path)
+        if not path.suffix:
+            path = path.with_suffix(".pkl")
+        with atomic_write(path, "wb") as fh:
+            pickle.dump(self.replay_buffer, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        return path
 
     def load_replay_buffer(self, path: str | Path) -> None:
         """Load a replay saved by :meth:`save_replay_buffer` into this model.
