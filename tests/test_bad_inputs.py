@@ -89,6 +89,17 @@ SCENARIO_BAD: dict[str, list[tuple[Any, str]]] = {
     "obs_radius_m": [(10.0, "obs_radius_m")],
     "horizon": [(0, "horizon"), (1.5, "horizon")],
     "obs_own_action": [("yes", "obs_own_action"), (2, "obs_own_action")],
+    "failures": [("half", "failures"), ({"at_slot": 2}, "failures"),
+                 ({"at_slot": 2, "fraction": 1.5}, "failures.fraction"),
+                 ({"at_slot": -1, "fraction": 0.5}, "failures.at_slot"),
+                 ({"at_slot": 5, "fraction": 0.5}, r"failures.at_slot.*\[0, 4\]"),
+                 ({"slots": [1], "uavs": [0, 1]}, "same length"),
+                 ({"slots": [1], "uavs": [5]}, r"failures.uavs\[0\]"),
+                 ({"slots": [1, 2], "uavs": [1, 1]}, "each UAV at most once"),
+                 ({"slots": "1", "uavs": [1]}, "failures.slots"),
+                 ({"rate": -0.1}, "failures.rate"), ({"rate": float("nan")}, "failures.rate"),
+                 ({"rate": 0.1, "fraction": 0.5}, "failures"),
+                 ({"rate": 0.1, "when": 3}, r"unknown key\(s\) \['when'\]")],
     "rewards": [("x", "rewards"), ({"bonus": 1}, r"rewards: unknown field\(s\) \['bonus'\]"),
                 ({"fly": float("nan")}, "rewards.fly"), ({"serve_scale": -1}, "serve_scale")],
 }
@@ -128,6 +139,7 @@ YAML_BAD = [
     ("demand_shape", "grid: [2, 2]\ndemand: [[1, 2, 3], [1, 2, 3]]\n", r"demand.*\(2, 3\)"),
     ("demand_negative", "grid: [2, 2]\ndemand: [[1, -2], [1, 2]]\n", "non-negative"),
     ("demand_float", "grid: [2, 2]\ndemand: [[1, 2.5], [1, 2]]\n", "demand"),
+    ("demand_ragged", "grid: [2, 2]\ndemand: [[1, 2], [1]]\n", "demand.*rows of different"),
     ("demand_text", "grid: [2, 2]\ndemand: [[a, b], [c, d]]\n", "demand"),
     ("station_off_grid", "grid: [4, 4]\nstations: [[4, 1, 3]]\n", r"stations\[0\]\.row"),
     ("station_negative", "grid: [4, 4]\nstations: [[1, -1, 3]]\n", r"stations\[0\]\.col"),
@@ -135,11 +147,18 @@ YAML_BAD = [
     ("slot_range_zero", "slots: [0, 0]\n", r"slots\[0\]"),
     ("zero_time_slots", "horizon: 0\n", "horizon"),
     ("not_a_mapping", "- 1\n- 2\n", "expected a mapping"),
+    ("syntax_error", "n_uavs: [4\n", "not valid YAML"),
+    ("failures_bad", "failures: {at_slot: 3, fraction: 2}\n", "failures.fraction"),
+    ("failures_off_grid_uav", "n_uavs: 2\nfailures: {slots: [0], uavs: [2]}\n",
+     r"failures.uavs\[0\]"),
     ("preset_unknown", "preset: paper-flat\n", "preset: expected one of"),
     ("preset_bad_override", "preset: paper-uniform\nn_uavs: 0\n", "n_uavs"),
 ]
 for _id, _text, _match in YAML_BAD:
     row(f"yaml.{_id}", from_yaml, ValueError, _match, setup=yaml_file(_text))
+row("yaml.missing_file", from_yaml, ValueError, "no such file")
+row("yaml.binary", from_yaml, ValueError, "not valid YAML",
+    setup=lambda folder: (folder / "s.yml").write_bytes(b"\xff\xfe\x00bad"))
 
 
 # ---------------------------------------------------------------------- env calls

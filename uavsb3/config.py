@@ -7,6 +7,7 @@ naming the field and what was expected.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -132,6 +133,11 @@ class ScenarioConfig:
         paper's four channels).
     :param horizon: slots per episode T.
     :param rewards: the shaping constants.
+    :param failures: UAV drop-out (:mod:`uavsb3.failures`): None (no UAV fails, the default),
+        ``{"at_slot": s, "fraction": f}`` (round(f U) UAVs drawn per episode fail at slot s),
+        ``{"slots": [...], "uavs": [...]}`` (UAV ``uavs[i]`` fails at ``slots[i]``) or
+        ``{"rate": p}`` (each working UAV fails before each slot with probability p). A
+        failed UAV stops acting, serving and charging; drawn after every other draw.
     """
 
     grid: tuple[int, int] = (10, 10)
@@ -153,6 +159,7 @@ class ScenarioConfig:
     obs_own_action: bool = False
     horizon: int = 1000
     rewards: RewardConfig = field(default_factory=RewardConfig)
+    failures: Any = None
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
@@ -188,6 +195,9 @@ class ScenarioConfig:
         _check_number("service_radius_m", self.service_radius_m, 0)
         _check_number("obs_radius_m", self.obs_radius_m, self.service_radius_m)
         _check_number("horizon", self.horizon, 1, 10_000_000, integer=True)
+        from uavsb3.failures import FailureConfig
+
+        set_("failures", FailureConfig.from_value(self.failures, self.n_uavs, self.horizon))
         if isinstance(self.rewards, dict):
             set_("rewards", RewardConfig(**_known_keys(RewardConfig, self.rewards, "rewards")))
         elif not isinstance(self.rewards, RewardConfig):
@@ -200,7 +210,11 @@ class ScenarioConfig:
                 _fail("demand", f"one of {_DEMAND_KINDS} or an int array of shape {self.grid}",
                       demand)
             return demand
-        arr = np.asarray(demand)
+        try:
+            arr = np.asarray(demand)
+        except (ValueError, TypeError):  # ragged rows
+            _fail("demand", f"'uniform', 'clustered' or an int array of shape {self.grid}",
+                  "rows of different lengths")
         if arr.shape != self.grid or not np.issubdtype(arr.dtype, np.integer):
             _fail("demand", f"'uniform', 'clustered' or an int array of shape {self.grid}",
                   f"array of shape {arr.shape} and dtype {arr.dtype}")
@@ -310,14 +324,21 @@ class ScenarioConfig:
             data["initial_positions"] = tuple(tuple(p) if isinstance(p, list) else p
                                               for p in data["initial_positions"])
         if isinstance(data.get("demand"), list):
-            data["demand"] = np.asarray(data["demand"])
+            # Ragged rows stay a list, for the demand check to name.
+            with contextlib.suppress(ValueError):
+                data["demand"] = np.asarray(data["demand"])
         return cls(**data)
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> ScenarioConfig:
         """Read a YAML file: either plain fields or ``preset: NAME`` plus overrides."""
-        with open(path) as fh:
-            data = yaml.safe_load(fh) or {}
+        if not Path(path).is_file():
+            raise ValueError(f"scenario YAML: no such file {str(path)!r}")
+        try:
+            data = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
+        except (yaml.YAMLError, UnicodeDecodeError) as err:
+            first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+            raise ValueError(f"{path}: not valid YAML ({first})") from None
         if not isinstance(data, dict):
             raise ValueError(f"{path}: expected a mapping of ScenarioConfig fields")
         if "preset" in data:
@@ -332,6 +353,8 @@ class ScenarioConfig:
             value = getattr(self, f.name)
             if isinstance(value, RewardConfig):
                 value = dataclasses.asdict(value)
+            elif f.name == "failures" and value is not None:
+                value = value.to_dict()
             out[f.name] = _plain(value)
         return out
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from uavsb3.config import ScenarioConfig
 from uavsb3.core.geometry import MOVES, Geometry, geometry_for
+from uavsb3.failures import NEVER
 
 __all__ = ["UAVSim", "SlotResult", "REST", "SERVE", "CHARGE", "N_ACTIONS", "ACTION_NAMES",
            "N_OBS_CHANNELS", "OBS_CHANNEL_NAMES", "CLUSTER_PEAK", "clustered_demand",
@@ -126,6 +127,11 @@ class UAVSim:
         self.battery_ratio_sum = np.zeros(E, dtype=np.float64)
         self.action_counts = np.zeros((E, 4), dtype=np.int64)  # rest, serve, charge, fly
         self.fail_counts = np.zeros((E, 3), dtype=np.int64)  # no_energy, off_grid, charge_fail
+        # UAV drop-out (config.failures): slot each UAV fails at, and the working-UAV metrics.
+        self.fail_slot = np.full((E, U), NEVER, dtype=np.int64)
+        self.failed_slots = np.zeros(E, dtype=np.int64)
+        self.working_battery_sum = np.zeros(E, dtype=np.float64)
+        self.working_count = np.zeros(E, dtype=np.int64)
         self._uav_counter = np.arange(U, dtype=np.uint64)
         self._count_dtype = np.int8 if U < 127 else np.int32  # per-cell server counts
         self._demand_fixed = config.demand_array()
@@ -182,6 +188,12 @@ class UAVSim:
         else:
             self.battery[e] = float(cfg.initial_battery) * cfg.battery_kj
         self.turn_key[e] = np.uint64(rng.integers(0, 2**63, dtype=np.int64))
+        # Last draw, so a seed's field, cells, batteries and turn order do not depend on it.
+        self.fail_slot[e] = (NEVER if cfg.failures is None
+                             else cfg.failures.draw(rng, self.n_uavs, cfg.horizon))
+        self.failed_slots[e] = 0
+        self.working_battery_sum[e] = 0.0
+        self.working_count[e] = 0
         self.station_dist[e] = self._station_distance(self.slots[e])
         self.servers_last[e] = 0
         self.chargers_last[e] = 0
@@ -214,6 +226,11 @@ class UAVSim:
     def cell(self) -> np.ndarray:
         """``(E, U)`` flat cell index of every UAV."""
         return self.row_col[..., 0] * self.config.grid[1] + self.row_col[..., 1]
+
+    @property
+    def failed(self) -> np.ndarray:
+        """``(E, U)`` True for the UAVs that are down in the current slot (config.failures)."""
+        return self.t[:, None] >= self.fail_slot
 
     def turn_rank(self) -> np.ndarray:
         """``(E, U)`` position of each UAV in this slot's turn order (0 acts first)."""
@@ -248,6 +265,10 @@ class UAVSim:
         """Advance every env by one slot (DESIGN §3). ``actions``: ``(E, U)`` ids in [0, 10]."""
         a = self.check_actions(actions)
         cfg, rw = self.config, self.config.rewards
+        # A failed UAV's action is a REST without effect (config.failures).
+        down = self.failed if cfg.failures is not None else None
+        if down is not None:
+            a = np.where(down, REST, a)
         b = self.battery
         cell = self.cell
         rank = self.turn_rank()
@@ -298,6 +319,12 @@ class UAVSim:
         self.ssl_sum += ssl
         self.battery_ratio_sum += b_new.mean(axis=1) / cfg.battery_kj
         kinds = np.stack([a == REST, serve, charge, fly], axis=-1)
+        if down is not None:  # failed UAVs: out of the shares and of the residual energy
+            working = ~down
+            kinds &= working[..., None]
+            self.failed_slots += down.sum(axis=1)
+            self.working_battery_sum += (b_new * working).sum(axis=1) / cfg.battery_kj
+            self.working_count += working.sum(axis=1)
         self.action_counts += kinds.sum(axis=1)
         self.fail_counts += np.stack([no_energy, off_grid, charge_fail], axis=-1).sum(axis=1)
         truncated = self.t >= cfg.horizon
@@ -401,6 +428,9 @@ class UAVSim:
         inside = ((target[..., 0] >= 0) & (target[..., 0] < rows)
                   & (target[..., 1] >= 0) & (target[..., 1] < cols))
         masks[..., 3:] = inside & (b >= cfg.fly_kj)[..., None]
+        if cfg.failures is not None:  # a failed UAV can only REST
+            masks &= ~self.failed[..., None]
+            masks[..., REST] = True
         return masks
 
     # ------------------------------------------------------------------ metrics
@@ -412,7 +442,9 @@ class UAVSim:
         n_acts = max(1, int(counts.sum()))
         return {
             "coverage_ratio": float(self.ssl_sum[e] / (t * total_demand)) if total_demand else 0.0,
-            "residual_energy_ratio": float(self.battery_ratio_sum[e] / t),
+            "residual_energy_ratio": (
+                float(self.battery_ratio_sum[e] / t) if self.config.failures is None
+                else float(self.working_battery_sum[e] / max(1, int(self.working_count[e])))),
             "share_rest": float(counts[0] / n_acts),
             "share_serve": float(counts[1] / n_acts),
             "share_charge": float(counts[2] / n_acts),
@@ -421,6 +453,8 @@ class UAVSim:
             "off_grid_count": int(self.fail_counts[e, 1]),
             "charge_fail_count": int(self.fail_counts[e, 2]),
             "episode_slots": int(self.t[e]),
+            "failed_uavs": int((self.fail_slot[e] < self.t[e]).sum()),
+            "failed_uav_slots": int(self.failed_slots[e]),
         }
 
     def full_state(self, e: int) -> dict[str, np.ndarray | int]:
@@ -433,4 +467,5 @@ class UAVSim:
             "slots": self.slots[e].copy(),
             "free_slots": self.free_slots(e),
             "t": int(self.t[e]),
+            "failed": self.failed[e].copy(),
         }

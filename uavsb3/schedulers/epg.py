@@ -340,6 +340,8 @@ class EPGScheduler:
             self._returning &= b < self.charge_target * cfg.battery_kj - _TOL
             returning = self._returning
 
+        # Complete information includes which UAVs are down (config.failures): they REST.
+        down = sim.failed if cfg.failures is not None else None
         potentials = np.empty((U + 1, E)) if trace else None
         if potentials is not None:
             potentials[0] = self.potential(sim, actions, rank)
@@ -367,6 +369,10 @@ class EPGScheduler:
                 safe[:, REST] = ~safe.any(axis=1)  # wait for a slot / stranded
                 allowed = np.where(ret[:, None], safe, allowed)
 
+            if down is not None:
+                d = down[ar, u]
+                allowed[d] = False
+                allowed[d, REST] = True
             choice = self._choose(sim, util, allowed, cu, bu, m_minus, cand)
             old = actions[ar, u]
             if self.simultaneous:
