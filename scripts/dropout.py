@@ -129,19 +129,19 @@ def main(argv: list[str] | None = None) -> int:
         r["coverage_after_change"] = r["coverage_after"] - base["coverage_after"]
     atomic_write_csv(args.out.with_suffix(".csv"), rows)
     atomic_write_text(args.out.with_suffix(".md"), _markdown(rows, notes, config, at, seeds,
-                                                             command, total))
+                                                             command, total, args.preset))
     print(f"wrote {args.out.with_suffix('.md')} and {args.out.with_suffix('.csv')} "
           f"({total:.0f} s)")
     return 0
 
 
-def _markdown(rows, notes, config, at, seeds, command, total) -> str:
+def _markdown(rows, notes, config, at, seeds, command, total, preset) -> str:
     ci = lambda r: ("" if np.isnan(r["coverage_lo"])  # noqa: E731
                     else f" [{r['coverage_lo']:.4f}, {r['coverage_hi']:.4f}]")
     lines = [
         "# UAV drop-out",
         "",
-        f"Written by `{command.strip()}`. Scenario `{config.demand}` demand, U = "
+        f"Written by `{command.strip()}`. Scenario `{preset}`, U = "
         f"{config.n_uavs}, k = {config.charge_kj:g} kJ/slot, T = {config.horizon}; the failed "
         f"UAVs (round(fraction · U), drawn per episode) stop acting, serving and charging from "
         f"slot {at} on. Seeds {seeds[0]}–{seeds[-1]} ({len(seeds)} episodes, the same fields "
