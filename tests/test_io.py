@@ -240,8 +240,19 @@ def test_bad_arguments_are_named(tmp_path):
 
 
 # Direct writes that bypass uavsb3.io (the only place allowed to open files for writing).
+# (Writers handed the temporary path of uavsb3.io.atomic_path, named ``tmp``, are fine.)
 _DIRECT = re.compile(r"\.write_text\(|\.write_bytes\(|open\([^)]*[\"']w[b+]?[\"']|"
-                     r"\.savefig\(|shutil\.copy|\.mimsave\((?!tmp)|\.imwrite\((?!tmp)")
+                     r"\.savefig\(|shutil\.copy\w*\((?![^)]*,\s*tmp\))|"
+                     r"\.mimsave\((?!tmp)|\.imwrite\((?!tmp)")
+
+
+def test_the_scan_flags_direct_writes():
+    for line in ("p.write_text(x)", "open(p, 'w')", 'open(p, "wb")', "fig.savefig(p)",
+                 "shutil.copyfile(a, b)", "imageio.mimsave(p, frames)"):
+        assert _DIRECT.search(line), line
+    for line in ("shutil.copyfile(src, tmp)", "imageio.mimsave(tmp, frames)",
+                 "open(p) as fh", "p.read_text()"):
+        assert not _DIRECT.search(line), line
 
 
 def test_every_project_writer_goes_through_uavsb3_io():
