@@ -7,7 +7,7 @@ paper leaves open. Replay, collection (with action masks), logging and ``learn``
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
@@ -15,7 +15,7 @@ from gymnasium import spaces
 from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from sb3_contrib.common.recurrent.type_aliases import RNNStates
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import (
     FloatSchedule,
     obs_as_tensor,
@@ -32,8 +32,8 @@ from uavsb3.a2c_lstm.policies import (
     MaskableMlpLstmPolicy,
     MlpLstmPolicy,
 )
-from uavsb3.common.recurrent.base import (
-    EPISODE_INFO_KEYS,
+from uavsb3.common.recurrent.base import (  # EPISODE_INFO_KEYS: re-exported (old import path)
+    EPISODE_INFO_KEYS,  # noqa: F401
     RecurrentOffPolicyAlgorithm,
     fraction,
     positive_int,
@@ -41,11 +41,6 @@ from uavsb3.common.recurrent.base import (
 )
 
 __all__ = ["A2CLSTM"]
-
-SelfA2CLSTM = TypeVar("SelfA2CLSTM", bound="A2CLSTM")
-
-# Re-exported for callers that read the tag names from here.
-_ = EPISODE_INFO_KEYS
 
 
 def _to_rnn(states: tuple[th.Tensor, ...]) -> RNNStates:
@@ -480,30 +475,6 @@ class A2CLSTM(RecurrentOffPolicyAlgorithm):
                                        "advantage_mean", "value_mean"), row, strict=True):
                     self.logger.record_mean(f"train/{tag}", value)
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-
-    # ------------------------------------------------------------------ learn
-    def learn(
-        self: SelfA2CLSTM,
-        total_timesteps: int,
-        callback: MaybeCallback = None,
-        log_interval: int = 1,
-        tb_log_name: str = "A2CLSTM",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfA2CLSTM:
-        """Collect and train for ``total_timesteps`` timesteps (each VecEnv step adds
-        ``n_envs``, i.e. one per UAV); see
-        :meth:`~uavsb3.common.recurrent.RecurrentOffPolicyAlgorithm.learn`.
-
-        :param total_timesteps: timesteps to run (UAV-steps).
-        :param callback: SB3 callback(s), called every VecEnv step.
-        :param log_interval: dump the logs every ``log_interval`` rounds of episodes.
-        :param tb_log_name: name of the TensorBoard run.
-        :param reset_num_timesteps: restart the timestep counter (and the env).
-        :param progress_bar: show a tqdm/rich progress bar.
-        """
-        return super().learn(total_timesteps, callback, log_interval, tb_log_name,
-                             reset_num_timesteps, progress_bar)
 
     # ------------------------------------------------------------------ save / load
     def _excluded_save_params(self) -> list[str]:

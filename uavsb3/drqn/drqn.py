@@ -40,13 +40,13 @@ TensorBoard tags (fixed): those of the base (``rollout/ep_rew_mean``, ``rollout/
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import LinearSchedule, polyak_update
 from torch.nn import functional as F
 
@@ -55,8 +55,6 @@ from uavsb3.common.recurrent.buffers import SegmentBatch as ReplayBatch
 from uavsb3.drqn.policies import DualEnergyQPolicy
 
 __all__ = ["DRQN", "SegmentBatch"]
-
-SelfDRQN = TypeVar("SelfDRQN", bound="DRQN")
 
 
 @dataclass
@@ -151,6 +149,7 @@ class DRQN(RecurrentOffPolicyAlgorithm):
         "DualEnergyCnnLstmPolicy": DualEnergyQPolicy,
     }
     policy: DualEnergyQPolicy
+    default_log_interval: ClassVar[int] = 4
 
     def __init__(
         self,
@@ -415,26 +414,3 @@ class DRQN(RecurrentOffPolicyAlgorithm):
                           self.tau)
         self._n_grad_steps_since_target = 0
 
-    # ------------------------------------------------------------------ learn
-    def learn(
-        self: SelfDRQN,
-        total_timesteps: int,
-        callback: MaybeCallback = None,
-        log_interval: int = 4,
-        tb_log_name: str = "DRQN",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfDRQN:
-        """Collect and train for ``total_timesteps`` transitions (all sub-envs together); see
-        :meth:`~uavsb3.common.recurrent.RecurrentOffPolicyAlgorithm.learn`.
-
-        :param total_timesteps: transitions to collect (a VecEnv step counts ``n_envs``).
-        :param callback: SB3 callback(s), called every VecEnv step.
-        :param log_interval: dump the logs every ``log_interval`` rounds of episodes (one round
-            = ``n_envs`` finished trajectories), and once at the end.
-        :param tb_log_name: TensorBoard run name.
-        :param reset_num_timesteps: restart the step counter (and the env).
-        :param progress_bar: show a tqdm/rich progress bar.
-        """
-        return super().learn(total_timesteps, callback, log_interval, tb_log_name,
-                             reset_num_timesteps, progress_bar)

@@ -29,7 +29,7 @@ import time
 import warnings
 from collections import deque
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
@@ -147,6 +147,8 @@ class RecurrentOffPolicyAlgorithm(BaseAlgorithm):
     """
 
     replay_buffer: TrajectoryReplayBuffer
+    #: ``learn``'s default ``log_interval`` (rounds of episodes between two log dumps)
+    default_log_interval: ClassVar[int] = 1
 
     def __init__(
         self,
@@ -466,8 +468,8 @@ class RecurrentOffPolicyAlgorithm(BaseAlgorithm):
         self: SelfRecurrentOffPolicy,
         total_timesteps: int,
         callback: MaybeCallback = None,
-        log_interval: int = 1,
-        tb_log_name: str = "run",
+        log_interval: int | None = None,
+        tb_log_name: str | None = None,
         reset_num_timesteps: bool = True,
         progress_bar: bool = False,
     ) -> SelfRecurrentOffPolicy:
@@ -478,11 +480,14 @@ class RecurrentOffPolicyAlgorithm(BaseAlgorithm):
         :param callback: SB3 callback(s), called every VecEnv step.
         :param log_interval: dump the logs every ``log_interval`` rounds of episodes (one round =
             ``n_envs`` finished trajectories, i.e. one horizon of the UAV envs); the logs are
-            also dumped when ``learn`` ends.
-        :param tb_log_name: name of the TensorBoard run.
+            also dumped when ``learn`` ends. ``None``: the class's ``default_log_interval``
+            (A2CLSTM 1, DRQN 4).
+        :param tb_log_name: name of the TensorBoard run (``None``: the class name).
         :param reset_num_timesteps: restart the timestep counter (and the env).
         :param progress_bar: show a tqdm/rich progress bar (SB3's ``ProgressBarCallback``).
         """
+        log_interval = self.default_log_interval if log_interval is None else log_interval
+        tb_log_name = type(self).__name__ if tb_log_name is None else tb_log_name
         positive_int("total_timesteps", total_timesteps, minimum=0)
         positive_int("log_interval", log_interval)
         last_obs = self._last_obs
