@@ -16,7 +16,6 @@ Example::
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 from pathlib import Path
 from typing import Any
@@ -25,7 +24,7 @@ import yaml
 
 from uavsb3.config import ScenarioConfig
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
-from uavsb3.io import atomic_path
+from uavsb3.io import atomic_write_bytes
 from uavsb3.policy_card import card_for, load_policy, write_card
 from uavsb3.schedulers import make_scheduler
 from uavsb3.training import algo_class
@@ -81,8 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     seeds = parse_seeds(args.eval_seeds)
     args.out.mkdir(parents=True, exist_ok=True)
     zip_path = args.out / f"{args.name}.zip"
-    with atomic_path(zip_path) as tmp:
-        shutil.copyfile(args.run / args.model, tmp)
+    atomic_write_bytes(zip_path, (args.run / args.model).read_bytes())
     command = " ".join(record["command"])
 
     def card(**extra: Any) -> dict[str, Any]:
