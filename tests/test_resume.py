@@ -172,3 +172,35 @@ def test_sigkill_then_resume_subprocess(tmp_path):
         assert A2CLSTM.load(killed / "checkpoints" / f"model_{n}_steps.zip").num_timesteps == n
     assert_same(A2CLSTM.load(tmp_path / "whole" / "model.zip").policy.state_dict(),
                 resumed.policy.state_dict())
+
+
+def test_warm_started_run_resumes_after_its_critic_warmup(tmp_path, monkeypatch):
+    """DAgger + 60 UAV-steps of critic warm-up, then 120 of RL (counted on from 60): killed
+    in the RL phase, resumed to 180, it ends with the uninterrupted parameters."""
+    hp = {"policy": "DualEnergyCnnLstmPolicy", "learning_starts": 0, "buffer_size": 6,
+          "policy_kwargs": {"lstm_hidden_size": 8},
+          "warm_start": {"rounds": 1, "n_envs": 1, "chunk": 10, "burn_in": 2,
+                         "batch_chunks": 2, "epochs_first": 1, "epochs": 1}}
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=3, grid=(5, 5), horizon=20)
+
+    def go(folder: Path) -> Path:
+        return train("a2c_lstm", cfg, 120, seed=1, n_envs=1, hyperparams=hp, run_dir=folder,
+                     warm_start="greedy", critic_warmup=60, checkpoint_freq=FREQ)
+
+    whole = go(tmp_path / "whole")
+    original = ResumableCheckpointCallback._on_step
+
+    def dying(self):
+        if self.model.num_timesteps >= 150:
+            raise Killed
+        return original(self)
+
+    monkeypatch.setattr(ResumableCheckpointCallback, "_on_step", dying)
+    with pytest.raises(Killed):
+        go(tmp_path / "killed")
+    monkeypatch.undo()
+    assert latest_checkpoint(tmp_path / "killed" / "checkpoints")[0]["num_timesteps"] == 120
+    resume_run(tmp_path / "killed")
+    a, b = (algo_class("a2c_lstm").load(r / "model.zip") for r in (whole, tmp_path / "killed"))
+    assert a.num_timesteps == b.num_timesteps == 180
+    assert_same(a.policy.state_dict(), b.policy.state_dict())

@@ -274,6 +274,8 @@ def resume_run(run_dir: str | Path, progress_bar: bool = False, torch_threads: i
     try:
         record = yaml.safe_load((run / "config.yml").read_text())
         algo, target = record["algo"], int(record["timesteps"])
+        # A warm-started run's RL counts on from its critic warm-up (reset_num_timesteps=False).
+        target += int((record.get("warm_start") or {}).get("critic_warmup", 0) or 0)
     except (yaml.YAMLError, KeyError, TypeError, ValueError) as err:
         raise ValueError(f"--resume: {run / 'config.yml'} is not a training record ({err})"
                          ) from None
