@@ -159,6 +159,7 @@ def test_sigkill_then_resume_subprocess(tmp_path):
         if proc.poll() is None:
             proc.kill()
     assert not (killed / "model.zip").exists()
+    (killed / "checkpoints" / ".model_9_steps.zip.abc.tmp").write_bytes(b"half")  # a kill's
     out = subprocess.run([*TRAIN[:2], "--resume", str(killed), "--no-progress"], env=env,
                          cwd=tmp_path, capture_output=True, text=True, timeout=1200)
     assert out.returncode == 0, out.stderr
@@ -172,6 +173,7 @@ def test_sigkill_then_resume_subprocess(tmp_path):
         assert A2CLSTM.load(killed / "checkpoints" / f"model_{n}_steps.zip").num_timesteps == n
     assert_same(A2CLSTM.load(tmp_path / "whole" / "model.zip").policy.state_dict(),
                 resumed.policy.state_dict())
+    assert not list(killed.rglob(".*.tmp*"))  # the kill's temporary files are gone
 
 
 def test_warm_started_run_resumes_after_its_critic_warmup(tmp_path, monkeypatch):

@@ -287,6 +287,8 @@ def resume_run(run_dir: str | Path, progress_bar: bool = False, torch_threads: i
                          "checkpoints/ (a run killed before its first checkpoint restarts "
                          "from scratch: train it again)")
     manifest, path = found
+    for stale in (run / "checkpoints").glob(".*.tmp*"):  # left by the kill (uavsb3.io names)
+        stale.unlink(missing_ok=True)
     if (int(manifest["num_timesteps"]) >= target and (run / "model.zip").is_file()
             and (run / "summary.yml").is_file()):
         return run  # finished: nothing to do
