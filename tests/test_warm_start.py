@@ -111,3 +111,15 @@ def test_train_with_warm_start_clones_then_fits_the_critic_with_the_actor_frozen
         assert "features_extractor.high_cnn.1.weight" in frozen
         assert "action_net.high.weight" in frozen
     assert all(p.requires_grad for p in pol.parameters())
+
+
+def test_refresh_states_reproduces_the_states_collection_stored():
+    from uavsb3.warm_start import refresh_states
+
+    pol = student()
+    data = collect(pol, "greedy", CFG, seeds=[3, 4], beta=1.0, chunk=5)
+    stored = data.states.copy()
+    data.states[:] = 0.0
+    refresh_states(pol, data, batch=4)  # several batches of trajectories
+    assert np.allclose(data.states, stored, atol=1e-3)  # obs are stored as float16
+    assert np.abs(stored).sum() > 0

@@ -36,7 +36,7 @@ from uavsb3.schedulers import make_scheduler
 from uavsb3.schedulers.policy import PolicyScheduler, masked_logits
 
 __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_parameters",
-           "dagger", "train_bc", "TEACHERS"]
+           "dagger", "refresh_states", "train_bc", "TEACHERS"]
 
 TEACHERS = ("greedy", "epg")
 
@@ -58,6 +58,8 @@ class DaggerSettings:
         ``1 + switch_weight``. About 1 % of EPG's labels are switches and the rest repeat the
         last action, so plain cloning (worse with the own-last-action channels, which make
         "repeat" 98 % accurate) learns to repeat and strands the UAV empty far from a station.
+    :param refresh_states: before each round's training, recompute every stored chunk-start
+        state with the current student (:func:`refresh_states`).
     :param class_weight_power: each label's loss is weighted by ``freq(label) ** -power``
         (normalised to mean 1); 0 is the plain cross-entropy. Moves toward a station are 1-2 %
         of EPG's labels, yet a missed one strands the UAV.
@@ -76,6 +78,7 @@ class DaggerSettings:
     beta_decay: float = 0.5
     sample: bool = True
     switch_weight: float = 0.0
+    refresh_states: bool = True
     class_weight_power: float = 0.0
     seed: int = 1
 
@@ -108,6 +111,8 @@ class TeacherData:
     :ivar prev: ``(K, chunk)`` the action the UAV executed the slot before (REST at t = 0).
     :ivar states: ``(2, n_layers, K, H)`` the student's actor LSTM ``(h, c)`` at each chunk's
         first step (zeros at an episode start).
+    :ivar n_seq: UAV trajectories per chunk position (chunk ``i`` is position ``i // n_seq``
+        of trajectory ``i % n_seq``); 0 for concatenated data.
     """
 
     obs: np.ndarray
@@ -116,6 +121,7 @@ class TeacherData:
     prev: np.ndarray
     states: np.ndarray
     coverage: list[float] = field(default_factory=list)
+    n_seq: int = 0
 
     def __len__(self) -> int:
         return self.labels.shape[0]
@@ -188,7 +194,35 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: str, config: Scena
 
     states = state_buf.reshape(2, n_layers, K * N, H)
     return TeacherData(chunks(obs_buf), chunks(mask_buf), chunks(label_buf), chunks(prev_buf),
-                       states, coverage)
+                       states, coverage, n_seq=N)
+
+
+def refresh_states(policy: RecurrentActorCriticPolicy, data: TeacherData,
+                   batch: int = 512) -> None:
+    """Recompute the stored chunk-start states with the current policy, in place, by
+    unrolling its actor LSTM along each recorded trajectory (chunk after chunk).
+
+    Stored states go stale as the policy trains (round 0's come from the untrained
+    student); a stale start state is a train/test mismatch the short burn-in cannot undo,
+    since at evaluation the LSTM runs the whole episode from zero.
+    """
+    if not data.n_seq:
+        raise ValueError("data: refresh_states needs one collected part (n_seq > 0)")
+    N, L = data.n_seq, data.obs.shape[1]
+    K = len(data) // N
+    n_layers, _, H = policy.lstm_hidden_state_shape
+    policy.set_training_mode(False)
+    with th.no_grad():
+        for lo in range(0, N, batch):
+            seqs = np.arange(lo, min(lo + batch, N))
+            h = th.zeros(n_layers, len(seqs), H)
+            c = th.zeros_like(h)
+            for k in range(K):
+                idx = k * N + seqs
+                data.states[0][:, idx], data.states[1][:, idx] = h.numpy(), c.numpy()
+                obs = th.as_tensor(data.obs[idx].astype(np.float32))
+                _, (h, c) = policy.get_distribution(obs.reshape(-1, *obs.shape[2:]), (h, c),
+                                                    th.zeros(len(seqs) * L))
 
 
 def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
@@ -274,6 +308,9 @@ def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: 
         t_collect = time.time() - t0
         log(f"round {k}: beta {beta:.3f}, rollout coverage {np.mean(part.coverage):.4f} "
             f"({t_collect:.1f} s)")
+        if settings.refresh_states:
+            for old in parts:
+                refresh_states(policy, old)
         stats = train_bc(policy, TeacherData.concat(parts),
                          settings.epochs_first if k == 0 else settings.epochs, settings,
                          generator, log)
