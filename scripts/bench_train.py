@@ -36,7 +36,7 @@ import torch as th
 from uavsb3.config import ScenarioConfig
 from uavsb3.envs.vec_env import make_vec_env
 from uavsb3.io import atomic_write_text
-from uavsb3.training import build_model, load_hyperparams
+from uavsb3.training import apply_sets, build_model, load_hyperparams
 
 PAPER_UAV_STEPS = 100 * 1000 * 12
 
@@ -58,9 +58,25 @@ def merged(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def _flatten(tree: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            out.update(_flatten(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
 def build(hp: dict[str, Any], seed: int) -> Any:
-    config = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)
-    venv = make_vec_env(config, n_envs=int(hp["n_envs"]), seed=seed)
+    """A2CLSTM on ``paper-uniform`` (U = 12, k = 1) from a hyperparameter entry; an entry's
+    ``scenario`` mapping changes the scenario (as ``uavsb3.training.train`` does), its
+    ``warm_start`` mapping is not used (only RL is timed)."""
+    hp = {k: v for k, v in hp.items() if k != "warm_start"}
+    scenario = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0).to_dict()
+    recipe_scenario = hp.pop("scenario", None) or {}
+    apply_sets(hp, scenario, {f"scenario.{k}": v for k, v in _flatten(recipe_scenario).items()})
+    venv = make_vec_env(ScenarioConfig.from_dict(scenario), n_envs=int(hp["n_envs"]), seed=seed)
     return build_model("a2c_lstm", venv, {**hp, "learning_starts": 0}, seed=seed)
 
 
@@ -167,6 +183,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--profile-timesteps", type=int, default=0,
                    help="cProfile the after settings for this many UAV-steps (0: no profile)")
     p.add_argument("--top", type=int, default=15)
+    p.add_argument("--recipe", type=Path, action="append", default=[],
+                   help="also time the `default` entry of this hyperparameter file (e.g. "
+                        "uavsb3/hyperparams/a2c_lstm_recipe.yml, with its scenario changes); "
+                        "may be repeated")
     p.add_argument("--repeats", type=int, default=3,
                    help="timed runs per row (interleaved); the table shows the fastest run "
                         "(the least disturbed by other processes) and the median")
@@ -181,6 +201,9 @@ def main(argv: list[str] | None = None) -> int:
     load_before = os.getloadavg()
     results = []
     rows = ladder(paper, default, args.threads)
+    for path in args.recipe:
+        rows.append((f"`{path}` (`default` entry)",
+                     load_hyperparams("a2c_lstm", "default", path=path), args.threads))
     runs: list[list[dict[str, Any]]] = [[] for _ in rows]
     for rep in range(args.repeats):  # interleaved, so a burst of load hits every row alike
         for i, (label, hp, threads) in enumerate(rows):
@@ -199,7 +222,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.profile_timesteps else None)
     load_after = os.getloadavg()
 
-    before, after = results[0], results[-1]
+    n_ladder = len(rows) - len(args.recipe)
+    before, after = results[0], results[n_ladder - 1]
     md = [
         "# Training throughput of A2CLSTM (written by `scripts/bench_train.py`)",
         "",
@@ -232,6 +256,9 @@ def main(argv: list[str] | None = None) -> int:
         f"({PAPER_UAV_STEPS:,} UAV-steps) projects to "
         f"{PAPER_UAV_STEPS / before['overall_rate'] / 60:.1f} min before and "
         f"{PAPER_UAV_STEPS / after['overall_rate'] / 60:.1f} min after.",
+        *[f"`{path}` (its `default` entry, scenario changes included): "
+          f"{r['overall_rate']:,.0f} UAV-steps/s overall, {r['best_cpu_rate']:,.0f} per "
+          f"CPU-second." for path, r in zip(args.recipe, results[n_ladder:], strict=True)],
         "",
         "| settings | sub-envs | B x P (P') | policy (F, H, convs) | replay ratio | "
         "collection UAV-steps/s | update UAV-steps/s | overall UAV-steps/s (best) | "
@@ -243,7 +270,9 @@ def main(argv: list[str] | None = None) -> int:
         ratio = "" if prev is None else f"{r['overall_rate'] / prev['overall_rate']:.2f}x"
         pk = hp.get("policy_kwargs", {})
         net = (f"{pk.get('branch_features_dim', 64)}, {pk.get('lstm_hidden_size', 64)}, "
-               f"{tuple(pk.get('conv_channels', (16, 32)))}")
+               f"{tuple(pk.get('conv_channels', (16, 32)))}"
+               + "".join(f", {k}={v}" for k, v in
+                         pk.get("features_extractor_kwargs", {}).items()))
         md.append(f"| {r['label']} | {r['num_envs']} | {hp['batch_size']} x "
                   f"{hp['segment_length']} ({hp['burn_in']}) | {net} | "
                   f"{r['replay_ratio']:.2f} | {r['collect_rate']:,.0f} | "

@@ -259,6 +259,10 @@ class DRQN(RecurrentOffPolicyAlgorithm):
 
     def _replay_slots(self) -> int:
         slots = self.buffer_size // self.trajectory_length
+        if slots < self.n_envs and self.env is None:
+            # Loaded without an env (to predict) from a model that did not store its
+            # trajectory length: a minimal replay; learning needs the env anyway.
+            return self.n_envs
         if slots < self.n_envs:
             raise ValueError(f"buffer_size: expected at least one trajectory of "
                              f"{self.trajectory_length} transitions per sub-env "
