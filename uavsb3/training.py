@@ -378,7 +378,8 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     t0 = time.perf_counter()
     reset = True
     if warm_start is not None:
-        _warm_start(model, config, warm_start, ws_settings, run, critic_warmup, learn_kwargs)
+        _warm_start(model, config, warm_start, ws_settings, run, critic_warmup, learn_kwargs,
+                    eval_seeds=list(eval_seeds) or list(range(10_000, 10_005)))
         reset = False
     model.learn(timesteps, callback=callbacks, progress_bar=progress_bar,
                 tb_log_name=algo, reset_num_timesteps=reset, **learn_kwargs)
@@ -408,19 +409,28 @@ def _flatten(mapping: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]
 
 
 def _warm_start(model: Any, config: ScenarioConfig, teacher: str, settings: dict[str, Any],
-                run: Path, critic_warmup: int, learn_kwargs: dict[str, Any]) -> None:
-    """DAgger from ``teacher`` into ``model.policy``, then ``critic_warmup`` UAV-steps of RL
-    with the actor frozen; the history goes to ``run/warm_start.yml``."""
+                run: Path, critic_warmup: int, learn_kwargs: dict[str, Any],
+                eval_seeds: Sequence[int]) -> None:
+    """DAgger from ``teacher`` into ``model.policy`` (the clone's coverage on ``eval_seeds``
+    after every round, sampled actions), then ``critic_warmup`` UAV-steps of RL with the
+    actor frozen; the history goes to ``run/warm_start.yml``."""
+    from uavsb3.evaluation import evaluate
+    from uavsb3.schedulers.policy import PolicyScheduler
     from uavsb3.warm_start import DaggerSettings, critic_only, dagger
+
+    def clone_coverage(policy: Any) -> float:
+        result = evaluate(PolicyScheduler(policy, deterministic=False), config, eval_seeds)
+        return float(np.mean(result.values("coverage_ratio")))
 
     lines: list[str] = []
     t0 = time.perf_counter()
     history = dagger(model.policy, config, teacher, DaggerSettings(**settings),
-                     log=lines.append)
+                     evaluate_fn=clone_coverage, log=lines.append)
     target = getattr(model, "policy_target", None)
     if target is not None:  # A2CLSTM's target critic starts from the clone too
         target.load_state_dict(model.policy.state_dict())
     record: dict[str, Any] = {"teacher": teacher, "settings": _plain(settings),
+                              "eval_seeds": list(eval_seeds),
                               "rounds": _plain(history),
                               "dagger_wall_s": round(time.perf_counter() - t0, 1)}
     critic_warmup = _to_int("critic_warmup", critic_warmup)
