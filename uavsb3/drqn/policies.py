@@ -50,11 +50,13 @@ class DualEnergyQNetwork(nn.Module):
     def __init__(self, observation_space: spaces.Box, n_actions: int,
                  low_energy_threshold: float, branch_features_dim: int,
                  conv_channels: tuple[int, int], lstm_hidden_size: int, n_lstm_layers: int,
-                 net_arch: list[int], activation_fn: type[nn.Module]):
+                 net_arch: list[int], activation_fn: type[nn.Module],
+                 features_extractor_kwargs: dict[str, Any] | None = None):
         super().__init__()
         self.features_extractor = DualEnergyExtractor(
             observation_space, branch_features_dim=branch_features_dim,
-            low_energy_threshold=low_energy_threshold, conv_channels=conv_channels)
+            low_energy_threshold=low_energy_threshold, conv_channels=conv_channels,
+            **(features_extractor_kwargs or {}))
         self.lstm = DualLSTM(branch_features_dim, lstm_hidden_size, num_layers=n_lstm_layers)
         self.mlp = DualBranchMlpExtractor(lstm_hidden_size, list(net_arch), activation_fn)
         self.q_head = GatedHead(self.mlp.latent_dim_pi, n_actions)
@@ -119,6 +121,7 @@ class DualEnergyQPolicy(BasePolicy):
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = False,
+        features_extractor_kwargs: dict[str, Any] | None = None,
     ):
         if not isinstance(action_space, spaces.Discrete):
             raise ValueError(f"action_space must be Discrete (DESIGN §3), got {action_space!r}")
@@ -138,6 +141,13 @@ class DualEnergyQPolicy(BasePolicy):
         self.n_lstm_layers = n_lstm_layers
         self.net_arch = list(net_arch or [])
         self.activation_fn = activation_fn
+        fe = dict(features_extractor_kwargs or {})
+        unknown = set(fe) - {"branch_inputs", "battery_encoding"}
+        if unknown:
+            raise ValueError(f"features_extractor_kwargs: unknown key(s) {sorted(unknown)}; "
+                             "allowed: branch_inputs, battery_encoding (the other trunk "
+                             "settings are policy arguments)")
+        self.features_extractor_kwargs = fe
         #: ``(L, 1, 2H)``: the state of one sample, as in sb3-contrib.
         self.lstm_hidden_state_shape = (n_lstm_layers, 1, 2 * lstm_hidden_size)
         self.q_net = self.make_q_net()
@@ -152,7 +162,8 @@ class DualEnergyQPolicy(BasePolicy):
         return DualEnergyQNetwork(
             self.observation_space, int(self.action_space.n), self.low_energy_threshold,
             self.branch_features_dim, self.conv_channels, self.lstm_hidden_size,
-            self.n_lstm_layers, self.net_arch, self.activation_fn).to(self.device)
+            self.n_lstm_layers, self.net_arch, self.activation_fn,
+            self.features_extractor_kwargs).to(self.device)
 
     def initial_state(self, n: int) -> LSTMState:
         """Zero ``(h, c)`` for ``n`` samples."""
@@ -239,5 +250,6 @@ class DualEnergyQPolicy(BasePolicy):
             lr_schedule=self._dummy_schedule,
             optimizer_class=self.optimizer_class,
             optimizer_kwargs=self.optimizer_kwargs,
+            features_extractor_kwargs=self.features_extractor_kwargs,
         )
         return data

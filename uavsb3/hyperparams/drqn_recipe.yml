@@ -1,0 +1,43 @@
+# DRQN baseline with the learning issue's levers (the A2CLSTM recipe's): masks (on when the
+# env offers them), the energy potential with gamma = shaping gamma = 0.999, the own-last-action
+# channels; larger segment batches for speed. `scenario` is applied to the training scenario.
+default: &drqn_recipe
+  policy: DualEnergyCnnLstmPolicy
+  n_timesteps: 3000000
+  n_envs: 16
+  learning_rate: 3.0e-4
+  buffer_size: 384000          # transitions = 2 episodes of each of the 192 UAV sub-envs
+  learning_starts: 20000
+  batch_size: 64
+  segment_length: 45
+  burn_in: 5
+  gamma: 0.999
+  tau: 0.005
+  train_freq: 10
+  gradient_steps: 1
+  double_q: true
+  exploration_fraction: 0.3
+  exploration_initial_eps: 1.0
+  exploration_final_eps: 0.02
+  policy_kwargs:
+    lstm_hidden_size: 32
+    branch_features_dim: 32
+    conv_channels: [8, 16]
+    features_extractor_kwargs:
+      branch_inputs: all
+      battery_encoding: thermometer
+  scenario:
+    obs_own_action: true
+    rewards:                   # the recipe's reward x 0.02 (DRQN has no reward_scale)
+      serve_scale: 0.02
+      fly: 0.001
+      off_grid: -0.02
+      no_energy: -0.02
+      charge: 0.02
+      charge_fail: -0.01
+      energy_potential: 40.0   # = 2000 x 0.02
+      shaping_gamma: 0.999
+paper-uniform:
+  <<: *drqn_recipe
+paper-clustered:
+  <<: *drqn_recipe
