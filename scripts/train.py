@@ -68,6 +68,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--n-envs", type=_positive_int, help="physical envs (default: the file's)")
     p.add_argument("--hyperparams", type=Path,
                    help="hyperparameter YAML (default: uavsb3/hyperparams/<algo>.yml)")
+    p.add_argument("--hyperparams-entry", metavar="NAME",
+                   help="entry of the hyperparameter file instead of the preset's (e.g. "
+                        "'paper': A2CLSTM's paper-protocol settings)")
     p.add_argument("--run-dir", type=Path, help="run folder (default: runs/<name>_<time>)")
     p.add_argument("--runs-root", type=Path, default=Path("runs"))
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
@@ -124,7 +127,8 @@ def main(argv: list[str] | None = None) -> int:
                     verbose=args.verbose, sets=parse_set(args.sets),
                     argv=["scripts/train.py", *argv], eval_freq=eval_freq,
                     policies_dir=args.policies, warm_start=args.warm_start,
-                    critic_warmup=args.critic_warmup)
+                    critic_warmup=args.critic_warmup,
+                    hyperparams_entry=args.hyperparams_entry)
     except ValueError as err:
         print(f"train.py: error: {err}", file=sys.stderr)
         return 2

@@ -149,3 +149,19 @@ def test_hyperparameter_files_and_sets():
     assert scenario == {"horizon": 50}
     with pytest.raises(ValueError, match="algo"):
         load_hyperparams("ppo2")
+
+
+def test_hyperparams_entry_selects_the_paper_settings_and_refuses_a_missing_one(tmp_path,
+                                                                               capsys):
+    run = tmp_path / "paper"
+    rc = train_script.main(["--algo", "a2c_lstm", "--hyperparams-entry", "paper",
+                            "--timesteps", "120", "--run-dir", str(run), "--eval-freq", "0",
+                            "--set", "learning_starts=0", "--set", "buffer_size=6",
+                            "--set", "policy_kwargs.lstm_hidden_size=8", *TINY])
+    assert rc == 0
+    hp = yaml.safe_load((run / "config.yml").read_text())["hyperparams"]
+    assert hp["batch_size"] == 8 and hp["segment_length"] == 20 and hp["n_envs"] == 1
+    assert train_script.main(["--algo", "a2c_lstm", "--hyperparams-entry", "nope",
+                              "--run-dir", str(tmp_path / "x"), *TINY]) == 2
+    assert "hyperparams_entry" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()

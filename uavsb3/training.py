@@ -250,7 +250,7 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
           sets: dict[str, Any] | None = None, argv: Sequence[str] | None = None,
           eval_freq: int | str | None = None, policies_dir: str | Path = "policies",
           warm_start: str | None = None, warm_start_settings: dict[str, Any] | None = None,
-          critic_warmup: int = 0) -> Path:
+          critic_warmup: int = 0, hyperparams_entry: str | None = None) -> Path:
     """Train ``algo`` on ``config`` and return the run folder.
 
     :param algo: ``a2c_lstm``, ``recurrent_ppo``, ``maskable_recurrent_ppo`` or ``drqn``.
@@ -280,6 +280,8 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         policy by DAgger (:func:`uavsb3.warm_start.dagger`; history in ``warm_start.yml``);
         None: train from scratch. The entry's ``warm_start`` mapping (DaggerSettings fields)
         and ``warm_start_settings`` (which wins) set its knobs.
+    :param hyperparams_entry: the entry of the hyperparameter file to use instead of the
+        preset's (e.g. ``"paper"`` for A2CLSTM's paper-protocol settings); it must exist.
     :param critic_warmup: UAV-steps of RL with every parameter the action distribution
         depends on frozen, after the warm start and before ``timesteps`` of fine-tuning, so
         the critic fits the clone's returns before the actor moves (0: off).
@@ -298,7 +300,14 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     if isinstance(hyperparams, dict):
         hp = copy.deepcopy(hyperparams)
     else:
-        hp = load_hyperparams(algo, preset, hyperparams)
+        if hyperparams_entry is not None:
+            entries = yaml.safe_load(
+                Path(hyperparams).read_text() if hyperparams is not None else
+                resources.files("uavsb3").joinpath("hyperparams", f"{algo}.yml").read_text())
+            if not isinstance(entries, dict) or hyperparams_entry not in entries:
+                raise ValueError(f"hyperparams_entry: no entry {hyperparams_entry!r} in the "
+                                 f"{algo} hyperparameters (entries: {sorted(entries or {})})")
+        hp = load_hyperparams(algo, hyperparams_entry or preset, hyperparams)
     scenario = config.to_dict()
     recipe_scenario = hp.pop("scenario", None) or {}
     if recipe_scenario:
