@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
         rounds = ws.get("rounds") or []
         warm = (f"dagger from {ws['teacher']} ({len(rounds)} rounds, "
                 f"{sum(r.get('chunks', 0) for r in rounds[-1:])} trajectory chunks)")
-        wall += float(ws.get("dagger_wall_s", 0.0))
+        # summary.yml's wall_s already spans the warm start (train() times it too).
     config = _eval_config(record["scenario"])
     model = algo_class(record["algo"]).load(args.run / args.model, device="cpu")
     seeds = parse_seeds(args.eval_seeds)
