@@ -122,10 +122,19 @@ def find_policy(algo: str, config: ScenarioConfig, policies_dir: str | Path = "p
             demand = (scen.get("config") or {}).get("demand")
             if demand is None or _demand_kind(demand) != _demand_kind(config.demand):
                 continue
-        if policy_misfit(card, config) is not None:
+        if policy_misfit(card, with_card_observation(card, config)) is not None:
             continue
         found.append((scen.get("n_uavs") != TRAIN_UAVS, zip_path.name, zip_path))
     return min(found)[2] if found else None
+
+
+def with_card_observation(card: dict[str, Any], config: ScenarioConfig) -> ScenarioConfig:
+    """``config`` with the observation options of the policy's training scenario (the optional
+    own-last-action channels): they change what a UAV observes, not the field, the rules or
+    any metric, so every method of a cell still plays the same fields."""
+    trained = (_card_scenario(card).get("config") or {})
+    own = bool(trained.get("obs_own_action", False))
+    return config if config.obs_own_action == own else config.replace(obs_own_action=own)
 
 
 def load_shipped(path: str | Path, config: ScenarioConfig | None = None) -> Any:
@@ -259,6 +268,7 @@ def run_cell(cell: Cell) -> dict[str, Any]:
                     f"fits the scenario"))
                 rec["seconds"] = time.perf_counter() - start
                 return rec
+            cfg = with_card_observation(read_card(path), cfg)
             scheduler = load_shipped(path, cfg)
             rec["source"] = str(path)
         else:
