@@ -46,13 +46,17 @@ def _fractions(text: str) -> list[float]:
 
 def shipped_policies(folder: Path, config: ScenarioConfig) -> tuple[dict[str, Any], list[str]]:
     """``{name: scheduler}`` of the loadable shipped policies and notes on the others."""
-    from uavsb3.policy_card import load_policy
+    from uavsb3.experiments import with_card_observation
+    from uavsb3.policy_card import load_policy, read_card
 
     found, notes = {}, []
     cards = sorted(folder.glob("*.json")) if folder.is_dir() else []
     for card in cards:
         try:
-            found[card.stem] = load_policy(card.with_suffix(".zip"), config)
+            # A policy observes with its training observation options (own-action channels).
+            own = with_card_observation(read_card(card), config)
+            found[card.stem] = load_policy(card.with_suffix(".zip"), own)
+            found[card.stem].obs_config = own
         except ValueError as err:
             notes.append(f"`{card.stem}` skipped: {err}")
     if not cards:
@@ -107,8 +111,9 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[dict[str, Any]] = []
     start = time.perf_counter()
     for name, scheduler in methods.items():
+        base = getattr(scheduler, "obs_config", config)
         for f in levels:
-            cfg = config if f == 0 else config.replace(failures={"at_slot": at, "fraction": f})
+            cfg = base if f == 0 else base.replace(failures={"at_slot": at, "fraction": f})
             t0 = time.perf_counter()
             result = evaluate(scheduler, cfg, seeds, record_ssl=True)
             cov = result.values("coverage_ratio")
