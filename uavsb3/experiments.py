@@ -215,9 +215,9 @@ class Cell:
         fp.pop("policies_dir")
         path = self.policy()
         fp["policy_sha256"] = None if path is None else _sha256(path)
-        # The card too: it says how the policy acts (argmax or sampled).
-        card = None if path is None else path.with_suffix(".json")
-        fp["card_sha256"] = None if card is None or not card.exists() else _sha256(card)
+        if path is not None:  # the card too: it says how the policy acts (argmax, sampled)
+            card = path.with_suffix(".json")
+            fp["card_sha256"] = _sha256(card) if card.exists() else None
         return fp
 
 
