@@ -491,8 +491,12 @@ def plot_figure(rows: Sequence[dict[str, Any]], path: str | Path, figure: int,
     ok = [r for r in rows if r["status"] == "ok" and r["figure"] == figure]
     rates = sorted({r["charge_kj"] for r in rows if r["figure"] == figure})
     methods = [m for m in METHODS if any(r["method"] == m for r in rows)]
-    skipped = sorted({METHODS[r["method"]] for r in rows
-                      if r["status"] != "ok" and r["figure"] == figure})
+    missing: dict[str, set[float]] = {}
+    for r in rows:
+        if r["status"] != "ok" and r["figure"] == figure:
+            missing.setdefault(METHODS[r["method"]], set()).add(float(r["charge_kj"]))
+    skipped = [f"{name} (k = {', '.join(f'{k:g}' for k in sorted(ks))})"
+               for name, ks in sorted(missing.items())]
     n_cov = max(1, len(rates[:3]))
     fig, axes = plt.subplots(1, n_cov + 1, figsize=(4.8 * (n_cov + 1), 4.4),
                              constrained_layout=True)
@@ -514,7 +518,12 @@ def plot_figure(rows: Sequence[dict[str, Any]], path: str | Path, figure: int,
     uavs = sorted({int(r["n_uavs"]) for r in rows if r["figure"] == figure})
     for a in axes:
         a.set_xticks(uavs)
-    handles, labels = axes[0].get_legend_handles_labels()
+    # Legend entries from every panel (a learned method may have a policy only at some k).
+    entries: dict[str, Any] = {}
+    for a in axes:
+        for handle, label in zip(*a.get_legend_handles_labels()):
+            entries.setdefault(label, handle)
+    labels, handles = list(entries), list(entries.values())
     if skipped:
         labels = [*labels, "no shipped policy: " + ", ".join(skipped)]
         handles = [*handles, plt.Line2D([], [], linestyle="none")]
