@@ -150,11 +150,9 @@ def load_shipped(path: str | Path, config: ScenarioConfig | None = None) -> Any:
 
 
 def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
+    from uavsb3.io import file_sha256
+
+    return file_sha256(path)
 
 
 # ---------------------------------------------------------------------------------- cells

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import hashlib
 import json
 import os
 import tempfile
@@ -26,7 +27,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
-__all__ = ["atomic_write", "atomic_path", "atomic_write_text", "atomic_write_bytes",
+__all__ = ["atomic_write", "atomic_path", "file_sha256", "atomic_write_text", "atomic_write_bytes",
            "atomic_write_yaml", "atomic_write_json", "atomic_write_csv", "atomic_savefig",
            "atomic_save_model", "TMP_PREFIX"]
 
@@ -188,3 +189,12 @@ def atomic_save_model(model: Any, path: str | os.PathLike) -> Path:
     with atomic_write(path, "wb") as fh:
         model.save(fh)
     return path
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    """Hex SHA-256 of a file's bytes, read in 1 MiB blocks."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()

@@ -32,7 +32,6 @@ kernels that are themselves nondeterministic, and a different torch/numpy build.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import random
 import re
@@ -107,11 +106,9 @@ def checkpoint_files(folder: Path, n: int, prefix: str = "model") -> dict[str, P
 
 
 def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
+    from uavsb3.io import file_sha256
+
+    return file_sha256(path)
 
 
 def save_checkpoint(model: Any, folder: str | Path, prefix: str = "model") -> Path:
