@@ -196,7 +196,7 @@ def evaluate_policy(parser: argparse.ArgumentParser, args: argparse.Namespace) -
     from rich.console import Console
     from rich.table import Table
 
-    from uavsb3.experiments import write_csv
+    from uavsb3.experiments import with_card_observation, write_csv
     from uavsb3.policy_card import load_policy, read_card
 
     path = args.policy if args.policy.suffix == ".zip" else args.policy.with_suffix(".zip")
@@ -210,7 +210,10 @@ def evaluate_policy(parser: argparse.ArgumentParser, args: argparse.Namespace) -
         k = float(scen["charge_kj"] if args.charge_kj is None else args.charge_kj)
         uavs = args.n_uavs or [int(scen["n_uavs"])]
         seeds = parse_seeds(args.seeds)
-        configs = [build_config(preset, u, k, args.horizon) for u in uavs]
+        # The policy observes with its training observation options (own-action channels):
+        # they change what a UAV sees, not the field, the rules or any metric.
+        configs = [with_card_observation(card, build_config(preset, u, k, args.horizon))
+                   for u in uavs]
         # Refuse before evaluating anything: every U must fit (spaces, channel layout).
         policies = [load_policy(path, cfg, deterministic=False if args.stochastic else None)
                     for cfg in configs]

@@ -99,3 +99,24 @@ def test_scheduler_mode_at_several_sizes(tmp_path, capsys):
     for u in (3, 5):
         rows = _rows(tmp_path / f"epg_U{u}.csv")
         assert rows[0]["n_uavs"] == str(u) and "simultaneous=True" in rows[0]["scheduler"]
+
+
+def test_a_policy_trained_with_the_own_action_channels_evaluates_on_the_plain_preset(tmp_path):
+    # The card's training scenario had obs_own_action: the CLI gives the policy those channels
+    # (they change what a UAV sees, not the field or the metrics) instead of refusing it.
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0, horizon=20,
+                                obs_own_action=True)
+    model = A2CLSTM("DualEnergyCnnLstmPolicy", make_vec_env(cfg, n_envs=1, seed=0),
+                    buffer_size=12, seed=0,
+                    policy_kwargs=dict(lstm_hidden_size=8, branch_features_dim=8,
+                                       conv_channels=(4, 4)))
+    path = atomic_save_model(model, tmp_path / "own.zip")
+    write_card(path, card_for(model, cfg, preset="paper-uniform", command="pytest"))
+    out = tmp_path / "own.csv"
+    assert cli.main(["--policy", str(path), "--n-uavs", "4", "--seeds", "0", "--horizon", "10",
+                     "--no-bound", "--csv", str(out)]) == 0
+    row = next(r for r in _rows(out) if r["method"] == "own")
+    want = evaluate(load_policy(path, cfg.replace(n_uavs=4, horizon=10)),
+                    cfg.replace(n_uavs=4, horizon=10), [0])
+    assert float(row["coverage_ratio_mean"]) == pytest.approx(
+        float(np.mean(want.values("coverage_ratio"))), abs=1e-6)
