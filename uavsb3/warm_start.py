@@ -32,8 +32,9 @@ from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 
 from uavsb3.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
+from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers import make_scheduler
-from uavsb3.schedulers.policy import PolicyScheduler, masked_logits
+from uavsb3.schedulers.policy import PolicyScheduler
 
 __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_parameters",
            "dagger", "refresh_states", "train_bc", "TEACHERS"]
@@ -248,8 +249,7 @@ def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
             obs = th.as_tensor(data.obs[idx].astype(np.float32)).reshape(-1, *data.obs.shape[2:])
             state = (th.as_tensor(data.states[0][:, idx]), th.as_tensor(data.states[1][:, idx]))
             dist, _ = policy.get_distribution(obs, state, th.zeros(len(idx) * L))
-            logits = masked_logits(dist.distribution.logits,
-                                   data.masks[idx].reshape(-1, N_ACTIONS))
+            logits = mask_logits(dist.distribution.logits, data.masks[idx].reshape(-1, N_ACTIONS))
             logits = logits.reshape(len(idx), L, N_ACTIONS)[:, Pb:]
             labels = th.as_tensor(data.labels[idx][:, Pb:])
             # A teacher action the mask rules out (EPG may pick one) cannot be imitated.

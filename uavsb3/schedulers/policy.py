@@ -16,20 +16,10 @@ from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 
 from uavsb3.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
+from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers.base import check_obs
 
-__all__ = ["PolicyScheduler", "masked_logits"]
-
-#: Logit of a masked action (sb3-contrib's MaskableCategorical uses the same value).
-MASKED_LOGIT = -1e8
-
-
-def masked_logits(logits: th.Tensor, masks: th.Tensor | np.ndarray | None) -> th.Tensor:
-    """``logits`` with the actions a mask rules out set to :data:`MASKED_LOGIT`."""
-    if masks is None:
-        return logits
-    masks = th.as_tensor(masks, dtype=th.bool, device=logits.device).reshape(logits.shape)
-    return th.where(masks, logits, th.full_like(logits, MASKED_LOGIT))
+__all__ = ["PolicyScheduler", "sample_actions"]
 
 
 class PolicyScheduler:
@@ -75,7 +65,7 @@ class PolicyScheduler:
         with th.no_grad():
             dist, self._state = self.policy.get_distribution(
                 th.as_tensor(flat), self._state, th.zeros(n))
-            return masked_logits(dist.distribution.logits, masks)
+            return mask_logits(dist.distribution.logits, masks)
 
     def act(self, obs: np.ndarray, full_state: UAVSim | None = None) -> np.ndarray:
         obs = check_obs(obs)
