@@ -60,12 +60,13 @@ def algo_class(algo: str) -> type:
 
 # ---------------------------------------------------------------------- hyperparameters
 def load_hyperparams(algo: str, preset: str | None = None,
-                     path: str | Path | None = None) -> dict[str, Any]:
+                     path: str | Path | None = None, fallback: bool = True) -> dict[str, Any]:
     """The hyperparameters of ``algo`` for ``preset`` (RL-Zoo style YAML).
 
     :param algo: one of :data:`ALGOS`.
     :param preset: entry to read; falls back to ``default`` when the file has no such entry.
     :param path: a YAML file; default: the package's ``uavsb3/hyperparams/<algo>.yml``.
+    :param fallback: False: a missing entry is an error instead of reading ``default``.
     """
     _check_algo(algo)
     if path is None:
@@ -78,6 +79,9 @@ def load_hyperparams(algo: str, preset: str | None = None,
     data = yaml.safe_load(text) or {}
     if not isinstance(data, dict):
         raise ValueError(f"hyperparams: {source} must map entry names to mappings")
+    if not fallback and preset not in data:
+        raise ValueError(f"hyperparams_entry: no entry {preset!r} in the {algo} hyperparameters "
+                         f"(entries: {sorted(data)})")
     key = preset if preset in data else "default"
     if key not in data:
         raise ValueError(f"hyperparams: {source} has no entry {preset!r} and no 'default' "
@@ -299,15 +303,10 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
     if isinstance(hyperparams, dict):
         hp = copy.deepcopy(hyperparams)
+    elif hyperparams_entry is not None:
+        hp = load_hyperparams(algo, hyperparams_entry, hyperparams, fallback=False)
     else:
-        if hyperparams_entry is not None:
-            entries = yaml.safe_load(
-                Path(hyperparams).read_text() if hyperparams is not None else
-                resources.files("uavsb3").joinpath("hyperparams", f"{algo}.yml").read_text())
-            if not isinstance(entries, dict) or hyperparams_entry not in entries:
-                raise ValueError(f"hyperparams_entry: no entry {hyperparams_entry!r} in the "
-                                 f"{algo} hyperparameters (entries: {sorted(entries or {})})")
-        hp = load_hyperparams(algo, hyperparams_entry or preset, hyperparams)
+        hp = load_hyperparams(algo, preset, hyperparams)
     scenario = config.to_dict()
     recipe_scenario = hp.pop("scenario", None) or {}
     if recipe_scenario:
