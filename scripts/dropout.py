@@ -46,8 +46,7 @@ def _fractions(text: str) -> list[float]:
 
 def shipped_policies(folder: Path, config: ScenarioConfig) -> tuple[dict[str, Any], list[str]]:
     """``{name: scheduler}`` of the loadable shipped policies and notes on the others."""
-    from uavsb3.experiments import with_card_observation
-    from uavsb3.policy_card import load_policy, read_card
+    from uavsb3.policy_card import load_policy, read_card, with_card_observation
 
     found, notes = {}, []
     cards = sorted(folder.glob("*.json")) if folder.is_dir() else []

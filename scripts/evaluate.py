@@ -196,8 +196,8 @@ def evaluate_policy(parser: argparse.ArgumentParser, args: argparse.Namespace) -
     from rich.console import Console
     from rich.table import Table
 
-    from uavsb3.experiments import with_card_observation, write_csv
-    from uavsb3.policy_card import load_policy, read_card
+    from uavsb3.experiments import write_csv
+    from uavsb3.policy_card import load_policy, read_card, with_card_observation
 
     path = args.policy if args.policy.suffix == ".zip" else args.policy.with_suffix(".zip")
     try:

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from uavsb3.config import ScenarioConfig
+from uavsb3.policy_card import with_card_observation
 
 __all__ = ["Cell", "METHODS", "FIGURES", "RATES", "UAVS", "make_cells", "run_cell",
            "run_cells", "find_policy", "load_shipped", "policy_misfit", "read_card",
@@ -126,15 +127,6 @@ def find_policy(algo: str, config: ScenarioConfig, policies_dir: str | Path = "p
             continue
         found.append((scen.get("n_uavs") != TRAIN_UAVS, zip_path.name, zip_path))
     return min(found)[2] if found else None
-
-
-def with_card_observation(card: dict[str, Any], config: ScenarioConfig) -> ScenarioConfig:
-    """``config`` with the observation options of the policy's training scenario (the optional
-    own-last-action channels): they change what a UAV observes, not the field, the rules or
-    any metric, so every method of a cell still plays the same fields."""
-    trained = (_card_scenario(card).get("config") or {})
-    own = bool(trained.get("obs_own_action", False))
-    return config if config.obs_own_action == own else config.replace(obs_own_action=own)
 
 
 def load_shipped(path: str | Path, config: ScenarioConfig | None = None) -> Any:

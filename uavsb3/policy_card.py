@@ -56,6 +56,7 @@ if TYPE_CHECKING:
     from uavsb3.core.sim import UAVSim
 
 __all__ = ["write_card", "read_card", "load_policy", "card_for", "check_compatible",
+           "with_card_observation",
            "CardPolicyScheduler", "POLICY_CLASSES", "OBS_CHANNELS", "CARD_VERSION"]
 
 CARD_VERSION = 1
@@ -365,6 +366,16 @@ def scenario_spaces(config: ScenarioConfig) -> tuple[tuple[int, ...], int, tuple
     w = geometry_for(config).window
     names = obs_channel_names(config)
     return (len(names), w, w), N_ACTIONS, names
+
+
+def with_card_observation(card: dict[str, Any], config: ScenarioConfig) -> ScenarioConfig:
+    """``config`` with the observation options of the policy's training scenario (the optional
+    own-last-action channels): they change what a UAV observes, not the field, the rules or
+    any metric, so a policy evaluated this way plays the same fields as every other method."""
+    scenario = card.get("scenario")
+    trained = (scenario.get("config") or {}) if isinstance(scenario, dict) else {}
+    own = bool(trained.get("obs_own_action", False))
+    return config if config.obs_own_action == own else config.replace(obs_own_action=own)
 
 
 def check_compatible(card: dict[str, Any], config: ScenarioConfig | None = None) -> None:
