@@ -1,0 +1,99 @@
+algo: a2c_lstm
+preset: paper-uniform
+seed: 0
+timesteps: 1200000
+n_envs: 4
+num_envs: 48
+torch_threads: 1
+command:
+- scripts/train.py
+- --algo
+- a2c_lstm
+- --hyperparams-entry
+- paper
+- --preset
+- paper-uniform
+- --n-uavs
+- '12'
+- --charge-kj
+- '1'
+- --timesteps
+- '1200000'
+- --seed
+- '0'
+- --eval-seeds
+- '8'
+- --eval-freq
+- '0'
+- --run-dir
+- runs/paper-protocol
+- --no-progress
+started: '2026-12-15T07:07:42'
+scenario:
+  grid:
+  - 10
+  - 10
+  cell_m: 25.0
+  n_uavs: 12
+  demand: uniform
+  uniform_demand: 2
+  stations: null
+  n_stations: 5
+  slots:
+  - 3
+  - 9
+  battery_kj: 200.0
+  initial_positions: random
+  initial_battery: full
+  serve_kj: 1.0
+  fly_kj: 1.0
+  charge_kj: 1.0
+  service_radius_m: 62.5
+  obs_radius_m: 112.5
+  obs_own_action: false
+  horizon: 1000
+  rewards:
+    serve_scale: 1.0
+    fly: 0.05
+    off_grid: -1.0
+    no_energy: -1.0
+    charge: 1.0
+    charge_fail: -0.5
+    station_shaping: 0.0
+    energy_potential: 0.0
+    shaping_gamma: 1.0
+  failures: null
+hyperparams:
+  policy: DualEnergyCnnLstmPolicy
+  n_timesteps: 1200000
+  n_envs: 4
+  learning_rate: 0.001
+  critic_learning_rate: 0.002
+  buffer_size: 400
+  batch_size: 8
+  segment_length: 20
+  burn_in: 5
+  tau: 0.005
+  gamma: 0.995
+  n_step: 10
+  ent_coef: 0.03
+  vf_coef: 1.0
+  normalize_advantage: true
+  reward_scale: 0.1
+  learning_starts: 5000
+  train_freq: 10
+  gradient_steps: -1
+  max_grad_norm: 0.5
+  policy_kwargs:
+    lstm_hidden_size: 64
+versions:
+  uavsb3: 0.1.0
+  python: 3.11.7
+  torch: 2.13.0+cpu
+  stable_baselines3: 2.9.2
+  sb3_contrib: 2.9.2
+  gymnasium: 1.4.0
+  numpy: 2.4.6
+  platform: Linux-6.18.44-fc-v1782-x86_64-with-glibc2.36
+warm_start: null
+checkpoint_freq: 120000
