@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "uavsb3"
 
 #: Layer of each top-level folder, lowest first (docs/architecture.md).
 LAYERS = {"core": 0, "envs": 1, "policies": 2, "algorithms": 3, "schedulers": 4,
-          "evaluation": 5, "training": 6, "experiments": 7}
+          "evaluation": 5, "training": 6, "experiments": 7, "cli": 8}
 
 
 def _module_name(path: Path) -> str:

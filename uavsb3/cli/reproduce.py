@@ -1,0 +1,141 @@
+"""Reproduce the paper's Fig. 2 (paper-uniform) or Fig. 3 (paper-clustered) in one command.
+
+Cells k ∈ {0.5, 1, 2} × U ∈ {4, 8, …, 40} for A2CLSTM and DRQN (the shipped policies of
+``policies/`` for the figure's preset and k, trained at U = 12; skipped with a note when
+absent), EPG, greedy, always-SERVE, EPG with simultaneous best responses and the certified
+bound. Writes ``<out>/fig2.csv`` (one row per cell), ``fig2_episodes.csv`` (one row per
+seed), ``fig2.png`` (panels (a)-(c) coverage per k, (d) residual energy, 95 % bands over
+seeds) and ``figures.md`` (our numbers against the paper's claims, cell by cell, for every
+figure whose CSV is in ``<out>``). Finished cells are cached in ``<out>/cache/fig2/``, so a
+rerun after a crash skips them. ``uavsb3-reproduce`` (installed by ``pip install -e .``), or
+``python scripts/reproduce.py`` from a checkout; run from the repository root:
+
+    uavsb3-reproduce --figure 2                 # full sweep, 5 seeds
+    uavsb3-reproduce --figure 3 --seeds 10 --backend ray
+    uavsb3-reproduce --figure 2 --quick         # tiny: seconds
+
+``--quick`` runs k = 1, U ∈ {4, 8}, T = 60, 3 seeds into ``fig2_quick.*`` and
+``figures_quick.md`` (never over the full sweep's files).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import shlex
+import sys
+import time
+from pathlib import Path
+
+from uavsb3.core.io import atomic_write_text
+from uavsb3.experiments.figures import (
+    FIGURES,
+    METHODS,
+    RATES,
+    UAVS,
+    episode_rows,
+    figures_markdown,
+    make_cells,
+    plot_figure,
+    run_cells,
+    summarise,
+    write_csv,
+)
+from uavsb3.training.cli import positive_int
+
+QUICK = {"rates": (1.0,), "uavs": (4, 8), "horizon": 60, "seeds": 3}
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--figure", type=int, choices=sorted(FIGURES), required=True)
+    p.add_argument("--quick", action="store_true",
+                   help="tiny sweep (k = 1, U 4 and 8, T = 60, 3 seeds) into *_quick files")
+    p.add_argument("--seeds", type=positive_int, help="seeds per cell (default 5; quick: 3)")
+    p.add_argument("--seed-start", type=int, default=0,
+                   help="first seed (cells use seed-start … seed-start+N-1)")
+    p.add_argument("--horizon", type=positive_int, help="T (default 1000; quick: 60)")
+    p.add_argument("--rates", type=float, nargs="+", help=f"k values (default {RATES})")
+    p.add_argument("--uavs", type=positive_int, nargs="+", help="U values (default 4 … 40)")
+    p.add_argument("--methods", nargs="+", choices=list(METHODS),
+                   help="methods (default: all)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local")
+    p.add_argument("--ray-address", help="ray.init(address=...) (default: local Ray)")
+    p.add_argument("--policies", type=Path, default=Path("policies"),
+                   help="folder of shipped policies (<name>.zip + <name>.json)")
+    p.add_argument("--out", type=Path, default=Path("results"))
+    p.add_argument("--no-progress", action="store_true")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), run the figure's cells, write its files."""
+    argv = sys.argv[1:] if argv is None else argv
+    p = parser()
+    args = p.parse_args(argv)
+    quick = args.quick
+    n_seeds = args.seeds or (QUICK["seeds"] if quick else 5)
+    horizon = args.horizon or (QUICK["horizon"] if quick else 1000)
+    rates = tuple(args.rates or (QUICK["rates"] if quick else RATES))
+    uavs = tuple(args.uavs or (QUICK["uavs"] if quick else UAVS))
+    methods = tuple(args.methods or METHODS)
+    seeds = range(args.seed_start, args.seed_start + n_seeds)
+    suffix = "_quick" if quick else ""
+    fig = args.figure
+    out: Path = args.out
+    try:
+        cells = make_cells(fig, rates=rates, uavs=uavs, methods=methods, seeds=seeds,
+                           horizon=horizon, policies_dir=args.policies)
+        start = time.perf_counter()
+        records = run_cells(cells, out / "cache" / f"fig{fig}{suffix}", backend=args.backend,
+                            progress=not args.no_progress, ray_address=args.ray_address)
+    except ValueError as err:
+        print(f"{p.prog}: error: {err}", file=sys.stderr)
+        return 2
+    wall = time.perf_counter() - start
+    rows = summarise(records)
+    csv_path = write_csv(rows, out / f"fig{fig}{suffix}.csv")
+    write_csv(episode_rows(records), out / f"fig{fig}{suffix}_episodes.csv")
+    png = plot_figure(rows, out / f"fig{fig}{suffix}.png", fig,
+                      title_note=f" (T = {horizon}, {n_seeds} seeds)")
+
+    # figures.md covers every figure whose summary CSV is in <out>.
+    tables: dict[int, list[dict]] = {}
+    walls: dict[int, float] = {}
+    for f in sorted(FIGURES):
+        path = out / f"fig{f}{suffix}.csv"
+        if f == fig:
+            tables[f] = rows
+        elif path.is_file():
+            with open(path, newline="") as fh:
+                tables[f] = [_typed(r) for r in csv.DictReader(fh)]
+        if f in tables:
+            walls[f] = sum(float(r["seconds"]) for r in tables[f]
+                           if str(r["seconds"]) not in ("", "nan"))
+    command = "python scripts/reproduce.py " + shlex.join(argv)
+    md = figures_markdown(tables, command, walls)
+    md_path = out / f"figures{suffix}.md"
+    atomic_write_text(md_path, md)
+    fresh = sum(not r.get("cached") for r in records)
+    skipped = sorted({f"{METHODS[r['method']]} k={r['charge_kj']:g}" for r in records
+                      if r["status"] != "ok"})
+    print(f"{len(records)} cells ({fresh} run now, {len(records) - fresh} from the cache) "
+          f"in {wall:.1f} s -> {csv_path}, {png}, {md_path}")
+    if skipped:
+        print("skipped (no shipped policy): " + ", ".join(skipped))
+    return 0
+
+
+def _typed(row: dict[str, str]) -> dict:
+    """A summary CSV row read back with numbers as numbers (empty -> NaN)."""
+    out: dict = {}
+    for k, v in row.items():
+        if k in ("figure", "n_uavs", "horizon", "n_seeds"):
+            out[k] = int(v)
+        elif k.endswith(("_mean", "_ci_low", "_ci_high")) or k in (
+                "charge_kj", "seconds", "share_serve", "share_fly", "share_charge",
+                "share_rest", "charge_fail_count", "off_grid_count", "no_energy_count"):
+            out[k] = float(v) if v != "" else float("nan")
+        else:
+            out[k] = v
+    return out
