@@ -42,6 +42,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--preset", default="paper-uniform")
     p.add_argument("--n-uavs", type=int, default=12)
     p.add_argument("--charge-kj", type=float, default=1.0)
+    p.add_argument("--train-n-uavs", type=int, nargs="+", default=[], metavar="U",
+                   help="train on --n-envs fields of each of these swarm sizes a round (mixed "
+                        "U; the clone is monitored at the smallest, middle and largest)")
     p.add_argument("--rounds", type=int, default=RECIPE_DAGGER["rounds"],
                    help="DAgger rounds after the cloning round")
     p.add_argument("--n-envs", type=int, default=RECIPE_DAGGER["n_envs"],
@@ -80,6 +83,7 @@ def main(argv: list[str] | None = None) -> int:
                                   epoch_samples=(recipe_dagger(args.student)["epoch_samples"]
                                                  if args.epoch_samples is None
                                                  else args.epoch_samples), seed=args.seed,
+                                  n_uavs=tuple(args.train_n_uavs),
                                   **parse_set(args.set))
         parts: list = []
         monitor = parse_seeds(args.monitor_seeds)

@@ -191,3 +191,25 @@ def test_imitate_recipe_ships_a_dual_clone(tmp_path):
     cfg = ScenarioConfig.preset("paper-uniform", n_uavs=12, horizon=20)
     assert len(evaluate(load_policy(tmp_path / "policies" / "a2c_lstm-paper-uniform-U12-k1.zip"),
                         cfg, seeds=[1]).records) == 1
+
+
+def test_imitate_recipe_on_mixed_swarm_sizes_names_and_cards_the_range(tmp_path):
+    """--recipe imitate --set n_uavs=[...]: the MLP student trained on fields of several U is
+    named by its family and U range, and its card lists the sizes it trained on."""
+    job = ShipJob("paper-uniform", 0.5, "maskable_ppo", recipe="imitate",
+                  sets={"n_uavs": [4, 8]})
+    assert job.policy_name == "mlp_dagger-paper-uniform-U4-8-k0.5"
+    assert ShipJob("paper-uniform", 1, "maskable_ppo", recipe="imitate").policy_name == (
+        "mlp_dagger-paper-uniform-U12-k1")
+    rc = _script("ship_policies.py").main(
+        ["--preset", "paper-uniform", "--k", "0.5", "--algo", "maskable_ppo", "--backend",
+         "local", "--recipe", "imitate", "--horizon", "20", "--eval-seeds", "9000-9001",
+         "--runs-root", str(tmp_path / "runs"), "--out", str(tmp_path / "policies"),
+         "--set", "rounds=1", "--set", "n_envs=1", "--set", "epochs_first=1",
+         "--set", "epochs=1", "--set", "chunk=10", "--set", "burn_in=2",
+         "--set", "n_uavs=[4, 8]"])
+    assert rc == 0
+    card = read_card(tmp_path / "policies" / "mlp_dagger-paper-uniform-U4-8-k0.5.json")
+    assert card["train_n_uavs"] == [4, 8]
+    assert card["warm_start"].endswith("at U = 4, 8)")
+    assert "--train-n-uavs 4 8" in card["command"]

@@ -12,7 +12,7 @@ import uavsb3
 from uavsb3 import ScenarioConfig
 from uavsb3.policies import DualEnergyCnnLstmPolicy
 from uavsb3.schedulers.policy import PolicyScheduler, sample_actions
-from uavsb3.training.warm_start import DaggerSettings, collect, dagger
+from uavsb3.training.warm_start import DaggerSettings, collect, dagger, round_parts
 
 CFG = ScenarioConfig.preset("paper-uniform", n_uavs=3, grid=(5, 5), horizon=20, n_stations=2,
                             initial_battery=0.1)
@@ -75,7 +75,8 @@ def test_sample_actions_respects_masked_logits_and_argmax():
 
 
 @pytest.mark.parametrize("bad", [dict(chunk=0), dict(burn_in=50), dict(rounds=-1),
-                                 dict(beta_decay=1.0)])
+                                 dict(beta_decay=1.0), dict(n_uavs=12), dict(n_uavs=[4, 0]),
+                                 dict(n_uavs="4"), dict(n_uavs=[4, True])])
 def test_bad_settings_are_refused_by_name(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         DaggerSettings(**bad)
@@ -123,3 +124,23 @@ def test_refresh_states_reproduces_the_states_collection_stored():
     refresh_states(pol, data, batch=4)  # several batches of trajectories
     assert np.allclose(data.states, stored, atol=1e-3)  # obs are stored as float16
     assert np.abs(stored).sum() > 0
+
+
+def test_a_mixed_u_round_pools_fields_of_every_size_on_distinct_seeds():
+    """DaggerSettings(n_uavs=...): one part per swarm size, n_envs fields each, UAV count of
+    that size; one size reproduces the single-size round (same fields and labels)."""
+    settings = DaggerSettings(n_envs=2, chunk=10, burn_in=0, n_uavs=[2, 4])
+    assert settings.n_uavs == (2, 4)
+    pol = student()
+    parts = round_parts(pol, "greedy", CFG, settings, k=0, beta=1.0)
+    assert [p.n_seq for p in parts] == [2 * 2, 2 * 4]  # fields x UAVs of each size
+    assert [len(p) for p in parts] == [2 * 2 * 2, 2 * 2 * 4]  # chunks x fields x UAVs
+    # The teacher alone on those fields: size i uses fields 100_000 + 2 i + e (seed 1).
+    for i, (part, n) in enumerate(zip(parts, (2, 4), strict=True)):
+        ref = uavsb3.evaluate(uavsb3.schedulers.make_scheduler("greedy"),
+                              CFG.replace(n_uavs=n), seeds=[100_000 + 2 * i, 100_001 + 2 * i])
+        assert part.coverage == pytest.approx([r.metrics["coverage_ratio"] for r in ref.records])
+    one = round_parts(pol, "greedy", CFG, DaggerSettings(n_envs=2, chunk=10, burn_in=0), 0, 1.0)
+    direct = collect(pol, "greedy", CFG, seeds=[100_000, 100_001], beta=1.0, chunk=10,
+                     rng_seed=1_000)
+    assert len(one) == 1 and np.array_equal(one[0].labels, direct.labels)

@@ -63,8 +63,8 @@ if TYPE_CHECKING:
 
 __all__ = ["write_card", "read_card", "load_policy", "card_for", "check_compatible",
            "with_card_observation", "card_observation_options", "find_policy", "load_shipped",
-           "policy_misfit", "CardPolicyScheduler", "POLICY_CLASSES", "OBS_CHANNELS",
-           "CARD_VERSION"]
+           "policy_misfit", "card_train_uavs", "policy_name_fits", "CardPolicyScheduler",
+           "POLICY_CLASSES", "OBS_CHANNELS", "CARD_VERSION"]
 
 CARD_VERSION = 1
 
@@ -109,7 +109,7 @@ _REQUIRED: dict[str, tuple[type, ...]] = {
 }
 _OPTIONAL: dict[str, tuple[type, ...]] = {
     "card_version": (int,), "coverage_by_n_uavs": (list, type(None)), "action_masks": (bool,),
-    "name": (str,), "notes": (str,),
+    "name": (str,), "notes": (str,), "train_n_uavs": (list, type(None)),
 }
 
 
@@ -312,7 +312,8 @@ def card_for(model: Any, config: ScenarioConfig, *, preset: str | None,
              wall_time_s: float | None = None, coverage: dict[str, Any] | None = None,
              baselines: dict[str, Any] | None = None, warm_start: str | None = None,
              commit: str | None = None, coverage_by_n_uavs: list[Any] | None = None,
-             algo: str | None = None, action_masks: bool = True) -> dict[str, Any]:
+             algo: str | None = None, action_masks: bool = True,
+             train_n_uavs: Sequence[int] | None = None) -> dict[str, Any]:
     """The card of a trained model (pass it to :func:`write_card`).
 
     :param model: the trained SB3 model (``A2CLSTM``, ``RecurrentPPO`` or ``DRQN``).
@@ -328,6 +329,8 @@ def card_for(model: Any, config: ScenarioConfig, *, preset: str | None,
     :param coverage_by_n_uavs: optional per-U evaluation rows.
     :param algo: the algorithm name; default: from the model's class.
     :param action_masks: whether :func:`load_policy` applies masks (when the policy takes them).
+    :param train_n_uavs: the swarm sizes of its training fields when they were mixed (the
+        scenario's ``n_uavs`` is then only the base configuration's).
     """
     policy = model.policy
     space = model.observation_space
@@ -354,6 +357,8 @@ def card_for(model: Any, config: ScenarioConfig, *, preset: str | None,
     }
     if coverage_by_n_uavs is not None:
         card["coverage_by_n_uavs"] = coverage_by_n_uavs
+    if train_n_uavs:
+        card["train_n_uavs"] = [int(u) for u in train_n_uavs]
     card = _encode(card, "card")
     return validate_card({"card_version": CARD_VERSION, **card})
 
@@ -448,20 +453,83 @@ def _demand_kind(value: Any) -> str:
     return value if isinstance(value, str) else "array"
 
 
-def find_policy(algo: str, config: ScenarioConfig, policies_dir: str | Path = "policies",
-                preset: str | None = None) -> Path | None:
-    """The shipped ``.zip`` of ``algo`` for ``config``'s demand kind (or ``preset``) and k.
+def card_train_uavs(card: dict[str, Any]) -> tuple[int, ...] | None:
+    """The swarm sizes of a mixed-U policy's training fields (the card's ``train_n_uavs``,
+    sorted); None for a policy trained at one U (its ``scenario.n_uavs``) or a malformed key."""
+    sizes = card.get("train_n_uavs")
+    if not isinstance(sizes, list) or not sizes or not all(
+            isinstance(u, int) and not isinstance(u, bool) and u > 0 for u in sizes):
+        return None
+    return tuple(sorted(set(sizes)))
 
-    A card matches when its ``algo`` is ``algo``, its ``scenario.charge_kj`` is the config's,
-    its ``scenario.preset`` is ``preset`` (when given; else its demand kind equals the
-    config's) and the policy fits the scenario (:func:`policy_misfit`). Among matches, one
-    trained at U = 12 comes first, then by file name. None when nothing matches.
+
+def policy_name_fits(stem: str, prefix: str, preset: Any) -> bool:
+    """Whether a policy's file name is ``<prefix>-<preset>…`` (``-`` or ``_`` between, the
+    preset the card's ``scenario.preset``), so ``a2c_lstm-scratch-paper-uniform-…`` is not
+    an ``a2c_lstm`` policy; a card without a preset needs only ``<prefix>-``."""
+    for sep in "-_":
+        head = f"{prefix}{sep}"
+        if not stem.startswith(head):
+            continue
+        if not isinstance(preset, str):
+            return True
+        rest = stem[len(head):]
+        if rest == preset or (rest.startswith(preset) and rest[len(preset)] in "-_"):
+            return True
+    return False
+
+
+def _preference(card: dict[str, Any], n_uavs: int) -> int:
+    """0: a mixed-U card whose ``train_n_uavs`` range covers ``n_uavs``; 1: a card trained
+    at U = :data:`TRAIN_UAVS` only; 2: any other."""
+    sizes = card_train_uavs(card)
+    if sizes is not None:
+        return 0 if sizes[0] <= n_uavs <= sizes[-1] else 2
+    return 1 if _card_scenario(card).get("n_uavs") == TRAIN_UAVS else 2
+
+
+def _card_matches(card: dict[str, Any], config: ScenarioConfig, preset: str | None) -> bool:
+    """The card's k is the config's, its preset ``preset`` (when given; else its demand kind
+    the config's), and the policy fits the scenario."""
+    scen = _card_scenario(card)
+    k = scen.get("charge_kj", (scen.get("config") or {}).get("charge_kj"))
+    if k is None or not math.isclose(float(k), config.charge_kj):
+        return False
+    if preset is not None:
+        if scen.get("preset") != preset:
+            return False
+    else:
+        demand = (scen.get("config") or {}).get("demand")
+        if demand is None or _demand_kind(demand) != _demand_kind(config.demand):
+            return False
+    return policy_misfit(card, with_card_observation(card, config)) is None
+
+
+def find_policy(algo: str, config: ScenarioConfig, policies_dir: str | Path = "policies",
+                preset: str | None = None, *, prefix: str | None = None) -> Path | None:
+    """The shipped ``.zip`` of ``algo`` for ``config``'s demand kind (or ``preset``), k and U.
+
+    Only the cards at the top of ``policies_dir`` count (``policies/compared/`` and other
+    subfolders are never searched). A card matches when its ``algo`` is ``algo``, its file
+    name is ``<prefix>-<its preset>…`` (when ``prefix`` is given: a family's file-name
+    prefix, so ``a2c_lstm-scratch-…`` is no ``a2c_lstm`` policy), its ``scenario.charge_kj``
+    is the config's, its ``scenario.preset`` is ``preset`` (when given; else its demand kind
+    equals the config's) and the policy fits the scenario (:func:`policy_misfit`). Among
+    matches: first a mixed-U card whose ``train_n_uavs`` range (min to max) covers
+    ``config.n_uavs``, then one trained at U = 12 only, then any other; ties by file name.
+    None when nothing matches.
+
+    :param algo: the cards' ``algo``.
+    :param config: the scenario (its k, U and demand kind).
+    :param policies_dir: the folder of ``<name>.zip`` + ``<name>.json``.
+    :param preset: the cards' ``scenario.preset`` (None: match the demand kind).
+    :param prefix: the file-name prefix (None: any name).
     """
     folder = Path(policies_dir)
     if not folder.is_dir():
         return None
     want = _norm_algo(algo)
-    found: list[tuple[bool, str, Path]] = []
+    found: list[tuple[int, str, Path]] = []
     for card_path in sorted(folder.glob("*.json")):
         zip_path = card_path.with_suffix(".zip")
         if not zip_path.is_file():
@@ -472,20 +540,11 @@ def find_policy(algo: str, config: ScenarioConfig, policies_dir: str | Path = "p
             continue
         if _norm_algo(card.get("algo")) != want:
             continue
-        scen = _card_scenario(card)
-        k = scen.get("charge_kj", (scen.get("config") or {}).get("charge_kj"))
-        if k is None or not math.isclose(float(k), config.charge_kj):
+        if prefix is not None and not policy_name_fits(
+                card_path.stem, prefix, _card_scenario(card).get("preset")):
             continue
-        if preset is not None:
-            if scen.get("preset") != preset:
-                continue
-        else:
-            demand = (scen.get("config") or {}).get("demand")
-            if demand is None or _demand_kind(demand) != _demand_kind(config.demand):
-                continue
-        if policy_misfit(card, with_card_observation(card, config)) is not None:
-            continue
-        found.append((scen.get("n_uavs") != TRAIN_UAVS, zip_path.name, zip_path))
+        if _card_matches(card, config, preset):
+            found.append((_preference(card, config.n_uavs), zip_path.name, zip_path))
     return min(found)[2] if found else None
 
 

@@ -121,10 +121,22 @@ def build_student(name: str, config: ScenarioConfig, seed: int = 0,
 
 
 def clone_coverage(policy: Any, config: ScenarioConfig, seeds: Sequence[int],
-                   deterministic: bool = False) -> float:
-    """Mean coverage of ``policy`` acting alone on ``seeds`` (sampled unless deterministic)."""
-    result = evaluate(PolicyScheduler(policy, deterministic=deterministic), config, seeds)
-    return float(np.mean(result.values("coverage_ratio")))
+                   deterministic: bool = False, n_uavs: Sequence[int] = ()) -> float:
+    """Mean coverage of ``policy`` acting alone on ``seeds`` (sampled unless deterministic),
+    averaged over the swarm sizes ``n_uavs`` (empty: the config's U)."""
+    values = [np.mean(evaluate(PolicyScheduler(policy, deterministic=deterministic),
+                               config.replace(n_uavs=u), seeds).values("coverage_ratio"))
+              for u in (n_uavs or (config.n_uavs,))]
+    return float(np.mean(values))
+
+
+def monitor_sizes(train_sizes: Sequence[int]) -> tuple[int, ...]:
+    """The swarm sizes a mixed-U clone is monitored at: the smallest, middle and largest
+    training size (a U = 12 clone: none, i.e. the config's U)."""
+    sizes = sorted(set(int(u) for u in train_sizes))
+    if len(sizes) <= 3:
+        return tuple(sizes)
+    return (sizes[0], sizes[len(sizes) // 2], sizes[-1])
 
 
 def imitate(student: str, config: ScenarioConfig, run_dir: str | Path, teacher: str = "epg",
@@ -154,14 +166,18 @@ def imitate(student: str, config: ScenarioConfig, run_dir: str | Path, teacher: 
     model = build_student(student, config, seed=seed, policy_kwargs=policy_kwargs)
     algo = STUDENTS[student][0]
     run.mkdir(parents=True, exist_ok=True)
-    settings_dict = {k: getattr(settings, k) for k in settings.__dataclass_fields__}
+    settings_dict = {k: list(v) if isinstance(v, tuple) else v
+                     for k, v in ((k, getattr(settings, k))
+                                  for k in settings.__dataclass_fields__)}
+    sizes = monitor_sizes(settings.n_uavs)
     atomic_write_yaml(run / "config.yml", {
         "algo": algo, "student": student, "preset": preset, "seed": int(seed),
         "teacher": teacher, "command": list(argv) if argv is not None else sys.argv,
         "started": _dt.datetime.now().isoformat(timespec="seconds"),
         "scenario": config.to_dict(), "dagger": settings_dict,
         "policy_kwargs": dict(policy_kwargs or {}),
-        "monitor_seeds": [int(s) for s in monitor_seeds]})
+        "monitor_seeds": [int(s) for s in monitor_seeds],
+        "monitor_n_uavs": list(sizes) or [config.n_uavs]})
     lines: list[str] = []
 
     def logged(line: str) -> None:
@@ -170,7 +186,8 @@ def imitate(student: str, config: ScenarioConfig, run_dir: str | Path, teacher: 
 
     t0 = time.perf_counter()
     history = dagger(model.policy, config, teacher, settings,
-                     evaluate_fn=lambda p: clone_coverage(p, config, monitor_seeds),
+                     evaluate_fn=lambda p: clone_coverage(p, config, monitor_seeds,
+                                                          n_uavs=sizes),
                      log=logged, parts=parts)
     wall = time.perf_counter() - t0
     target = getattr(model, "policy_target", None)
@@ -180,6 +197,7 @@ def imitate(student: str, config: ScenarioConfig, run_dir: str | Path, teacher: 
     atomic_write_yaml(run / "warm_start.yml", {
         "teacher": teacher, "settings": settings_dict,
         "eval_seeds": [int(s) for s in monitor_seeds],
+        "eval_n_uavs": list(sizes) or [config.n_uavs],
         "rounds": [{k: (float(v) if isinstance(v, (float, np.floating)) else v)
                     for k, v in row.items()} for row in history],
         "dagger_wall_s": round(wall, 1), "log": lines})

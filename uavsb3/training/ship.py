@@ -89,8 +89,10 @@ def _read_run(run: Path) -> tuple[dict[str, Any], dict[str, Any], str | None]:
     warm = None
     if ws:
         rounds = ws.get("rounds") or []
+        sizes = (ws.get("settings") or {}).get("n_uavs") or []
+        at = f" at U = {', '.join(map(str, sizes))}" if sizes else ""
         warm = (f"dagger from {ws['teacher']} ({len(rounds)} rounds, "
-                f"{sum(r.get('chunks', 0) for r in rounds[-1:])} trajectory chunks)")
+                f"{sum(r.get('chunks', 0) for r in rounds[-1:])} trajectory chunks{at})")
     return record, summary, warm
 
 
@@ -128,7 +130,9 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
     def card(**extra: Any) -> dict[str, Any]:
         return card_for(model, config, preset=record.get("preset"), command=command,
                         deterministic=deterministic, wall_time_s=round(wall, 1),
-                        warm_start=warm, algo=record["algo"], **extra)
+                        warm_start=warm, algo=record["algo"],
+                        train_n_uavs=(record.get("dagger") or {}).get("n_uavs") or None,
+                        **extra)
 
     write_card(out / f"{name}.json", card())  # loadable before it is measured
     policy = load_policy(zip_path, config)
@@ -155,6 +159,9 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
 #: The student each algorithm's policy is for the imitation recipe.
 IMITATION_STUDENTS: dict[str, str] = {"a2c_lstm": "dual", "maskable_ppo": "mlp",
                                       "maskable_recurrent_ppo": "lstm"}
+#: The file-name family of an imitation job's policy where it is not the algorithm's name
+#: (the dual clone is the paper's policy, ``a2c_lstm-…``; the MLP student is its own family).
+IMITATION_NAMES: dict[str, str] = {"maskable_ppo": "mlp_dagger"}
 #: Algorithms a job may name: the RL recipe's and the imitation recipe's.
 SHIPPABLE: tuple[str, ...] = tuple(dict.fromkeys([*TRAINABLE, *IMITATION_STUDENTS]))
 
@@ -214,7 +221,17 @@ class ShipJob:
 
     @property
     def policy_name(self) -> str:
-        return self.name or f"{self.algo}-{self.preset}-U{self.n_uavs}-k{self.charge_kj:g}"
+        """``<algo>-<preset>-U<n>-k<k>``; an imitation job is named by its student
+        where :data:`IMITATION_NAMES` says (``mlp_dagger-…``) and, trained on fields of
+        several U (``sets["n_uavs"]``), by their range (``U4-40``)."""
+        if self.name:
+            return self.name
+        family = self.algo
+        if self.recipe == "imitate":
+            family = IMITATION_NAMES.get(self.algo, self.algo)
+        sizes = [int(u) for u in self.sets.get("n_uavs") or []]
+        span = f"U{min(sizes)}-{max(sizes)}" if sizes else f"U{self.n_uavs}"
+        return f"{family}-{self.preset}-{span}-k{self.charge_kj:g}"
 
     def config(self) -> ScenarioConfig:
         """The training scenario (before the recipe's own scenario fields)."""
@@ -277,10 +294,13 @@ def _imitate_recipe(job: ShipJob, run_dir: Path) -> Path:
             "--rounds", str(settings["rounds"]), "--n-envs", str(settings["n_envs"]),
             "--epochs-first", str(settings["epochs_first"]), "--epochs", str(settings["epochs"]),
             "--epoch-samples", str(settings["epoch_samples"]), "--seed", str(settings["seed"])]
+    if settings.get("n_uavs"):
+        argv += ["--train-n-uavs", *map(str, settings["n_uavs"])]
     config = job.config()
     return imitate(student, config, run_dir, teacher=teacher,
                    settings=DaggerSettings(**settings), preset=job.preset, seed=int(job.seed),
-                   argv=argv + ["--out", str(run_dir)], log=lambda line: None)
+                   argv=argv + ["--out", str(run_dir)],
+                   log=lambda line: print(f"[{job.policy_name}] {line}", flush=True))
 
 
 #: Recipes by name: ``"rl"`` = :func:`uavsb3.training.run.train` with the recipe hyperparameters,

@@ -43,7 +43,7 @@ from uavsb3.schedulers import make_scheduler
 from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
 
 __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_parameters",
-           "dagger", "refresh_states", "train_bc", "TEACHERS"]
+           "dagger", "refresh_states", "round_parts", "train_bc", "TEACHERS"]
 
 TEACHERS = ("greedy", "epg")
 
@@ -80,6 +80,11 @@ class DaggerSettings:
         round; this keeps a round's training cost fixed (e.g. one round's worth of samples).
     :param seed: seeds the training fields (``seed * 100_000 + 1_000 * round + e`` -- keep
         evaluation seeds out of that range), the sampling and torch.
+    :param n_uavs: swarm sizes U of the training fields: every round collects ``n_envs``
+        fields of each size and pools them (the per-UAV observation does not depend on U, so
+        one student learns the crowded and the sparse regimes of Fig. 2/3's x axis); empty:
+        the config's U only. Field ``e`` of the ``i``-th size is ``seed * 100_000 + 1_000 *
+        round + i * n_envs + e``, the same fields as before for one size.
     """
 
     rounds: int = 4
@@ -99,8 +104,14 @@ class DaggerSettings:
     batch_samples: int = 1024
     epoch_samples: int = 0
     seed: int = 1
+    n_uavs: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
+        sizes = self.n_uavs
+        if isinstance(sizes, int | str) or not all(
+                isinstance(u, int) and not isinstance(u, bool) and u >= 1 for u in sizes):
+            raise ValueError(f"n_uavs: expected a sequence of integers >= 1, got {sizes!r}")
+        object.__setattr__(self, "n_uavs", tuple(int(u) for u in sizes))
         for name in ("n_envs", "chunk", "batch_chunks", "epochs_first", "epochs", "seed",
                      "batch_samples"):
             v = getattr(self, name)
@@ -122,6 +133,9 @@ class DaggerSettings:
                              f"got {self.class_weight_power!r}")
         if not 0 < self.beta_decay < 1:
             raise ValueError(f"beta_decay: expected a number in (0, 1), got {self.beta_decay!r}")
+        if self.n_envs * max(1, len(self.n_uavs)) > 1_000:
+            raise ValueError(f"n_envs: at most 1000 fields a round (n_envs x len(n_uavs)), got "
+                             f"{self.n_envs} x {max(1, len(self.n_uavs))}")
 
 
 @dataclass
@@ -377,6 +391,20 @@ def _train_bc_feedforward(policy: Any, data: TeacherData, epochs: int,
     return stats
 
 
+def round_parts(policy: RecurrentActorCriticPolicy, teacher: str, config: ScenarioConfig,
+                settings: DaggerSettings, k: int, beta: float) -> list[TeacherData]:
+    """Round ``k``'s labelled data: ``settings.n_envs`` fields of each training swarm size
+    (``settings.n_uavs``, else the config's U), one :class:`TeacherData` per size."""
+    parts = []
+    for i, n_uavs in enumerate(settings.n_uavs or (config.n_uavs,)):
+        cfg = config if n_uavs == config.n_uavs else config.replace(n_uavs=n_uavs)
+        seeds = [settings.seed * 100_000 + 1_000 * k + i * settings.n_envs + e
+                 for e in range(settings.n_envs)]
+        parts.append(collect(policy, teacher, cfg, seeds, beta, settings.chunk,
+                             sample=settings.sample, rng_seed=settings.seed * 1_000 + k + 100 * i))
+    return parts
+
+
 def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: str = "epg",
            settings: DaggerSettings | None = None,
            evaluate_fn: Callable[[RecurrentActorCriticPolicy], float] | None = None,
@@ -401,14 +429,12 @@ def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: 
     best: tuple[float, int, dict | None] = (-np.inf, -1, None)
     for k in range(settings.rounds + 1):
         beta = 1.0 if k == 0 else (0.0 if k == settings.rounds else settings.beta_decay ** k)
-        seeds = [settings.seed * 100_000 + 1_000 * k + e for e in range(settings.n_envs)]
         t0 = time.time()
-        part = collect(policy, teacher, config, seeds, beta, settings.chunk,
-                       sample=settings.sample, rng_seed=settings.seed * 1_000 + k)
-        parts.append(part)
+        new = round_parts(policy, teacher, config, settings, k, beta)
+        parts.extend(new)
         t_collect = time.time() - t0
-        log(f"round {k}: beta {beta:.3f}, rollout coverage {np.mean(part.coverage):.4f} "
-            f"({t_collect:.1f} s)")
+        rollout = float(np.mean([c for part in new for c in part.coverage]))
+        log(f"round {k}: beta {beta:.3f}, rollout coverage {rollout:.4f} ({t_collect:.1f} s)")
         if settings.refresh_states:
             for old in parts:
                 refresh_states(policy, old)
@@ -416,7 +442,7 @@ def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: 
                          settings.epochs_first if k == 0 else settings.epochs, settings,
                          generator, log)
         row = {"round": k, "beta": beta, "chunks": sum(len(p) for p in parts),
-               "rollout_coverage": float(np.mean(part.coverage)), **stats,
+               "rollout_coverage": rollout, **stats,
                "collect_s": t_collect, "total_s": time.time() - t0}
         if evaluate_fn is not None:
             row["eval"] = float(evaluate_fn(policy))
