@@ -22,6 +22,7 @@ import argparse
 import math
 import multiprocessing
 import os
+import re
 import shlex
 import sys
 import time
@@ -245,9 +246,27 @@ def _job(kind: str, config: ScenarioConfig, *rest: Any) -> dict[str, Any]:
     return out
 
 
+#: A teacher as the demo names it (a card's ``warm_start`` says ``dagger from epg (...)``).
+TEACHERS = {"epg": "EPG"}
+
+
 def _budget(card: dict[str, Any]) -> str:
+    """What a shipped policy trained on, from its card, and its wall time: the UAV-steps of
+    RL, or for a clone without RL (``uav_steps`` 0) the DAgger run that made it."""
     wall = card.get("wall_time_s")
-    return f"{card['uav_steps']:,} UAV-steps" + (f", {wall:,.0f} s" if wall else "")
+    steps, warm = card.get("uav_steps") or 0, card.get("warm_start")
+    text = f"{steps:,} UAV-steps" if steps or not warm else _imitation(warm)
+    return text + (f", {wall:,.0f} s" if wall else "")
+
+
+def _imitation(warm_start: str) -> str:
+    """``dagger from epg (5 rounds, 43200 trajectory chunks)`` as ``trained by DAgger from
+    EPG: 5 rounds, 43,200 trajectory chunks``."""
+    match = re.fullmatch(r"dagger from (\S+) \((.*)\)", warm_start)
+    if match is None:
+        return f"trained by imitation ({warm_start})"
+    detail = re.sub(r"\d{4,}", lambda m: f"{int(m[0]):,}", match[2])
+    return f"trained by DAgger from {TEACHERS.get(match[1], match[1])}: {detail}"
 
 
 def _row(preset: str, method: str, kind: str, training: str, res: dict[str, Any]

@@ -58,4 +58,20 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     best = max((s for s, c in cards.items() if c["scenario"]["preset"] == "paper-uniform"),
                key=lambda s: cards[s]["coverage"]["mean"])
     assert last.startswith("A longer run") and f"`{best}`" in last
-    assert f"{cards[best]['uav_steps']:,} UAV-steps" in last
+    card = cards[best]
+    if card["uav_steps"]:
+        assert f"{card['uav_steps']:,} UAV-steps" in last
+    else:  # a clone without RL says what it was trained on, never "0 UAV-steps"
+        assert card["warm_start"].startswith("dagger from ") and "trained by DAgger from" in last
+        assert "0 UAV-steps" not in last
+
+
+def test_budget_of_an_rl_card_and_of_a_clone():
+    demo = _demo()
+    assert demo._budget({"uav_steps": 1904640, "wall_time_s": 2144.0,
+                         "warm_start": "dagger from greedy (5 rounds, 57600 trajectory chunks)"}
+                        ) == "1,904,640 UAV-steps, 2,144 s"
+    clone = {"uav_steps": 0, "wall_time_s": 665.6,
+             "warm_start": "dagger from epg (5 rounds, 43200 trajectory chunks)"}
+    assert demo._budget(clone) == ("trained by DAgger from EPG: 5 rounds, 43,200 trajectory "
+                                   "chunks, 666 s")
