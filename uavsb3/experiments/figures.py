@@ -9,10 +9,24 @@ cache file so that a crashed sweep resumes where it stopped. :func:`summarise`,
 :func:`plot_figure` and :func:`figures_markdown` turn the records into ``results/fig2.csv``,
 ``results/fig2.png`` and ``results/figures.md`` (``scripts/reproduce.py``).
 
-Learned methods (``a2c_lstm``, ``drqn``) use the *shipped* policy in ``policies/`` for the
-figure's preset and k (trained at U = 12, see :func:`find_policy`) at every U: the policy is
-shared by all UAVs and its observation does not depend on U. Without one the cell is
-recorded as skipped, with the reason; no number is made up.
+Learned methods are *families* (:data:`FAMILIES`): ``mlp_dagger`` (the MLP student cloned
+from EPG by DAgger, cards with ``"algo": "maskable_ppo"``), ``a2c_lstm`` and ``drqn``. A family
+is a card ``algo`` plus a file-name prefix; its policy for a cell is a *shipped* one, found by
+:func:`~uavsb3.schedulers.card.find_policy` under this rule:
+
+1. only the cards at the top of ``policies/`` count (``policies/compared/``, where a policy
+   goes once compared away, is never globbed);
+2. the card's ``algo`` is the family's, its file name is ``<prefix>-<preset>…``
+   (``a2c_lstm-scratch-paper-uniform-…`` is therefore not the ``a2c_lstm`` row's policy),
+   its ``scenario.preset`` and ``scenario.charge_kj`` are the figure's preset and the cell's
+   k, and the policy fits the scenario;
+3. of several such cards, a mixed-U card (``"train_n_uavs": [4, 8, …, 40]``) whose range
+   (smallest to largest) covers the cell's U comes first, then one trained at U = 12 only,
+   then any other; ties by file name.
+
+The policy is shared by all UAVs and its observation does not depend on U, so one policy
+serves every U. Every cell's record names the file it used (``source``); without a fitting
+policy the cell is recorded as skipped, with the reason; no number is made up.
 """
 
 from __future__ import annotations
@@ -34,10 +48,10 @@ from uavsb3.core.io import atomic_savefig, atomic_write_text, file_sha256
 from uavsb3.evaluation import evaluate, mean_ci
 from uavsb3.evaluation.bound import coverage_upper_bound
 from uavsb3.schedulers import make_scheduler
-from uavsb3.schedulers.card import find_policy, load_shipped
+from uavsb3.schedulers.card import find_policy, load_shipped, policy_name_fits
 
-__all__ = ["Cell", "METHODS", "FIGURES", "RATES", "UAVS", "make_cells", "run_cell",
-           "run_cells",
+__all__ = ["Cell", "Family", "FAMILIES", "METHODS", "FIGURES", "RATES", "UAVS", "make_cells",
+           "run_cell", "run_cells",
            "summarise", "write_csv", "plot_figure", "figures_markdown"]
 
 #: Figure number -> scenario preset.
@@ -46,12 +60,48 @@ FIGURES: dict[int, str] = {2: "paper-uniform", 3: "paper-clustered"}
 RATES: tuple[float, ...] = (0.5, 1.0, 2.0)
 #: Swarm sizes U of the x axis.
 UAVS: tuple[int, ...] = tuple(range(4, 41, 4))
+
+
+@dataclass(frozen=True)
+class Family:
+    """A learned method of the figures and which shipped cards are its policies.
+
+    :ivar method: the method name (a key of :data:`METHODS`).
+    :ivar label: its name in tables and plots.
+    :ivar algo: the ``algo`` of its cards.
+    :ivar prefix: the start of its policies' file names (``<prefix>-<preset>-U…-k<k>``).
+    """
+
+    method: str
+    label: str
+    algo: str
+    prefix: str
+
+    def find(self, config: ScenarioConfig, policies_dir: str | Path, preset: str
+             ) -> Path | None:
+        """The family's shipped policy for one cell (the module docstring's rule)."""
+        return find_policy(self.algo, config, policies_dir, preset=preset, prefix=self.prefix)
+
+    def owns(self, name: str, card: dict[str, Any]) -> bool:
+        """Whether the policy ``name`` (file stem) with this card is one of the family's."""
+        scenario = card.get("scenario") if isinstance(card.get("scenario"), dict) else {}
+        return (str(card.get("algo")) == self.algo
+                and policy_name_fits(name, self.prefix, scenario.get("preset")))
+
+
+#: Learned method -> its family (the order of the table columns).
+FAMILIES: dict[str, Family] = {f.method: f for f in (
+    Family("mlp_dagger", "MLP student (DAgger)", "maskable_ppo", "mlp_dagger"),
+    Family("a2c_lstm", "A2CLSTM", "a2c_lstm", "a2c_lstm"),
+    Family("drqn", "DRQN", "drqn", "drqn"),
+)}
+LEARNED = tuple(FAMILIES)
 #: Method name -> label in tables and plots.
 METHODS: dict[str, str] = {
-    "a2c_lstm": "A2CLSTM", "drqn": "DRQN", "epg": "EPG", "epg-simultaneous": "EPG (simult.)",
-    "greedy": "greedy", "serve": "always-SERVE", "bound": "upper bound",
+    **{m: f.label for m, f in FAMILIES.items()}, "epg": "EPG",
+    "epg-simultaneous": "EPG (simult.)", "greedy": "greedy", "serve": "always-SERVE",
+    "bound": "upper bound",
 }
-LEARNED = ("a2c_lstm", "drqn")
 #: Bump when a cell's record format or evaluation changes: old cache files are then rerun.
 CACHE_VERSION = 1
 
@@ -110,7 +160,7 @@ class Cell:
         """The shipped policy of a learned method (None: none, or not a learned method)."""
         if self.method not in LEARNED:
             return None
-        return find_policy(self.method, self.config(), self.policies_dir, preset=self.preset)
+        return FAMILIES[self.method].find(self.config(), self.policies_dir, self.preset)
 
     def fingerprint(self) -> dict[str, Any]:
         """What a cached record must match to be reused (the cell, plus the policy file)."""
@@ -164,10 +214,11 @@ def run_cell(cell: Cell) -> dict[str, Any]:
         if cell.method in LEARNED:
             path = cell.policy()
             if path is None:
+                fam = FAMILIES[cell.method]
                 rec.update(status="skipped", note=(
-                    f"no shipped policy: no {METHODS[cell.method]} card in "
-                    f"{cell.policies_dir}/ for {cell.preset}, k = {cell.charge_kj:g} that "
-                    f"fits the scenario"))
+                    f"no shipped policy: no {fam.label} card (algo {fam.algo}, "
+                    f"{fam.prefix}-{cell.preset}-…) in {cell.policies_dir}/ for "
+                    f"{cell.preset}, k = {cell.charge_kj:g} that fits the scenario"))
                 rec["seconds"] = time.perf_counter() - start
                 return rec
             scheduler = load_shipped(path, cfg)  # declares its card's observation options
@@ -299,10 +350,38 @@ SUMMARY_METRICS = ("coverage_ratio", "residual_energy_ratio", "share_serve", "sh
                    "no_energy_count")
 
 
+def _bounds_by_seed(records: Sequence[dict[str, Any]]
+                    ) -> dict[tuple[int, float, int], dict[int, float]]:
+    """(figure, k, U) -> {seed: certified bound of that seed's field} from the bound cells."""
+    out: dict[tuple[int, float, int], dict[int, float]] = {}
+    for rec in records:
+        if rec["method"] == "bound" and rec["status"] == "ok":
+            key = (int(rec["figure"]), float(rec["charge_kj"]), int(rec["n_uavs"]))
+            out[key] = {int(e["seed"]): float(e["coverage_ratio"]) for e in rec["episodes"]}
+    return out
+
+
+def _of_bound(rec: dict[str, Any], bounds: dict[tuple[int, float, int], dict[int, float]]
+              ) -> tuple[float, float, float]:
+    """Mean and 95 % interval over the seeds of coverage / the bound of the same field (NaN
+    without a bound cell for every seed, and for the bound itself)."""
+    nan = (float("nan"),) * 3
+    per_seed = bounds.get((int(rec["figure"]), float(rec["charge_kj"]), int(rec["n_uavs"])))
+    eps = rec.get("episodes") or []
+    if rec["method"] == "bound" or not per_seed or not eps:
+        return nan
+    if any(per_seed.get(int(e["seed"]), 0.0) <= 0 for e in eps):
+        return nan
+    return mean_ci(e["coverage_ratio"] / per_seed[int(e["seed"])] for e in eps)
+
+
 def summarise(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
     """One row per record: mean and 95 % t-interval of coverage and residual energy over the
-    seeds, means of the shares and failure counts, the status and the source."""
-
+    seeds, of coverage / the certified bound of the same seed's field (``coverage_of_bound``,
+    when the records hold the bound's cell), means of the shares and failure counts, the
+    status and the source."""
+    records = list(records)
+    bounds = _bounds_by_seed(records)
     rows = []
     for rec in records:
         row: dict[str, Any] = {k: rec[k] for k in ("figure", "preset", "method", "charge_kj",
@@ -322,6 +401,8 @@ def summarise(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
                 row[f"{m}_mean"], row[f"{m}_ci_low"], row[f"{m}_ci_high"] = mean, lo, hi
             else:
                 row[m] = float(np.mean(vals)) if vals else float("nan")
+        (row["coverage_of_bound_mean"], row["coverage_of_bound_ci_low"],
+         row["coverage_of_bound_ci_high"]) = _of_bound(rec, bounds)
         row["seconds"] = float(rec.get("seconds", float("nan")))
         row["source"] = rec.get("source", "")
         row["note"] = rec.get("note", "")
@@ -364,6 +445,7 @@ def episode_rows(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
 
 # ---------------------------------------------------------------------------------- plots
 _STYLE = {
+    "mlp_dagger": dict(color="tab:orange", marker="P"),
     "a2c_lstm": dict(color="tab:red", marker="o"),
     "drqn": dict(color="tab:blue", marker="s"),
     "epg": dict(color="tab:green", marker="^"),
@@ -466,11 +548,10 @@ def _cmp(a: dict[str, Any] | None, b: dict[str, Any] | None, metric: str = "cove
     None when either is missing."""
     if a is None or b is None or a["status"] != "ok" or b["status"] != "ok":
         return None
-    am, bm = a[f"{metric}_mean"], b[f"{metric}_mean"]
+    am, alo, ahi = _stat(a, metric)
+    bm, blo, bhi = _stat(b, metric)
     if math.isnan(am) or math.isnan(bm):
         return None
-    alo, ahi = a[f"{metric}_ci_low"], a[f"{metric}_ci_high"]
-    blo, bhi = b[f"{metric}_ci_low"], b[f"{metric}_ci_high"]
     if any(math.isnan(v) for v in (alo, ahi, blo, bhi)):
         return ">" if am > bm else "<" if am < bm else "≈"
     if alo > bhi:
@@ -480,12 +561,20 @@ def _cmp(a: dict[str, Any] | None, b: dict[str, Any] | None, metric: str = "cove
     return "≈"
 
 
+def _stat(r: dict[str, Any], metric: str) -> tuple[float, float, float]:
+    """A row's mean and 95 % interval of ``metric`` (NaN where the row lacks it: a CSV
+    written before the column existed)."""
+    nan = float("nan")
+    return tuple(float(r.get(f"{metric}_{part}", nan)) for part in ("mean", "ci_low",
+                                                                   "ci_high"))
+
+
 def _cell_text(r: dict[str, Any] | None, metric: str = "coverage_ratio") -> str:
     if r is None:
         return "—"
     if r["status"] != "ok":
         return "no shipped policy"
-    m, lo, hi = r[f"{metric}_mean"], r[f"{metric}_ci_low"], r[f"{metric}_ci_high"]
+    m, lo, hi = _stat(r, metric)
     if math.isnan(m):
         return "—"
     return f"{m:.3f}" if math.isnan(lo) else f"{m:.3f} ± {(hi - lo) / 2:.3f}"
@@ -498,21 +587,18 @@ def _gap(bound: dict[str, Any] | None, r: dict[str, Any] | None) -> str:
 
 
 def _claims(figure: int, k: float, u: int) -> list[tuple[str, str, str, str]]:
-    """The paper's claims (§VI, §VII) that apply to one cell: (id, text, a, relation b)."""
+    """The paper's claims (§VI, §VII) that apply to one cell, besides (a) and (b) (claims
+    7.1 and 2.2, in :func:`_claims_ab`): (id, text, a, relation b)."""
     out = []
     if figure == 2:
         if k <= 0.5:
             out += [("2.1", "k = 0.5: EPG outperforms A2C", "epg", "a2c_lstm"),
                     ("2.1", "k = 0.5: EPG outperforms DRQN", "epg", "drqn")]
-        elif u >= 12:
-            out += [("2.2", "k ≥ 1, U ≥ 12: EPG's superiority disappears (A2C ≥ EPG)",
-                     "a2c_lstm", "epg")]
-        else:
+        elif u < 12:
             out += [("2.2'", "k ≥ 1, U < 12: EPG still ahead of A2C (implied)", "epg",
                      "a2c_lstm")]
     else:
         out += [("3.1", "clustered demand: A2C outperforms EPG (§VII)", "a2c_lstm", "epg")]
-    out += [("7.1", "A2C outperforms DRQN in coverage (§VII)", "a2c_lstm", "drqn")]
     return out
 
 
@@ -527,106 +613,286 @@ def _verdict(claim_a: str, claim_b: str, rel: str | None, weak: bool) -> str:
 
 def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str,
                      wall_s: dict[int, float] | None = None) -> str:
-    """``results/figures.md``: per figure and k, the coverage table, who wins each cell, the
-    gap to the bound, and the paper's claims checked cell by cell."""
+    """``results/figures.md``: per figure and k, the coverage table, who wins each cell and
+    the gap to the bound; the paper's claims (a) and (b) cell by cell for every learned
+    family (:func:`_claims_ab`), its other claims cell by cell, and claim (c) across the two
+    figures (:func:`_claim_c`).
+
+    :param tables: figure -> its :func:`summarise` rows.
+    :param command: the command that wrote the file (named in its first lines).
+    :param wall_s: figure -> the sum of its cells' seconds.
+    """
     wall_s = wall_s or {}
     md = ["# Fig. 2 / Fig. 3 reproduction", "",
           f"Written by `{command}` (scripts/reproduce.py). Every coverage "
           "and energy number comes from `uavsb3.evaluate`, the bound from "
           "`uavsb3.coverage_upper_bound` (per seed's field, proven). Values are means over "
           "the seeds ± the half-width of the 95 % t-interval. A comparison `>`/`<` means the "
-          "two intervals do not overlap; `≈` that they do.", "",
+          "two intervals do not overlap; `≈` that they do; `–` that a cell is missing.", "",
+          "Learned families: " + ", ".join(
+              f"{f.label} (cards with algo `{f.algo}`, files `{f.prefix}-<preset>-…`)"
+              for f in FAMILIES.values()) + "; each cell uses the shipped policy named in "
+          "the list under its figure (uavsb3.experiments.figures: the rule for which card).",
+          "",
           "The paper's §VI gives its results as plots only (no numbers), so its claims are "
           "checked as the qualitative statements it makes about them.", ""]
     for figure in sorted(tables):
-        rows = tables[figure]
-        if not rows:
-            continue
-        t = _table(rows)
-        r0 = rows[0]
-        seeds = r0["seeds"]
-        md += [f"## Fig. {figure}: {FIGURES[figure]}", "",
-               f"T = {r0['horizon']}, seeds {seeds}"
-               + (f"; sweep wall time {wall_s[figure]:.0f} s (sum of the cells' own times)"
-                  if figure in wall_s else "") + "."]
-        sources = sorted({(r["method"], r["charge_kj"], r["source"]) for r in rows
-                          if r["method"] in LEARNED and r["status"] == "ok"})
-        missing = sorted({(r["method"], r["charge_kj"]) for r in rows
-                          if r["method"] in LEARNED and r["status"] != "ok"})
-        for m, k, src in sources:
-            md.append(f"- {METHODS[m]}, k = {k:g}: `{src}`")
-        for m, k in missing:
-            md.append(f"- {METHODS[m]}, k = {k:g}: **no shipped policy** (rows skipped)")
-        md.append("")
-        methods = [m for m in METHODS if any(r["method"] == m for r in rows)]
-        rates = sorted({float(r["charge_kj"]) for r in rows})
-        uavs = sorted({int(r["n_uavs"]) for r in rows})
-        checks: list[str] = []
-        for k in rates:
-            md += [f"### k = {k:g} kJ/slot: coverage ratio", "",
-                   "| U | " + " | ".join(METHODS[m] for m in methods)
-                   + " | best of A2C/DRQN/EPG | A2C vs EPG | A2C vs DRQN | bound − A2C "
-                   "| bound − best |",
-                   "|---" * (len(methods) + 6) + "|"]
-            for u in uavs:
-                cells = [t.get((m, k, u)) for m in methods]
-                learned = [(t.get((m, k, u)), m) for m in ("a2c_lstm", "drqn", "epg")]
-                learned = [(r, m) for r, m in learned if r is not None and r["status"] == "ok"]
-                best = max(learned, key=lambda p: p[0]["coverage_ratio_mean"], default=None)
-                a2c = t.get(("a2c_lstm", k, u))
-                rel = _cmp(a2c, t.get(("epg", k, u)))
-                rel_d = _cmp(a2c, t.get(("drqn", k, u)))
-                bound = t.get(("bound", k, u))
-                gap = _gap(bound, best[0] if best else None)
-                gap_a = _gap(bound, a2c)
-                md.append(f"| {u} | " + " | ".join(_cell_text(c) for c in cells)
-                          + f" | {METHODS[best[1]] if best else '—'} | "
-                          + ("A2C " + rel + " EPG" if rel else "—") + " | "
-                          + ("A2C " + rel_d + " DRQN" if rel_d else "—")
-                          + f" | {gap_a} | {gap} |")
-                for cid, text, a, b in _claims(figure, k, u):
-                    rel_ab = _cmp(t.get((a, k, u)), t.get((b, k, u)))
-                    weak = cid == "2.2"
-                    checks.append(f"| {cid} | {k:g} | {u} | {text} | "
-                                  f"{METHODS[a]} {rel_ab or '?'} {METHODS[b]} | "
-                                  f"{_verdict(a, b, rel_ab, weak)} |")
-            md.append("")
-        md += ["### Residual energy ratio", "",
-               "| k | U | " + " | ".join(METHODS[m] for m in methods if m != "bound") + " |",
-               "|---|---" + "|---" * len([m for m in methods if m != "bound"]) + "|"]
-        for k in rates:
-            for u in uavs:
-                md.append(f"| {k:g} | {u} | " + " | ".join(
-                    _cell_text(t.get((m, k, u)), "residual_energy_ratio")
-                    for m in methods if m != "bound") + " |")
-        md.append("")
-        energy = _energy_claims(figure, t, rates, uavs)
-        md += ["### The paper's claims: summary", "",
-               "| claim | statement | holds | does not hold | not shown (CIs overlap) "
-               "| cannot check |", "|---|---|---|---|---|---|",
-               *_claim_summary([*checks, *energy]), "",
-               "### The paper's claims, cell by cell", "",
-               "| claim | k | U | statement | ours | verdict |", "|---|---|---|---|---|---|",
-               *checks, *energy, ""]
-    if 2 in tables and 3 in tables:
-        t2, t3 = _table(tables[2]), _table(tables[3])
-        md += ["## Fig. 3 against Fig. 2 (claim 3.2: EPG's coverage drops with clustered "
-               "demand, A2C's and DRQN's do not)", "",
-               "| k | U | EPG fig2 → fig3 | EPG drops | A2C fig2 → fig3 | A2C does not drop "
-               "| DRQN fig2 → fig3 | DRQN does not drop |",
-               "|---|---|---|---|---|---|---|---|"]
-        keys = sorted({(k, u) for (_, k, u) in t3} & {(k, u) for (_, k, u) in t2})
-        for k, u in keys:
-            parts = []
-            for m in ("epg", "a2c_lstm", "drqn"):
-                a, b = t2.get((m, k, u)), t3.get((m, k, u))
-                rel = _cmp(b, a)
-                # EPG: fig3 clearly below fig2; the learners: fig3 not clearly below.
-                verdict = _want(rel, "<") if m == "epg" else _verdict(m, m, rel, True)
-                parts.append(f"{_cell_text(a)} → {_cell_text(b)} | {verdict}")
-            md.append(f"| {k:g} | {u} | " + " | ".join(parts) + " |")
-        md.append("")
+        if tables[figure]:
+            md += _figure_section(figure, tables[figure], wall_s.get(figure))
+    if tables.get(2) and tables.get(3):
+        md += _claim_c(_table(tables[2]), _table(tables[3]))
     return "\n".join(md) + "\n"
+
+
+def _axes(rows: Sequence[dict[str, Any]]) -> tuple[list[str], list[float], list[int]]:
+    """The methods (in :data:`METHODS` order), k values and U values of a figure's rows."""
+    methods = [m for m in METHODS if any(r["method"] == m for r in rows)]
+    return (methods, sorted({float(r["charge_kj"]) for r in rows}),
+            sorted({int(r["n_uavs"]) for r in rows}))
+
+
+def _figure_section(figure: int, rows: Sequence[dict[str, Any]], wall: float | None
+                    ) -> list[str]:
+    """One figure's part of figures.md."""
+    t = _table(rows)
+    methods, rates, uavs = _axes(rows)
+    r0 = rows[0]
+    md = [f"## Fig. {figure}: {FIGURES[figure]}", "",
+          f"T = {r0['horizon']}, seeds {r0['seeds']}"
+          + (f"; sweep wall time {wall:.0f} s (sum of the cells' own times)"
+             if wall is not None else "") + ".", *_sources(rows), ""]
+    checks: list[str] = []
+    for k in rates:
+        md += _coverage_table(t, methods, k, uavs)
+        for u in uavs:
+            for cid, text, a, b in _claims(figure, k, u):
+                rel_ab = _cmp(t.get((a, k, u)), t.get((b, k, u)))
+                checks.append(f"| {cid} | {k:g} | {u} | {text} | "
+                              f"{METHODS[a]} {rel_ab or '?'} {METHODS[b]} | "
+                              f"{_verdict(a, b, rel_ab, False)} |")
+    md += _energy_table(t, methods, rates, uavs)
+    md += _claims_ab(t, rates, uavs)
+    energy = _energy_claims(figure, t, rates, uavs)
+    md += ["### The paper's other claims: summary", "",
+           "| claim | statement | holds | does not hold | not shown (CIs overlap) "
+           "| cannot check |", "|---|---|---|---|---|---|",
+           *_claim_summary([*checks, *energy]), "",
+           "### The paper's other claims, cell by cell", "",
+           "| claim | k | U | statement | ours | verdict |", "|---|---|---|---|---|---|",
+           *checks, *energy, ""]
+    return md
+
+
+def _sources(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """Which policy file each learned (family, k) used, at which U; which were skipped."""
+    used: dict[tuple[str, float, str], list[int]] = {}
+    missing: dict[tuple[str, float], str] = {}
+    for r in rows:
+        if r["method"] not in LEARNED:
+            continue
+        if r["status"] == "ok":
+            used.setdefault((r["method"], float(r["charge_kj"]), r["source"]), []).append(
+                int(r["n_uavs"]))
+        else:
+            missing.setdefault((r["method"], float(r["charge_kj"])), r.get("note") or "")
+    order = {m: i for i, m in enumerate(METHODS)}
+    out = [f"- {METHODS[m]}, k = {k:g}: `{src}` (U = {', '.join(map(str, sorted(us)))})"
+           for (m, k, src), us in sorted(used.items(), key=lambda p: (order[p[0][0]], p[0][1:]))]
+    out += [f"- {METHODS[m]}, k = {k:g}: **no shipped policy** (rows skipped)"
+            for m, k in sorted(missing, key=lambda p: (order[p[0]], p[1]))]
+    return out
+
+
+def _coverage_table(t: dict, methods: Sequence[str], k: float, uavs: Sequence[int]
+                    ) -> list[str]:
+    """Coverage of every method at one k, the best of the learned families and EPG, and the
+    bound's lead over it."""
+    md = [f"### k = {k:g} kJ/slot: coverage ratio", "",
+          "| U | " + " | ".join(METHODS[m] for m in methods)
+          + " | best of the learned and EPG | bound − best |",
+          "|---" * (len(methods) + 3) + "|"]
+    for u in uavs:
+        rivals = [(t.get((m, k, u)), m) for m in (*LEARNED, "epg")]
+        rivals = [(r, m) for r, m in rivals if r is not None and r["status"] == "ok"]
+        best = max(rivals, key=lambda p: p[0]["coverage_ratio_mean"], default=None)
+        gap = _gap(t.get(("bound", k, u)), best[0] if best else None)
+        md.append(f"| {u} | " + " | ".join(_cell_text(t.get((m, k, u))) for m in methods)
+                  + f" | {METHODS[best[1]] if best else '—'} | {gap} |")
+    return [*md, ""]
+
+
+def _energy_table(t: dict, methods: Sequence[str], rates: Sequence[float],
+                  uavs: Sequence[int]) -> list[str]:
+    """Residual energy of every method but the bound, per (k, U)."""
+    shown = [m for m in methods if m != "bound"]
+    md = ["### Residual energy ratio", "",
+          "| k | U | " + " | ".join(METHODS[m] for m in shown) + " |",
+          "|---|---" + "|---" * len(shown) + "|"]
+    md += [f"| {k:g} | {u} | " + " | ".join(
+        _cell_text(t.get((m, k, u)), "residual_energy_ratio") for m in shown) + " |"
+        for k in rates for u in uavs]
+    return [*md, ""]
+
+
+# ---------------------------------------------------------------------- claims (a)-(c)
+#: The paper's claims checked cell by cell for every learned family.
+CLAIM_A = "A2C-LSTM beats DRQN everywhere"
+CLAIM_B = "A2C-LSTM matches or beats EPG from U = 12 when k ≥ 1"
+CLAIM_C = "EPG degrades under clustered demand while the learners do not"
+#: A family below this share of EPG's mean coverage is listed.
+EPG_SHARE = 0.95
+SKIP = "–"
+
+
+def _symbol(a: dict[str, Any] | None, b: dict[str, Any] | None,
+            metric: str = "coverage_ratio") -> str:
+    """:func:`_cmp`'s ``>`` / ``<`` / ``≈``, or ``–`` when either cell is missing."""
+    return _cmp(a, b, metric) or SKIP
+
+
+def _in_b(k: float, u: int) -> bool:
+    """Whether claim (b) speaks of the cell (k ≥ 1, U ≥ 12)."""
+    return k >= 1 and u >= 12
+
+
+def _count(symbols: Sequence[str], good: str) -> str:
+    """'holds in n of m cells' (m: the cells not skipped; a symbol in ``good`` holds), with
+    the other symbols' counts and the skipped cells."""
+    ran = [s for s in symbols if s != SKIP]
+    n = sum(s in good for s in ran)
+    rest = [f"`{s}` in {ran.count(s)}" for s in (">", "≈", "<") if s not in good and s in ran]
+    skipped = len(symbols) - len(ran)
+    extra = ", ".join([*rest, *([f"{skipped} skipped"] if skipped else [])])
+    return f"holds in {n} of {len(ran)} cells" + (f" ({extra})" if extra else "")
+
+
+def _ratio(a: dict[str, Any] | None, b: dict[str, Any] | None) -> float | None:
+    """a's mean coverage over b's (None when either is missing or b's is 0)."""
+    if a is None or b is None or a["status"] != "ok" or b["status"] != "ok":
+        return None
+    am, bm = a["coverage_ratio_mean"], b["coverage_ratio_mean"]
+    if math.isnan(am) or math.isnan(bm) or bm <= 0:
+        return None
+    return am / bm
+
+
+def _why_missing(t: dict, methods: Sequence[str], rates: Sequence[float],
+                 uavs: Sequence[int]) -> list[str]:
+    """Why a ``–``: per method and k, the skipped cells' note, or "not run"."""
+    out = []
+    for m in methods:
+        for k in rates:
+            rows = [t.get((m, k, u)) for u in uavs]
+            if all(r is not None and r["status"] == "ok" for r in rows):
+                continue
+            notes = {r.get("note") or "skipped" for r in rows if r is not None
+                     and r["status"] != "ok"}
+            why = "; ".join(sorted(notes)) if notes else "not run (not among the methods)"
+            if notes and any(r is None for r in rows):
+                why += "; some U not run"
+            out.append(f"- {METHODS[m]}, k = {k:g}: {why}")
+    return out
+
+
+def _claims_ab(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str]:
+    """Claims (a) and (b) and every learned family against EPG: one row per (k, U), a
+    symbol per comparison, the family's coverage over EPG's, count lines, the cells below
+    :data:`EPG_SHARE` × EPG and why a cell is skipped."""
+    fams = [m for m in LEARNED if any(key[0] == m for key in t)]
+    head = ["k", "U", "(a) A2CLSTM vs DRQN"]
+    for m in fams:
+        head += [f"{METHODS[m]} vs EPG", f"{METHODS[m]} / EPG"]
+    md = ["### The paper's claims (a) and (b), cell by cell for every learned family", "",
+          f"(a) \"{CLAIM_A}\" (§VII): A2CLSTM against DRQN in every cell. (b) \"{CLAIM_B}\" "
+          "(§VI): A2CLSTM against EPG in the cells with k ≥ 1 and U ≥ 12. Every learned "
+          "family is compared with EPG in every cell, with its mean coverage over EPG's "
+          "(`F / EPG`). `>` / `<`: the first method's 95 % interval lies above / below the "
+          "second's; `≈`: they overlap; `–`: a cell is missing (why: below).", "",
+          "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    absent = [METHODS[m] for m in LEARNED if m not in fams]
+    if absent:
+        md[2:2] = ["Not run: " + ", ".join(absent) + ".", ""]
+    sym_a: list[str] = []
+    sym: dict[str, list[tuple[float, int, str, float | None]]] = {m: [] for m in fams}
+    for k in rates:
+        for u in uavs:
+            epg = t.get(("epg", k, u))
+            a = _symbol(t.get(("a2c_lstm", k, u)), t.get(("drqn", k, u)))
+            sym_a.append(a)
+            cells = [a]
+            for m in fams:
+                s, q = _symbol(t.get((m, k, u)), epg), _ratio(t.get((m, k, u)), epg)
+                sym[m].append((k, u, s, q))
+                cells += [s, "–" if q is None else f"{q:.3f}"]
+            md.append(f"| {k:g} | {u} | " + " | ".join(cells) + " |")
+    b_cells = [s for k, u, s, _ in sym["a2c_lstm"] if _in_b(k, u)]
+    md += ["", f"- (a) \"{CLAIM_A}\": {_count(sym_a, '>')}.",
+           f"- (b) \"{CLAIM_B}\", in the cells with k ≥ 1 and U ≥ 12: "
+           f"{_count(b_cells, '>≈')}."]
+    for m in fams:
+        all_s = [s for _, _, s, _ in sym[m]]
+        in_b = [s for k, u, s, _ in sym[m] if _in_b(k, u)]
+        md.append(f"- {METHODS[m]} matches or beats EPG (`>` or `≈`): "
+                  f"{_count(all_s, '>≈')}; in (b)'s cells (k ≥ 1, U ≥ 12): "
+                  f"{_count(in_b, '>≈')}; beats EPG (`>`): {_count(all_s, '>')}.")
+    md += ["", f"Cells where a learned family's mean coverage is below {EPG_SHARE:g} × "
+           "EPG's:", ""]
+    for m in fams:
+        low = [f"k = {k:g}, U = {u} ({q:.3f})" for k, u, _, q in sym[m]
+               if q is not None and q < EPG_SHARE]
+        n = sum(q is not None for *_, q in sym[m])
+        md.append(f"- {METHODS[m]}: " + ("; ".join(low) if low else "none")
+                  + f" ({len(low)} of {n} cells)")
+    why = _why_missing(t, [*fams, "epg"], rates, uavs)
+    md += ["", "Skipped cells (`–`):" if why else "No cell skipped.", *why, ""]
+    return md
+
+
+def _claim_c(t2: dict, t3: dict) -> list[str]:
+    """Claim (c): each method's coverage / bound in Fig. 3 against Fig. 2 at the same
+    (k, U), with the counts on coverage / bound and on raw coverage."""
+    keys = sorted({(k, u) for (_, k, u) in t3} & {(k, u) for (_, k, u) in t2})
+    methods = ["epg", *(m for m in LEARNED if any((m, k, u) in t2 for k, u in keys))]
+    lower = [q is not None and q < 1 for q in (
+        _ratio(t3.get(("bound", k, u)), t2.get(("bound", k, u))) for k, u in keys)]
+    head = ["k", "U"]
+    for m in methods:
+        head += [f"{METHODS[m]} fig2 → fig3", f"{METHODS[m]} fig3 vs fig2"]
+    md = [f"## Claim (c): \"{CLAIM_C}\" (Fig. 3 against Fig. 2)", "",
+          "Compared on **coverage / bound**: per seed, the method's coverage over the "
+          "certified bound of the same field (mean ± half-width of the 95 % interval), not on "
+          "raw coverage, because the clustered fields' bound is the lower one in "
+          f"{sum(lower)} of the {len(keys)} (k, U) cells here, which lowers raw coverage for "
+          "any method. `fig3 vs fig2`: `<` Fig. 3's interval lies below Fig. 2's (degrades), "
+          "`>` above, `≈` they overlap, `–` a cell, its bound or its coverage / bound "
+          "column (a CSV from before the column) is missing. EPG degrades "
+          "where `<`; a learner does not where `>` or `≈`. The counts on raw coverage follow "
+          "the table.", "", "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    sym: dict[str, list[str]] = {m: [] for m in methods}
+    raw: dict[str, list[str]] = {m: [] for m in methods}
+    for k, u in keys:
+        cells = []
+        for m in methods:
+            a, b = t2.get((m, k, u)), t3.get((m, k, u))
+            sym[m].append(_symbol(b, a, "coverage_of_bound"))
+            raw[m].append(_symbol(b, a))
+            cells += [f"{_cell_text(a, 'coverage_of_bound')} → "
+                      f"{_cell_text(b, 'coverage_of_bound')}", sym[m][-1]]
+        md.append(f"| {k:g} | {u} | " + " | ".join(cells) + " |")
+    md.append("")
+    for m in methods:
+        good, what = ("<", "degrades (`<`)") if m == "epg" else (">≈", "does not degrade "
+                                                                  "(`>` or `≈`)")
+        md.append(f"- {METHODS[m]} {what}: on coverage / bound {_count(sym[m], good)}; on "
+                  f"raw coverage {_count(raw[m], good)}.")
+    for m in methods[1:]:
+        pairs = [(e, s) for e, s in zip(sym["epg"], sym[m], strict=True) if SKIP not in (e, s)]
+        n = sum(e == "<" and s in ">≈" for e, s in pairs)
+        skipped = len(keys) - len(pairs)
+        md.append(f"- (c) for {METHODS[m]} (EPG degrades and {METHODS[m]} does not, on "
+                  f"coverage / bound): holds in {n} of {len(pairs)} cells"
+                  + (f" ({skipped} skipped)" if skipped else "") + ".")
+    return [*md, ""]
 
 
 def _claim_summary(rows: Sequence[str]) -> list[str]:
