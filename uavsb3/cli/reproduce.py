@@ -1,14 +1,17 @@
 """Reproduce the paper's Fig. 2 (paper-uniform) or Fig. 3 (paper-clustered) in one command.
 
-Cells k ∈ {0.5, 1, 2} × U ∈ {4, 8, …, 40} for A2CLSTM and DRQN (the shipped policies of
-``policies/`` for the figure's preset and k, trained at U = 12; skipped with a note when
-absent), EPG, greedy, always-SERVE, EPG with simultaneous best responses and the certified
-bound. Writes ``<out>/fig2.csv`` (one row per cell), ``fig2_episodes.csv`` (one row per
-seed), ``fig2.png`` (panels (a)-(c) coverage per k, (d) residual energy, 95 % bands over
-seeds) and ``figures.md`` (our numbers against the paper's claims, cell by cell, for every
-figure whose CSV is in ``<out>``). Finished cells are cached in ``<out>/cache/fig2/``, so a
-rerun after a crash skips them. ``uavsb3-reproduce`` (installed by ``pip install -e .``), or
-``python scripts/reproduce.py`` from a checkout; run from the repository root:
+Cells k ∈ {0.5, 1, 2} × U ∈ {4, 8, …, 40} for the learned families (the MLP DAgger student,
+A2CLSTM, DRQN: a shipped policy of ``policies/`` for the figure's preset and k, chosen by the
+rule of :mod:`uavsb3.experiments.figures`, a mixed-U card covering the cell's U before one
+trained at U = 12; skipped with a note when absent), EPG, greedy, always-SERVE, EPG with
+simultaneous best responses and the certified bound. Writes ``<out>/fig2.csv`` (one row per
+cell, with the policy file in ``source``), ``fig2_episodes.csv`` (one row per seed),
+``fig2.png`` (panels (a)-(c) coverage per k, (d) residual energy, 95 % bands over seeds) and
+``figures.md`` (our numbers against the paper's claims, cell by cell for every learned
+family, for every figure whose CSV is in ``<out>``; claim (c) when both are). Finished
+cells are cached in ``<out>/cache/fig2/``, so a rerun after a crash skips them.
+``uavsb3-reproduce`` (installed by ``pip install -e .``), or ``python scripts/reproduce.py``
+from a checkout; run from the repository root:
 
     uavsb3-reproduce --figure 2                 # full sweep, 5 seeds
     uavsb3-reproduce --figure 3 --seeds 10 --backend ray
