@@ -162,16 +162,22 @@ def test_close_when_parked_uavs_charge_in_place():
     assert achieved >= 0.9 * bp.value
 
 
+#: 1 UAV, battery for 2 serves, a 1-slot station reachable in one flight: energy binds from
+#: 3 slots on (best 2/12 of the demand in 4 slots, 2/15 in 5; the bound says 0.25, 0.2).
+ONE_UAV = ScenarioConfig(grid=(1, 3), demand=np.array([[1, 0, 2]]), n_uavs=1, battery_kj=2.0,
+                         stations=((0, 1, 1),), n_stations=0, service_radius_m=0.0,
+                         obs_radius_m=25.0, initial_positions=[(0, 0)])
+
+
 @pytest.mark.parametrize("cfg, horizon", [
-    # 1 UAV, 5 slots, battery for 2 serves, a 1-slot station reachable in one flight.
-    (ScenarioConfig(grid=(1, 3), demand=np.array([[1, 0, 2]]), n_uavs=1, battery_kj=2.0,
-                    stations=((0, 1, 1),), n_stations=0, service_radius_m=0.0, obs_radius_m=25.0,
-                    initial_positions=[(0, 0)]), 5),
+    # 4 slots: 11^4 schedules, about a second (5 slots, 11^5, run under `make test-slow`).
+    (ONE_UAV, 4),
+    pytest.param(ONE_UAV, 5, marks=pytest.mark.slow),
     # 2 UAVs, 2 slots, one serve each, demand 2 needs both.
     (ScenarioConfig(grid=(2, 2), demand=np.array([[1, 2], [0, 1]]), n_uavs=2,
                     battery_kj=1.0, stations=((0, 0, 1),), n_stations=0, service_radius_m=25.0,
                     obs_radius_m=25.0, initial_positions=[(1, 1), (0, 0)]), 2),
-])
+], ids=["one-uav-T4", "one-uav-T5", "two-uavs-T2"])
 def test_bound_dominates_every_schedule_on_tiny_instances(cfg, horizon):
     cfg = cfg.replace(horizon=horizon)
     U, T = cfg.n_uavs, cfg.horizon
