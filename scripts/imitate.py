@@ -38,7 +38,9 @@ from uavsb3.training.warm_start import TEACHERS, DaggerSettings, TeacherData
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--student", choices=sorted(STUDENTS), required=True)
-    p.add_argument("--teacher", choices=TEACHERS, default="epg")
+    p.add_argument("--teacher", default="epg",
+                   help=f"one of {', '.join(TEACHERS)}, or a shipped policy's .zip to distil "
+                        "(its whole action distribution is the target)")
     p.add_argument("--preset", default="paper-uniform")
     p.add_argument("--n-uavs", type=int, default=12)
     p.add_argument("--charge-kj", type=float, default=1.0)

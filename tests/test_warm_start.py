@@ -12,7 +12,17 @@ import uavsb3
 from uavsb3 import ScenarioConfig
 from uavsb3.policies import DualEnergyCnnLstmPolicy
 from uavsb3.schedulers.policy import PolicyScheduler, sample_actions
-from uavsb3.training.warm_start import DaggerSettings, collect, dagger, round_parts
+from uavsb3.training.imitation import build_student, student_config
+from uavsb3.training.warm_start import (
+    FORGET_OFF_BIAS,
+    DaggerSettings,
+    TeacherData,
+    _sample_logits,
+    collect,
+    dagger,
+    memory_off,
+    round_parts,
+)
 
 CFG = ScenarioConfig.preset("paper-uniform", n_uavs=3, grid=(5, 5), horizon=20, n_stations=2,
                             initial_battery=0.1)
@@ -144,3 +154,73 @@ def test_a_mixed_u_round_pools_fields_of_every_size_on_distinct_seeds():
     direct = collect(pol, "greedy", CFG, seeds=[100_000, 100_001], beta=1.0, chunk=10,
                      rng_seed=1_000)
     assert len(one) == 1 and np.array_equal(one[0].labels, direct.labels)
+
+
+def _mlp_teacher() -> PolicyScheduler:
+    th.manual_seed(3)
+    return PolicyScheduler(build_student("mlp", student_config(CFG)).policy, deterministic=False,
+                           seed=5)
+
+
+def test_memory_off_makes_the_lstm_state_irrelevant_to_every_output():
+    cfg = student_config(CFG)
+    pol = build_student("dual", cfg).policy
+    assert memory_off(pol) == 4  # high and low LSTM of the actor and of the critic
+    obs = th.rand(6, *pol.observation_space.shape)
+    n_layers, _, hidden = pol.lstm_hidden_state_shape
+    zeros = th.zeros(n_layers, 6, hidden)
+    noise = (th.randn(n_layers, 6, hidden), th.randn(n_layers, 6, hidden))
+    with th.no_grad():
+        from_zero, _ = pol.get_distribution(obs, (zeros, zeros), th.zeros(6))
+        from_noise, _ = pol.get_distribution(obs, noise, th.zeros(6))
+    assert th.allclose(from_zero.distribution.logits, from_noise.distribution.logits, atol=1e-6)
+    # The LSTM outputs themselves ignore the state; with the memory on they do not.
+    x = th.rand(1, 6, pol.lstm_actor.input_size)
+    on = build_student("dual", cfg).policy
+    with th.no_grad():
+        assert th.allclose(pol.lstm_actor(x, (zeros, zeros))[0], pol.lstm_actor(x, noise)[0],
+                           atol=1e-6)
+        assert not th.allclose(on.lstm_actor(x, (zeros, zeros))[0], on.lstm_actor(x, noise)[0],
+                               atol=1e-2)
+
+
+def test_a_policy_teacher_labels_with_its_masked_distribution():
+    cfg = student_config(CFG)
+    data = collect(build_student("mlp", cfg).policy, _mlp_teacher(), cfg, seeds=[3], beta=1.0,
+                   chunk=10)
+    assert data.probs is not None and data.probs.shape == (*data.labels.shape, 11)
+    probs = data.probs.astype(np.float64)
+    assert np.allclose(probs.sum(-1), 1.0, atol=1e-2)
+    assert (probs[~data.masks] == 0).all()  # no mass on a masked action
+    drawn = np.take_along_axis(probs, data.labels[..., None], -1)[..., 0]
+    assert (drawn > 0).all()  # every label is a draw from the teacher's distribution
+    with pytest.raises(ValueError, match="rule teacher"):
+        TeacherData.concat([data, collect(build_student("mlp", cfg).policy, "greedy", cfg,
+                                          seeds=[3], beta=1.0, chunk=10)])
+
+
+def test_memoryless_distillation_trains_on_samples_and_keeps_the_memory_off():
+    cfg = student_config(CFG)
+    pol = build_student("dual", cfg).policy
+    settings = DaggerSettings(rounds=1, n_envs=2, chunk=10, burn_in=0, epochs_first=3, epochs=3,
+                              batch_samples=32, memory=False)
+    history = dagger(pol, cfg, _mlp_teacher(), settings, log=lambda s: None)
+    assert len(history) == 2
+    for lstm in (m for m in pol.modules() if isinstance(m, th.nn.LSTM)):
+        assert (lstm.weight_hh_l0 == 0).all()
+        assert (lstm.bias_ih_l0[lstm.hidden_size:2 * lstm.hidden_size] == FORGET_OFF_BIAS).all()
+    # Trained on the soft targets: the student's distribution moved toward the teacher's.
+    data = collect(pol, _mlp_teacher(), cfg, seeds=[7], beta=1.0, chunk=10)
+    obs = th.as_tensor(data.obs.reshape(-1, *data.obs.shape[2:]).astype(np.float32))
+    target = th.as_tensor(data.probs.reshape(-1, 11).astype(np.float32))
+    fresh = build_student("dual", cfg).policy
+    memory_off(fresh)
+
+    def kl(p) -> float:
+        from uavsb3.policies.masking import mask_logits
+        with th.no_grad():
+            logp = th.log_softmax(mask_logits(_sample_logits(p, obs),
+                                              data.masks.reshape(-1, 11)), -1)
+        return float((target * (th.log(target.clamp(min=1e-8)) - logp)).sum(-1).mean())
+
+    assert kl(pol) < 0.5 * kl(fresh)

@@ -41,6 +41,7 @@ from uavsb3.policies.local import (
     MaskableLocalMlpPolicy,
     local_policy_kwargs,
 )
+from uavsb3.schedulers.card import load_policy
 from uavsb3.schedulers.policy import PolicyScheduler
 from uavsb3.training.warm_start import (
     DaggerSettings,
@@ -139,7 +140,8 @@ def monitor_sizes(train_sizes: Sequence[int]) -> tuple[int, ...]:
     return (sizes[0], sizes[len(sizes) // 2], sizes[-1])
 
 
-def imitate(student: str, config: ScenarioConfig, run_dir: str | Path, teacher: str = "epg",
+def imitate(student: str, config: ScenarioConfig, run_dir: str | Path,
+            teacher: str | Path = "epg",
             settings: DaggerSettings | None = None, monitor_seeds: Sequence[int] = (500, 501,
                                                                                      502, 503),
             preset: str | None = None, seed: int = 0, torch_threads: int | None = 1,
@@ -149,6 +151,8 @@ def imitate(student: str, config: ScenarioConfig, run_dir: str | Path, teacher: 
     """Clone ``teacher`` into student ``student`` by DAgger and write the run folder.
 
     :param config: the training scenario (the last-action channel is added).
+    :param teacher: ``"epg"``, ``"greedy"`` or a shipped policy's ``.zip`` (a policy teacher:
+        the student learns its whole action distribution, :class:`TeacherData`'s ``probs``).
     :param run_dir: the run folder (must not exist or be empty).
     :param settings: the DAgger knobs (default :class:`DaggerSettings`).
     :param monitor_seeds: the sampling clone is measured here after every round (keep these
@@ -164,6 +168,7 @@ def imitate(student: str, config: ScenarioConfig, run_dir: str | Path, teacher: 
     if torch_threads is not None:
         th.set_num_threads(int(torch_threads))
     model = build_student(student, config, seed=seed, policy_kwargs=policy_kwargs)
+    tutor = load_policy(teacher, config) if str(teacher).endswith(".zip") else teacher
     algo = STUDENTS[student][0]
     run.mkdir(parents=True, exist_ok=True)
     settings_dict = {k: list(v) if isinstance(v, tuple) else v
@@ -172,7 +177,7 @@ def imitate(student: str, config: ScenarioConfig, run_dir: str | Path, teacher: 
     sizes = monitor_sizes(settings.n_uavs)
     atomic_write_yaml(run / "config.yml", {
         "algo": algo, "student": student, "preset": preset, "seed": int(seed),
-        "teacher": teacher, "command": list(argv) if argv is not None else sys.argv,
+        "teacher": str(teacher), "command": list(argv) if argv is not None else sys.argv,
         "started": _dt.datetime.now().isoformat(timespec="seconds"),
         "scenario": config.to_dict(), "dagger": settings_dict,
         "policy_kwargs": dict(policy_kwargs or {}),
@@ -185,7 +190,7 @@ def imitate(student: str, config: ScenarioConfig, run_dir: str | Path, teacher: 
         log(line)
 
     t0 = time.perf_counter()
-    history = dagger(model.policy, config, teacher, settings,
+    history = dagger(model.policy, config, tutor, settings,
                      evaluate_fn=lambda p: clone_coverage(p, config, monitor_seeds,
                                                           n_uavs=sizes),
                      log=logged, parts=parts)
@@ -195,7 +200,7 @@ def imitate(student: str, config: ScenarioConfig, run_dir: str | Path, teacher: 
         target.load_state_dict(model.policy.state_dict())
     atomic_save_model(model, run / "model.zip")
     atomic_write_yaml(run / "warm_start.yml", {
-        "teacher": teacher, "settings": settings_dict,
+        "teacher": str(teacher), "settings": settings_dict,
         "eval_seeds": [int(s) for s in monitor_seeds],
         "eval_n_uavs": list(sizes) or [config.n_uavs],
         "rounds": [{k: (float(v) if isinstance(v, (float, np.floating)) else v)

@@ -40,10 +40,11 @@ from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers import make_scheduler
-from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
+from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent, sample_actions
 
 __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_parameters",
-           "dagger", "refresh_states", "round_parts", "train_bc", "TEACHERS"]
+           "dagger", "make_teacher", "memory_off", "refresh_states", "round_parts", "train_bc",
+           "TEACHERS"]
 
 TEACHERS = ("greedy", "epg")
 
@@ -80,6 +81,12 @@ class DaggerSettings:
         round; this keeps a round's training cost fixed (e.g. one round's worth of samples).
     :param seed: seeds the training fields (``seed * 100_000 + 1_000 * round + e`` -- keep
         evaluation seeds out of that range), the sampling and torch.
+    :param memory: whether a recurrent student trains with its LSTM state. False: its
+        memory is switched off by its weights first (:func:`memory_off`: the state no longer
+        reaches any output) and it trains on single samples shuffled over all data, as a
+        feed-forward student does (``batch_samples`` a step), which is ~50x more gradient
+        steps per pass than chunks of ``chunk`` correlated slots; it acts unchanged through
+        the recurrent path.
     :param n_uavs: swarm sizes U of the training fields: every round collects ``n_envs``
         fields of each size and pools them (the per-UAV observation does not depend on U, so
         one student learns the crowded and the sparse regimes of Fig. 2/3's x axis); empty:
@@ -105,6 +112,7 @@ class DaggerSettings:
     epoch_samples: int = 0
     seed: int = 1
     n_uavs: tuple[int, ...] = ()
+    memory: bool = True
 
     def __post_init__(self) -> None:
         sizes = self.n_uavs
@@ -133,6 +141,8 @@ class DaggerSettings:
                              f"got {self.class_weight_power!r}")
         if not 0 < self.beta_decay < 1:
             raise ValueError(f"beta_decay: expected a number in (0, 1), got {self.beta_decay!r}")
+        if not isinstance(self.memory, bool):
+            raise ValueError(f"memory: expected True or False, got {self.memory!r}")
         if self.n_envs * max(1, len(self.n_uavs)) > 1_000:
             raise ValueError(f"n_envs: at most 1000 fields a round (n_envs x len(n_uavs)), got "
                              f"{self.n_envs} x {max(1, len(self.n_uavs))}")
@@ -150,6 +160,9 @@ class TeacherData:
         first step (zeros at an episode start).
     :ivar n_seq: UAV trajectories per chunk position (chunk ``i`` is position ``i // n_seq``
         of trajectory ``i % n_seq``); 0 for concatenated data.
+    :ivar probs: ``(K, chunk, 11)`` float16 action probabilities of a *policy* teacher (its
+        masked distribution; the label is a draw from it), None for a rule teacher. With
+        them the student is trained on the whole distribution (policy distillation).
     """
 
     obs: np.ndarray
@@ -159,18 +172,24 @@ class TeacherData:
     states: np.ndarray
     coverage: list[float] = field(default_factory=list)
     n_seq: int = 0
+    probs: np.ndarray | None = None
 
     def __len__(self) -> int:
         return self.labels.shape[0]
 
     @staticmethod
     def concat(parts: Sequence[TeacherData]) -> TeacherData:
+        soft = [p.probs is not None for p in parts]
+        if any(soft) and not all(soft):
+            raise ValueError("parts: cannot pool a policy teacher's data (probabilities) "
+                             "with a rule teacher's (labels only)")
         return TeacherData(np.concatenate([p.obs for p in parts]),
                            np.concatenate([p.masks for p in parts]),
                            np.concatenate([p.labels for p in parts]),
                            np.concatenate([p.prev for p in parts]),
                            np.concatenate([p.states for p in parts], axis=2),
-                           [c for p in parts for c in p.coverage])
+                           [c for p in parts for c in p.coverage],
+                           probs=np.concatenate([p.probs for p in parts]) if all(soft) else None)
 
 
 def tell_teacher(teacher: object, executed: np.ndarray) -> None:
@@ -181,19 +200,36 @@ def tell_teacher(teacher: object, executed: np.ndarray) -> None:
             setattr(teacher, attr, executed.copy())
 
 
-def collect(policy: RecurrentActorCriticPolicy, teacher_name: str, config: ScenarioConfig,
+Teacher = str | PolicyScheduler
+
+
+def make_teacher(teacher: Teacher) -> Any:
+    """A rule teacher by name (:data:`TEACHERS`) or a policy teacher as it is (a
+    :class:`~uavsb3.schedulers.policy.PolicyScheduler`, e.g. a shipped student from
+    :func:`~uavsb3.schedulers.card.load_policy`)."""
+    if isinstance(teacher, PolicyScheduler):
+        if teacher.q_policy:
+            raise ValueError("teacher: a Q-policy has no action distribution to distil")
+        return teacher
+    if teacher not in TEACHERS:
+        raise ValueError(f"teacher: expected one of {TEACHERS} or a PolicyScheduler, "
+                         f"got {teacher!r}")
+    return make_scheduler(teacher)
+
+
+def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: ScenarioConfig,
             seeds: Sequence[int], beta: float, chunk: int, sample: bool = True,
             rng_seed: int = 0) -> TeacherData:
     """One episode per seed; each UAV executes the teacher's action with probability ``beta``,
-    else the student's; every step is labelled with the teacher's action."""
-    if teacher_name not in TEACHERS:
-        raise ValueError(f"teacher: expected one of {TEACHERS}, got {teacher_name!r}")
+    else the student's; every step is labelled with the teacher's action (and, for a policy
+    teacher, the teacher's action probabilities)."""
+    teacher = make_teacher(teacher_name)
+    soft = isinstance(teacher, PolicyScheduler)
     E, U, T = len(seeds), config.n_uavs, config.horizon
     if T % chunk:
         raise ValueError(f"chunk: expected a divisor of the horizon {T}, got {chunk}")
     sim = UAVSim(config, n_envs=E)
     sim.reset(seeds=list(seeds))
-    teacher = make_scheduler(teacher_name)
     teacher.reset(E, seeds=list(seeds), config=config)
     student = PolicyScheduler(policy, deterministic=not sample, seed=rng_seed)
     student.reset(E, seeds=list(seeds), config=config)
@@ -204,6 +240,7 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: str, config: Scena
     mask_buf = np.empty((T, N, N_ACTIONS), dtype=bool)
     label_buf = np.empty((T, N), dtype=np.int64)
     prev_buf = np.zeros((T, N), dtype=np.int64)
+    prob_buf = np.empty((T, N, N_ACTIONS), dtype=np.float16) if soft else None
     # A feed-forward student has no state: one placeholder unit keeps the layout.
     n_layers, _, H = policy.lstm_hidden_state_shape if student.recurrent else (1, 0, 1)
     state_buf = np.zeros((2, n_layers, T // chunk, N, H), dtype=np.float32)
@@ -214,7 +251,13 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: str, config: Scena
         if t % chunk == 0 and student._state is not None:
             state_buf[0, :, t // chunk] = student._state[0].numpy()
             state_buf[1, :, t // chunk] = student._state[1].numpy()
-        a_teacher = teacher.act(obs, sim)
+        if soft:  # the teacher's masked distribution, and one draw from it as the label
+            logits = teacher.logits(obs, masks.reshape(N, -1) if teacher.use_masks else None)
+            prob_buf[t] = th.softmax(logits, dim=-1).numpy()
+            a_teacher = sample_actions(logits.numpy(), teacher.deterministic,
+                                       teacher._rng).reshape(E, U)
+        else:
+            a_teacher = teacher.act(obs, sim)
         a_student = student.act(obs, sim)
         executed = np.where(rng.random((E, U)) < beta, a_teacher, a_student)
         obs_buf[t] = obs.reshape(N, *obs_shape)
@@ -232,7 +275,8 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: str, config: Scena
 
     states = state_buf.reshape(2, n_layers, K * N, H)
     return TeacherData(chunks(obs_buf), chunks(mask_buf), chunks(label_buf), chunks(prev_buf),
-                       states, coverage, n_seq=N)
+                       states, coverage, n_seq=N,
+                       probs=None if prob_buf is None else chunks(prob_buf))
 
 
 def refresh_states(policy: RecurrentActorCriticPolicy, data: TeacherData,
@@ -270,8 +314,8 @@ def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
              log: Callable[[str], None] = print) -> dict[str, float]:
     """Minimise the cross-entropy of the masked policy against the teacher's labels over
     ``epochs`` passes of ``data``; returns the last epoch's loss and label accuracy."""
-    if not is_recurrent(policy):
-        return _train_bc_feedforward(policy, data, epochs, settings, generator, log)
+    if not is_recurrent(policy) or not settings.memory:
+        return _train_bc_samples(policy, data, epochs, settings, generator, log)
     B, L, Pb = settings.batch_chunks, settings.chunk, settings.burn_in
     n_chunks = len(data)
     if settings.epoch_samples:
@@ -294,7 +338,10 @@ def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
             valid = th.as_tensor(np.take_along_axis(data.masks[idx][:, Pb:],
                                                     data.labels[idx][:, Pb:, None], 2)[..., 0])
             switch = th.as_tensor(data.labels[idx][:, Pb:] != data.prev[idx][:, Pb:])
-            loss = _weighted_ce(logits, labels, valid, switch, class_w, settings.switch_weight)
+            probs = None if data.probs is None else th.as_tensor(
+                data.probs[idx][:, Pb:].astype(np.float32))
+            loss = _weighted_ce(logits, labels, valid, switch, class_w, settings.switch_weight,
+                                probs)
             opt.zero_grad()
             loss.backward()
             th.nn.utils.clip_grad_norm_(policy.parameters(), 1.0)
@@ -317,10 +364,16 @@ def _optimizer(policy: Any, settings: DaggerSettings, n_steps: int
 
 
 def _weighted_ce(logits: th.Tensor, labels: th.Tensor, valid: th.Tensor, switch: th.Tensor,
-                 class_w: th.Tensor, switch_weight: float) -> th.Tensor:
+                 class_w: th.Tensor, switch_weight: float,
+                 probs: th.Tensor | None = None) -> th.Tensor:
     """Masked cross-entropy against the teacher, each label weighted by its class weight and
-    ``1 + switch_weight`` where it switches action; labels the mask rules out weigh 0."""
-    logp = th.log_softmax(logits, dim=-1).gather(-1, labels[..., None])[..., 0]
+    ``1 + switch_weight`` where it switches action; labels the mask rules out weigh 0. With
+    a policy teacher's ``probs`` the target is its whole distribution (the KL divergence to
+    it up to a constant) instead of the one drawn label."""
+    if probs is None:
+        logp = th.log_softmax(logits, dim=-1).gather(-1, labels[..., None])[..., 0]
+    else:  # masked logits are -1e8 where the teacher's probability is 0: 0 * -1e8 = 0
+        logp = (probs * th.log_softmax(logits, dim=-1)).sum(-1)
     weight = valid * class_w[labels] * (1.0 + switch_weight * switch)
     return -(logp * weight).sum() / weight.sum().clamp(min=1e-8)
 
@@ -359,12 +412,25 @@ def _class_weights(labels: np.ndarray, power: float) -> th.Tensor:
     return th.as_tensor(class_w / (class_w * counts).sum() * counts.sum(), dtype=th.float32)
 
 
-def _train_bc_feedforward(policy: Any, data: TeacherData, epochs: int,
-                          settings: DaggerSettings, generator: np.random.Generator,
-                          log: Callable[[str], None]) -> dict[str, float]:
-    """:func:`train_bc` for a feed-forward student: single samples, shuffled over all data."""
+def _sample_logits(policy: Any, obs: th.Tensor) -> th.Tensor:
+    """Logits of single samples: a feed-forward policy's, or a recurrent one's from the zero
+    state (its memoryless form, see :func:`memory_off`)."""
+    if not is_recurrent(policy):
+        return policy.get_distribution(obs).distribution.logits
+    n_layers, _, hidden = policy.lstm_hidden_state_shape
+    zeros = th.zeros(n_layers, obs.shape[0], hidden)
+    dist, _ = policy.get_distribution(obs, (zeros, zeros), th.zeros(obs.shape[0]))
+    return dist.distribution.logits
+
+
+def _train_bc_samples(policy: Any, data: TeacherData, epochs: int,
+                      settings: DaggerSettings, generator: np.random.Generator,
+                      log: Callable[[str], None]) -> dict[str, float]:
+    """:func:`train_bc` on single samples, shuffled over all data: a feed-forward student,
+    or a recurrent one without memory (``settings.memory`` False)."""
     obs = data.obs.reshape(-1, *data.obs.shape[2:])  # views: chunks are contiguous
     masks, labels = data.masks.reshape(-1, N_ACTIONS), data.labels.reshape(-1)
+    probs_all = None if data.probs is None else data.probs.reshape(-1, N_ACTIONS)
     switch_all = labels != data.prev.reshape(-1)
     valid_all = np.take_along_axis(masks, labels[:, None], 1)[:, 0]
     B, N = settings.batch_samples, len(labels)
@@ -376,11 +442,13 @@ def _train_bc_feedforward(policy: Any, data: TeacherData, epochs: int,
         t0, perm, tally = time.time(), generator.permutation(N), _Tally()
         for i in range(n_batches):
             idx = np.sort(perm[i * B:(i + 1) * B])
-            dist = policy.get_distribution(th.as_tensor(obs[idx].astype(np.float32)))
-            logits = mask_logits(dist.distribution.logits, masks[idx])
+            logits = mask_logits(_sample_logits(policy, th.as_tensor(obs[idx].astype(np.float32))),
+                                 masks[idx])
             y = th.as_tensor(labels[idx])
             valid, switch = th.as_tensor(valid_all[idx]), th.as_tensor(switch_all[idx])
-            loss = _weighted_ce(logits, y, valid, switch, class_w, settings.switch_weight)
+            probs = None if probs_all is None else th.as_tensor(
+                probs_all[idx].astype(np.float32))
+            loss = _weighted_ce(logits, y, valid, switch, class_w, settings.switch_weight, probs)
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -391,7 +459,7 @@ def _train_bc_feedforward(policy: Any, data: TeacherData, epochs: int,
     return stats
 
 
-def round_parts(policy: RecurrentActorCriticPolicy, teacher: str, config: ScenarioConfig,
+def round_parts(policy: RecurrentActorCriticPolicy, teacher: Teacher, config: ScenarioConfig,
                 settings: DaggerSettings, k: int, beta: float) -> list[TeacherData]:
     """Round ``k``'s labelled data: ``settings.n_envs`` fields of each training swarm size
     (``settings.n_uavs``, else the config's U), one :class:`TeacherData` per size."""
@@ -405,7 +473,31 @@ def round_parts(policy: RecurrentActorCriticPolicy, teacher: str, config: Scenar
     return parts
 
 
-def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: str = "epg",
+#: Forget-gate pre-activation bias of a memory-off LSTM: sigmoid(-20) = 2e-9 of the old cell
+#: state survives a step.
+FORGET_OFF_BIAS = -20.0
+
+
+def memory_off(policy: Any) -> int:
+    """Switch off the memory of every LSTM in ``policy``, in place: recurrent weights 0 and the
+    forget gate closed (bias :data:`FORGET_OFF_BIAS`), so that neither ``h`` nor ``c`` of the
+    last step reaches any output and the policy acting through its recurrent path is the
+    function it is from the zero state. Training from the zero state leaves those weights
+    where they are (their gradients are 0 there). Returns the number of LSTMs changed."""
+    n = 0
+    with th.no_grad():
+        for lstm in (m for m in policy.modules() if isinstance(m, th.nn.LSTM)):
+            H = lstm.hidden_size
+            for layer in range(lstm.num_layers):
+                getattr(lstm, f"weight_hh_l{layer}").zero_()
+                if lstm.bias:
+                    getattr(lstm, f"bias_hh_l{layer}")[H:2 * H] = 0.0  # gate order i, f, g, o
+                    getattr(lstm, f"bias_ih_l{layer}")[H:2 * H] = FORGET_OFF_BIAS
+            n += 1
+    return n
+
+
+def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: Teacher = "epg",
            settings: DaggerSettings | None = None,
            evaluate_fn: Callable[[RecurrentActorCriticPolicy], float] | None = None,
            log: Callable[[str], None] = print,
@@ -414,7 +506,7 @@ def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: 
 
     :param policy: the student, trained in place.
     :param config: the training scenario.
-    :param teacher: ``"greedy"`` or ``"epg"``.
+    :param teacher: ``"greedy"``, ``"epg"`` or a policy teacher (:func:`make_teacher`).
     :param evaluate_fn: called after every round with the policy (e.g. coverage on
         validation seeds); its value is logged as ``eval``.
     :param parts: when given, every round's labelled data is appended to it (the aggregated
@@ -425,6 +517,9 @@ def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: 
     th.manual_seed(settings.seed)
     generator = np.random.default_rng(settings.seed)
     parts = [] if parts is None else parts
+    memoryless = is_recurrent(policy) and not settings.memory
+    if memoryless:
+        log(f"memory off: {memory_off(policy)} LSTMs (recurrent weights 0, forget gate shut)")
     history = []
     best: tuple[float, int, dict | None] = (-np.inf, -1, None)
     for k in range(settings.rounds + 1):
@@ -435,7 +530,7 @@ def dagger(policy: RecurrentActorCriticPolicy, config: ScenarioConfig, teacher: 
         t_collect = time.time() - t0
         rollout = float(np.mean([c for part in new for c in part.coverage]))
         log(f"round {k}: beta {beta:.3f}, rollout coverage {rollout:.4f} ({t_collect:.1f} s)")
-        if settings.refresh_states:
+        if settings.refresh_states and not memoryless:
             for old in parts:
                 refresh_states(policy, old)
         stats = train_bc(policy, TeacherData.concat(parts),
