@@ -58,10 +58,28 @@ def test_checkout_script_runs_the_same_main(name):
     assert wrapper.main is importlib.import_module(module).main
 
 
-@pytest.mark.parametrize("name", sorted(COMMANDS))
-def test_installed_command_answers_help(name, tmp_path):
+@pytest.fixture(scope="module")
+def help_runs(tmp_path_factory):
+    """``<command> --help`` of every installed command, started side by side (each one
+    imports torch: ~3 s of CPU apiece), as ``name -> Popen``; each test waits for its own."""
+    cwd = tmp_path_factory.mktemp("help")
     env = {**os.environ, "COLUMNS": "100"}
-    done = subprocess.run([str(_executable(name)), "--help"], capture_output=True, text=True,
-                          cwd=tmp_path, env=env, timeout=120)
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.startswith(f"usage: {name} [-h]"), done.stdout[:200]
+    procs = {}
+    for name in sorted(COMMANDS):
+        exe = Path(sys.executable).parent / name
+        if exe.is_file():  # a missing one fails its own test, in _executable
+            procs[name] = subprocess.Popen([str(exe), "--help"], stdout=subprocess.PIPE,
+                                           stderr=subprocess.PIPE, text=True, cwd=cwd, env=env)
+    yield procs
+    for proc in procs.values():
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_installed_command_answers_help(name, help_runs):
+    _executable(name)
+    stdout, stderr = help_runs[name].communicate(timeout=120)
+    assert help_runs[name].returncode == 0, stderr
+    assert stdout.startswith(f"usage: {name} [-h]"), stdout[:200]
