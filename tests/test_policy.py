@@ -214,11 +214,15 @@ def test_alias_and_recurrent_ppo_needs_the_class():
 
 def test_recurrent_ppo_trains_and_round_trips(tmp_path):
     venv = small_venv(n_envs=1)
+    # One rollout of 4 UAVs x 128 slots, 2 epochs of 4 minibatches, on a small net: every
+    # part must move (the gate at 0.6 splits the random initial batteries between branches).
     model = RecurrentPPO(DualEnergyCnnLstmPolicy, venv, n_steps=128, batch_size=128, n_epochs=2,
-                         seed=0, policy_kwargs={"low_energy_threshold": 0.6})
+                         seed=0, policy_kwargs={"low_energy_threshold": 0.6,
+                                                "lstm_hidden_size": 32,
+                                                "branch_features_dim": 32})
     before = {k: v.clone() for k, v in model.policy.state_dict().items()}
-    model.learn(2048)
-    assert model.num_timesteps >= 2048
+    model.learn(512)
+    assert model.num_timesteps >= 512 and model._n_updates == 2
     logged = model.logger.name_to_value
     assert np.isfinite(logged["train/value_loss"]) and np.isfinite(logged["train/loss"])
     after = model.policy.state_dict()
