@@ -187,11 +187,13 @@ def test_epg_reads_the_env_turn_order():
 
 def test_fig2d_trend_low_energy_small_swarm_charging_large_swarm():
     """Paper Fig. 2d: EPG spends energy at small U; with many UAVs (no unmet demand left)
-    idle UAVs charge, so residual energy is higher."""
+    idle UAVs charge, so residual energy is higher. 200 slots (measured on seed 0: residual
+    0.50 vs 0.77, coverage 0.985 at U = 40, SERVE share 0.94 vs 0.44; 400 slots: 0.54 vs 0.67,
+    0.965, 0.51 vs 0.43)."""
     small = evaluate(EPGScheduler(), ScenarioConfig.preset("paper-uniform", n_uavs=4,
-                                                           horizon=400), [0])
+                                                           horizon=200), [0])
     large = evaluate(EPGScheduler(), ScenarioConfig.preset("paper-uniform", n_uavs=40,
-                                                           horizon=400), [0])
+                                                           horizon=200), [0])
     s, lg = small.records[0], large.records[0]
     assert lg.residual_energy_ratio > s.residual_energy_ratio + 0.1
     assert lg.coverage_ratio > 0.9

@@ -181,16 +181,29 @@ def test_epg_simultaneous_best_responds_to_the_standing_profile():
     assert moved > 0  # later UAVs do react differently in turn order
 
 
-def test_epg_simultaneous_covers_less_than_turn_order_epg():
-    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)
-    seeds = [500, 501]
+def _simultaneous_gap(cfg: ScenarioConfig, seeds: list[int]) -> float:
     simult = evaluate(make_scheduler("epg-simultaneous"), cfg, seeds)
     turn = evaluate(make_scheduler("epg"), cfg, seeds)
-    # The probe of issue 8 measured 0.25-0.30 against 0.42 (U = 12, k = 1, T = 1000).
-    assert simult.values("coverage_ratio").mean() < turn.values("coverage_ratio").mean() - 0.1
+    return turn.values("coverage_ratio").mean() - simult.values("coverage_ratio").mean()
+
+
+def test_epg_simultaneous_covers_less_than_turn_order_epg():
+    # The paper's scenario scaled down a quarter: 50 kJ and T = 250 keep its five battery
+    # lengths per episode (the gap opens once the UAVs have to charge; with the full 200 kJ a
+    # 250-slot episode never does). Measured on seeds 500-503: gaps 0.15, 0.11, 0.17, 0.26.
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0, battery_kj=50.0,
+                                horizon=250)
+    assert _simultaneous_gap(cfg, [500, 501, 502, 503]) > 0.1
     with pytest.raises(ValueError, match="simultaneous"):
         EPGScheduler(simultaneous="yes")
     json.dumps(run_cell(Cell(2, "epg-simultaneous", 1.0, 4, 8, (0,))))  # plain JSON record
+
+
+@pytest.mark.slow
+def test_epg_simultaneous_covers_less_on_the_papers_scenario():
+    # The probe of issue 8 measured 0.25-0.30 against 0.42 (U = 12, k = 1, T = 1000).
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)
+    assert _simultaneous_gap(cfg, [500, 501]) > 0.1
 
 
 @pytest.mark.slow  # Ray: make test-slow installs it and runs this (tests/conftest.py)
