@@ -7,7 +7,10 @@ import os
 import pytest
 from hypothesis import HealthCheck, settings
 
-settings.register_profile("default", max_examples=200, deadline=None,
+# The default profile: 100 random scenarios per property (hypothesis's own default; the six
+# scenario properties cost ~1.5 s each at 100 on this 2-core machine). `make test-long` runs
+# 2,000, and a failure found once is replayed first from .hypothesis/ on the next run.
+settings.register_profile("default", max_examples=100, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("long", max_examples=2000, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
