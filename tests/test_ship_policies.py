@@ -213,3 +213,23 @@ def test_imitate_recipe_on_mixed_swarm_sizes_names_and_cards_the_range(tmp_path)
     assert card["train_n_uavs"] == [4, 8]
     assert card["warm_start"].endswith("at U = 4, 8)")
     assert "--train-n-uavs 4 8" in card["command"]
+
+
+def test_ship_policy_adds_size_rows_to_a_shipped_card(tmp_path):
+    """scripts/ship_policy.py --policy X.zip --n-uavs ...: rows measured through load_policy
+    beside EPG, merged into the card; the zip is untouched."""
+    src = ROOT / "policies" / "mlp_dagger-paper-uniform-U12-k1"
+    for ext in (".zip", ".json"):
+        shutil.copy(f"{src}{ext}", tmp_path / f"p{ext}")
+    before = (tmp_path / "p.zip").read_bytes()
+    mod = _script("ship_policy.py")
+    assert mod.main(["--policy", str(tmp_path / "p.zip"), "--n-uavs", "4",
+                     "--size-seeds", "9000"]) == 0
+    card = read_card(tmp_path / "p.zip")
+    (row,) = card["coverage_by_n_uavs"]
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=4)
+    assert row["epg"] == round(evaluate(ship.make_scheduler("epg"), cfg, [9000])
+                               .values("coverage_ratio")[0], 4)
+    assert 0 < row["coverage"] < 1 and (tmp_path / "p.zip").read_bytes() == before
+    with pytest.raises(SystemExit):  # --policy without sizes is refused by name
+        mod.main(["--policy", str(tmp_path / "p.zip")])

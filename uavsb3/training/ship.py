@@ -42,14 +42,14 @@ from uavsb3.core.config import PRESETS, ScenarioConfig
 from uavsb3.core.io import atomic_write_bytes
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
 from uavsb3.schedulers import make_scheduler
-from uavsb3.schedulers.card import TRAIN_UAVS, card_for, load_policy, write_card
+from uavsb3.schedulers.card import TRAIN_UAVS, card_for, load_policy, read_card, write_card
 from uavsb3.training.imitation import imitate, recipe_dagger
 from uavsb3.training.run import train
 from uavsb3.training.warm_start import DaggerSettings
 
 __all__ = ["EVAL_SEEDS", "SIZE_SEEDS", "coverage_stats", "eval_config", "ship_run", "ShipJob",
-           "RECIPES", "register_recipe", "recipe_hyperparams", "run_ship_job", "run_ship_jobs",
-           "BACKENDS"]
+           "RECIPES", "add_size_rows", "register_recipe", "recipe_hyperparams", "run_ship_job",
+           "run_ship_jobs", "BACKENDS"]
 
 #: Evaluation seeds of a shipped policy's card (never used for training or tuning).
 EVAL_SEEDS: tuple[int, ...] = tuple(range(9000, 9040))
@@ -96,6 +96,41 @@ def _read_run(run: Path) -> tuple[dict[str, Any], dict[str, Any], str | None]:
     return record, summary, warm
 
 
+def size_rows(zip_path: Path, config: ScenarioConfig, n_uavs: Sequence[int],
+              size_seeds: str | Sequence[int] = SIZE_SEEDS,
+              log: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
+    """The card's per-swarm-size rows: the shipped policy (through ``load_policy``) and EPG
+    on ``size_seeds`` of ``config`` at each U of ``n_uavs``."""
+    rows = []
+    seeds = parse_seeds(size_seeds)
+    for n in n_uavs:
+        cfg_n = config.replace(n_uavs=int(n))
+        rows.append({"n_uavs": int(n),
+                     "coverage": coverage_stats(evaluate(load_policy(zip_path, cfg_n), cfg_n,
+                                                         seeds), seeds)["mean"],
+                     "epg": coverage_stats(evaluate(make_scheduler("epg"), cfg_n, seeds),
+                                           seeds)["mean"]})
+        if log is not None:
+            log(f"U={n}: {rows[-1]}")
+    return rows
+
+
+def add_size_rows(zip_path: str | Path, n_uavs: Sequence[int],
+                  size_seeds: str | Sequence[int] = SIZE_SEEDS,
+                  log: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Measure a shipped policy at the swarm sizes ``n_uavs`` (its card's scenario otherwise)
+    and rewrite its card with those rows (merged over the rows it has at other sizes,
+    atomically); returns the card."""
+    zip_path = Path(zip_path)
+    card = read_card(zip_path)
+    config = eval_config(card["scenario"]["config"])
+    new = {row["n_uavs"]: row for row in size_rows(zip_path, config, n_uavs, size_seeds, log)}
+    old = {row["n_uavs"]: row for row in card.get("coverage_by_n_uavs") or []}
+    card["coverage_by_n_uavs"] = [{**old, **new}[n] for n in sorted({**old, **new})]
+    write_card(zip_path.with_suffix(".json"), card)
+    return card
+
+
 def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "model.zip",
              eval_seeds: str | Sequence[int] = EVAL_SEEDS, n_uavs: Sequence[int] = (),
              size_seeds: str | Sequence[int] = SIZE_SEEDS, deterministic: bool | None = None,
@@ -139,17 +174,7 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
     coverage = coverage_stats(evaluate(policy, config, seeds), seeds)
     baselines = {method: coverage_stats(evaluate(make_scheduler(method), config, seeds), seeds)
                  for method in ("epg", "greedy")}
-    rows = []
-    size_seeds = parse_seeds(size_seeds)
-    for n in n_uavs:
-        cfg_n = config.replace(n_uavs=int(n))
-        rows.append({"n_uavs": int(n),
-                     "coverage": coverage_stats(evaluate(load_policy(zip_path, cfg_n), cfg_n,
-                                                         size_seeds), size_seeds)["mean"],
-                     "epg": coverage_stats(evaluate(make_scheduler("epg"), cfg_n, size_seeds),
-                                           size_seeds)["mean"]})
-        if log is not None:
-            log(f"U={n}: {rows[-1]}")
+    rows = size_rows(zip_path, config, n_uavs, size_seeds, log)
     final = card(coverage=coverage, baselines=baselines, coverage_by_n_uavs=rows or None)
     write_card(out / f"{name}.json", final)
     return final
