@@ -67,9 +67,17 @@ def assert_same(a: dict[str, th.Tensor], b: dict[str, th.Tensor]) -> None:
         assert th.equal(a[k], b[k]), k
 
 
+@pytest.fixture(scope="module")
+def a2c_whole(tmp_path_factory) -> Path:
+    """The uninterrupted A2CLSTM run, trained once for the module and only read by its tests."""
+    return run("a2c_lstm", tmp_path_factory.mktemp("a2c") / "whole")
+
+
 @pytest.mark.parametrize("algo", ["a2c_lstm", "drqn", "recurrent_ppo"])
-def test_killed_run_resumes_to_the_uninterrupted_parameters(algo, tmp_path, monkeypatch):
-    whole = run(algo, tmp_path / "whole")
+def test_killed_run_resumes_to_the_uninterrupted_parameters(algo, tmp_path, monkeypatch,
+                                                            request):
+    whole = (request.getfixturevalue("a2c_whole") if algo == "a2c_lstm"
+             else run(algo, tmp_path / "whole"))
     with pytest.raises(Killed):
         run(algo, tmp_path / "killed", kill_after=150, monkeypatch=monkeypatch)
     monkeypatch.undo()
@@ -88,8 +96,8 @@ def test_killed_run_resumes_to_the_uninterrupted_parameters(algo, tmp_path, monk
     assert "resumed_from" in (killed / "summary.yml").read_text()
 
 
-def test_a_corrupt_newest_checkpoint_is_skipped(tmp_path, monkeypatch):
-    whole = run("a2c_lstm", tmp_path / "whole")
+def test_a_corrupt_newest_checkpoint_is_skipped(tmp_path, monkeypatch, a2c_whole):
+    whole = a2c_whole
     with pytest.raises(Killed):
         run("a2c_lstm", tmp_path / "killed", kill_after=200, monkeypatch=monkeypatch)
     monkeypatch.undo()
@@ -107,8 +115,8 @@ def test_a_corrupt_newest_checkpoint_is_skipped(tmp_path, monkeypatch):
                 params("a2c_lstm", tmp_path / "killed" / "model.zip"))
 
 
-def test_old_checkpoints_keep_only_their_model(tmp_path):
-    folder = run("a2c_lstm", tmp_path / "r") / "checkpoints"
+def test_old_checkpoints_keep_only_their_model(a2c_whole):
+    folder = a2c_whole / "checkpoints"
     manifests = sorted(folder.glob("checkpoint_*_steps.json"))
     assert len(manifests) == 2  # keep_last
     # Rounds of A2CLSTM's train_freq 10 VecEnv steps x 3 UAVs = 30 timesteps: checkpoints at
@@ -127,8 +135,8 @@ def test_resume_refusals(tmp_path):
         resume_run(tmp_path)
 
 
-def test_finished_run_is_left_alone(tmp_path):
-    folder = run("a2c_lstm", tmp_path / "r")
+def test_finished_run_is_left_alone(a2c_whole):
+    folder = a2c_whole
     before = {p: p.stat().st_mtime_ns for p in folder.rglob("*") if p.is_file()}
     resume_run(folder)
     assert {p: p.stat().st_mtime_ns for p in folder.rglob("*") if p.is_file()} == before
