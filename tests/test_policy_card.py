@@ -129,8 +129,10 @@ def test_round_trip_acts_like_the_sb3_loaded_model(shipped, algo):
     cls = {"a2c_lstm": A2CLSTM, "recurrent_ppo": RecurrentPPO, "drqn": DRQN}[algo]
     loaded = cls.load(zip_path)
     sb3_loaded = _masked_predict(loaded)
+    ours_sd = load_policy(zip_path).policy.state_dict()
+    assert ours_sd.keys() == loaded.policy.state_dict().keys()
     for name, p in loaded.policy.state_dict().items():
-        assert th.equal(p, load_policy(zip_path).policy.state_dict()[name])
+        assert th.equal(p, ours_sd[name])
     scheduler = load_policy(zip_path, CONFIG, deterministic=True)
     assert scheduler.masked
     ours, theirs = play(scheduler), play(sb3_loaded)
