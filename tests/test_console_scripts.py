@@ -8,6 +8,7 @@ import importlib
 import importlib.metadata
 import importlib.util
 import os
+import runpy
 import subprocess
 import sys
 from pathlib import Path
@@ -58,28 +59,37 @@ def test_checkout_script_runs_the_same_main(name):
     assert wrapper.main is importlib.import_module(module).main
 
 
-@pytest.fixture(scope="module")
-def help_runs(tmp_path_factory):
-    """``<command> --help`` of every installed command, started side by side (each one
-    imports torch: ~3 s of CPU apiece), as ``name -> Popen``; each test waits for its own."""
-    cwd = tmp_path_factory.mktemp("help")
-    env = {**os.environ, "COLUMNS": "100"}
-    procs = {}
-    for name in sorted(COMMANDS):
-        exe = Path(sys.executable).parent / name
-        if exe.is_file():  # a missing one fails its own test, in _executable
-            procs[name] = subprocess.Popen([str(exe), "--help"], stdout=subprocess.PIPE,
-                                           stderr=subprocess.PIPE, text=True, cwd=cwd, env=env)
-    yield procs
-    for proc in procs.values():
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
+def _answer_help(exe: Path, monkeypatch, capsys) -> str:
+    """Run the installed wrapper's code as ``<exe> --help`` in this process; its stdout."""
+    monkeypatch.setattr(sys, "argv", [str(exe), "--help"])
+    monkeypatch.setenv("COLUMNS", "100")
+    with pytest.raises(SystemExit) as done:
+        runpy.run_path(str(exe), run_name="__main__")
+    out = capsys.readouterr()
+    assert done.value.code in (0, None), out.err
+    return out.out
 
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))
-def test_installed_command_answers_help(name, help_runs):
-    _executable(name)
-    stdout, stderr = help_runs[name].communicate(timeout=120)
-    assert help_runs[name].returncode == 0, stderr
+def test_installed_command_answers_help(name, monkeypatch, capsys):
+    """The installed wrapper is an executable whose interpreter exists, and its code answers
+    ``--help`` (run in this process: a subprocess per command imports torch and scipy again,
+    ~3 s of CPU each; the next test runs one as a program)."""
+    exe = _executable(name)
+    if exe.suffix != ".exe":
+        assert os.access(exe, os.X_OK), f"{exe} is not executable"
+        shebang = exe.read_text().splitlines()[0]
+        assert shebang.startswith("#!") and os.access(shebang[2:].split()[0], os.X_OK), shebang
+    stdout = _answer_help(exe, monkeypatch, capsys)
     assert stdout.startswith(f"usage: {name} [-h]"), stdout[:200]
+
+
+def test_an_installed_command_runs_as_a_program(tmp_path):
+    """One command started by the OS as a shell starts it (pip writes the four wrappers from
+    one template; the test above runs each one's code)."""
+    name = "uavsb3-evaluate"
+    env = {**os.environ, "COLUMNS": "100"}
+    done = subprocess.run([str(_executable(name)), "--help"], capture_output=True, text=True,
+                          cwd=tmp_path, env=env, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith(f"usage: {name} [-h]"), done.stdout[:200]
