@@ -309,13 +309,32 @@ def refresh_states(policy: RecurrentActorCriticPolicy, data: TeacherData,
                                                     th.zeros(len(seqs) * L))
 
 
+#: Called after every gradient step with the step count (from 1); returning False stops the
+#: training there (e.g. a learning curve that measures the clone at chosen steps).
+StepHook = Callable[[int], bool | None]
+
+
+def _after_step(policy: Any, on_step: StepHook | None, step: int) -> bool:
+    """Run the hook (which may evaluate the policy) and put the policy back in training mode;
+    whether to go on."""
+    if on_step is None:
+        return True
+    go_on = on_step(step) is not False
+    policy.set_training_mode(True)
+    return go_on
+
+
 def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
              settings: DaggerSettings, generator: np.random.Generator,
-             log: Callable[[str], None] = print) -> dict[str, float]:
+             log: Callable[[str], None] = print,
+             on_step: StepHook | None = None) -> dict[str, float]:
     """Minimise the cross-entropy of the masked policy against the teacher's labels over
-    ``epochs`` passes of ``data``; returns the last epoch's loss and label accuracy."""
+    ``epochs`` passes of ``data``; returns the last epoch's loss and label accuracy.
+
+    :param on_step: see :data:`StepHook`.
+    """
     if not is_recurrent(policy) or not settings.memory:
-        return _train_bc_samples(policy, data, epochs, settings, generator, log)
+        return _train_bc_samples(policy, data, epochs, settings, generator, log, on_step)
     B, L, Pb = settings.batch_chunks, settings.chunk, settings.burn_in
     n_chunks = len(data)
     if settings.epoch_samples:
@@ -324,6 +343,7 @@ def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
     opt, sched = _optimizer(policy, settings, epochs * n_batches)
     class_w = _class_weights(data.labels, settings.class_weight_power)
     stats: dict[str, float] = {}
+    stopped = False
     for epoch in range(epochs):
         t0, perm, tally = time.time(), generator.permutation(len(data)), _Tally()
         for i in range(n_batches):
@@ -348,7 +368,12 @@ def train_bc(policy: RecurrentActorCriticPolicy, data: TeacherData, epochs: int,
             opt.step()
             sched.step()
             tally.add(loss, len(idx), logits, labels, valid, switch)
+            if not _after_step(policy, on_step, epoch * n_batches + i + 1):
+                stopped = True
+                break
         stats = tally.report(epoch, time.time() - t0, log)
+        if stopped:
+            break
     policy.set_training_mode(False)
     return stats
 
@@ -425,7 +450,8 @@ def _sample_logits(policy: Any, obs: th.Tensor) -> th.Tensor:
 
 def _train_bc_samples(policy: Any, data: TeacherData, epochs: int,
                       settings: DaggerSettings, generator: np.random.Generator,
-                      log: Callable[[str], None]) -> dict[str, float]:
+                      log: Callable[[str], None],
+                      on_step: StepHook | None = None) -> dict[str, float]:
     """:func:`train_bc` on single samples, shuffled over all data: a feed-forward student,
     or a recurrent one without memory (``settings.memory`` False)."""
     obs = data.obs.reshape(-1, *data.obs.shape[2:])  # views: chunks are contiguous
@@ -438,6 +464,7 @@ def _train_bc_samples(policy: Any, data: TeacherData, epochs: int,
     opt, sched = _optimizer(policy, settings, epochs * n_batches)
     class_w = _class_weights(labels, settings.class_weight_power)
     stats: dict[str, float] = {}
+    stopped = False
     for epoch in range(epochs):
         t0, perm, tally = time.time(), generator.permutation(N), _Tally()
         for i in range(n_batches):
@@ -454,7 +481,12 @@ def _train_bc_samples(policy: Any, data: TeacherData, epochs: int,
             opt.step()
             sched.step()
             tally.add(loss, len(idx), logits, y, valid, switch)
+            if not _after_step(policy, on_step, epoch * n_batches + i + 1):
+                stopped = True
+                break
         stats = tally.report(epoch, time.time() - t0, log)
+        if stopped:
+            break
     policy.set_training_mode(False)
     return stats
 
