@@ -81,9 +81,11 @@ def test_a2c_lstm_learns_cartpole():
 
 @pytest.mark.slow
 def test_the_one_liner():
+    # Every default: 4 envs x 12 UAVs = 48 sub-envs, so one 1000-slot round is 48,000
+    # UAV-steps; 50,000 finish the first round (48 episodes) with updates from 5,000 on.
     from uavsb3 import make_vec_env as uav_vec_env
 
     model = A2CLSTM("DualEnergyCnnLstmPolicy", uav_vec_env(ScenarioConfig.preset(
-        "paper-uniform"), n_envs=4)).learn(200_000)
-    assert model.num_timesteps >= 200_000 and model._n_updates > 0
-    assert len(model._ep_info_buffers["coverage_ratio"]) >= 48  # four 1000-slot rounds
+        "paper-uniform"), n_envs=4)).learn(50_000)
+    assert model.num_timesteps >= 50_000 and model._n_updates > 0
+    assert len(model._ep_info_buffers["coverage_ratio"]) >= 48  # one 1000-slot round
