@@ -37,7 +37,7 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)  # the run folder goes under tmp_path/runs
     out = tmp_path / "demo"
     _demo().main(["--out", str(out), "--timesteps", "200", "--horizon", "20", "--seeds", "0-1",
-                  "--gif-every", "10", "--workers", "0", "--bound-time-limit", "0.2",
+                  "--gif-every", "10", "--workers", "0", "--bound-time-limit", "0.05",
                   "--policies", str(ROOT / "policies")])
     for name in ("summary.md", "summary.csv", "model.zip", "episode.gif", "episode_last.png"):
         assert (out / name).is_file(), name
