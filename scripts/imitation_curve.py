@@ -41,6 +41,7 @@ import torch as th  # noqa: E402
 from uavsb3.core.config import ScenarioConfig  # noqa: E402
 from uavsb3.core.io import atomic_savefig, atomic_write_text  # noqa: E402
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds  # noqa: E402
+from uavsb3.schedulers.card import load_policy  # noqa: E402
 from uavsb3.schedulers.policy import PolicyScheduler  # noqa: E402
 from uavsb3.training.imitation import STUDENTS, build_student, student_config  # noqa: E402
 from uavsb3.training.warm_start import (  # noqa: E402
@@ -81,16 +82,17 @@ def held_accuracy(policy, held: TeacherData, settings: DaggerSettings) -> dict[s
 
 
 def run_student(label: str, name: str, overrides: dict, cfg: ScenarioConfig, steps: list[int],
-                monitor: list[int], n_fields: int, log) -> list[dict]:
+                monitor: list[int], n_fields: int, log, teacher: str = "epg") -> list[dict]:
     settings = DaggerSettings(n_envs=n_fields, seed=1, **overrides)
     th.manual_seed(0)
     policy = build_student(name, cfg).policy
     recurrent_memory = name in ("lstm", "dual") and settings.memory
     if name in ("lstm", "dual") and not settings.memory:
         memory_off(policy)
-    train = collect(policy, "epg", cfg, [TRAIN_FIELDS + i for i in range(n_fields)], 1.0,
+    tutor = load_policy(teacher, cfg) if teacher.endswith(".zip") else teacher
+    train = collect(policy, tutor, cfg, [TRAIN_FIELDS + i for i in range(n_fields)], 1.0,
                     settings.chunk)
-    held = collect(policy, "epg", cfg, [HELD_FIELDS, HELD_FIELDS + 1], 1.0, settings.chunk)
+    held = collect(policy, tutor, cfg, [HELD_FIELDS, HELD_FIELDS + 1], 1.0, settings.chunk)
     if recurrent_memory:
         refresh_states(policy, train)
     if recurrent_memory:
@@ -144,14 +146,16 @@ def saturation(rows: list[dict]) -> str:
             f"step {first['step']} ({note})")
 
 
-def write_outputs(rows: list[dict], out: Path, command: str, monitor: list[int]) -> None:
+def write_outputs(rows: list[dict], out: Path, command: str, monitor: list[int],
+                  teacher: str = "epg") -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     lines = [",".join(COLUMNS)] + [",".join(str(r[c]) for c in COLUMNS) for r in rows]
     atomic_write_text(out.with_suffix(".csv"), "\n".join(lines) + "\n")
     students = list(dict.fromkeys(r["student"] for r in rows))
     md = ["# Imitation learning curves (written by `scripts/imitation_curve.py`)", "",
           f"Command: `{command}`", "",
-          "Behaviour cloning of EPG on the same fields for every student "
+          f"Behaviour cloning of `{teacher}` on its own trajectories, the same fields for "
+          "every student "
           f"({TRAIN_FIELDS}-…, held-out {HELD_FIELDS}-{HELD_FIELDS + 1}); coverage of the "
           f"sampling clone acting alone on monitor seeds {monitor[0]}-{monitor[-1]} "
           f"({len(monitor)} seeds, 95 % interval), label and switch accuracy on the held-out "
@@ -191,6 +195,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--students", nargs="+", default=["cnn", "lstm", "dual"])
     p.add_argument("--steps", type=int, nargs="+", default=[100, 200, 400, 800, 1600])
     p.add_argument("--preset", default="paper-uniform")
+    p.add_argument("--teacher", default="epg",
+                   help="epg, greedy, or a shipped policy's .zip (distillation: its action "
+                        "distribution is the target)")
     p.add_argument("--fields", type=int, default=8, help="teacher fields to clone")
     p.add_argument("--monitor-seeds", default="500-507")
     p.add_argument("--out", type=Path, default=Path("results/imitation_curve"))
@@ -209,8 +216,8 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[dict] = []
     for label, name, overrides in specs:
         rows += run_student(label, name, overrides, cfg, sorted(set(args.steps)), monitor,
-                            args.fields, lambda line: print(line, flush=True))
-        write_outputs(rows, args.out, command, monitor)  # after every student: a crash keeps
+                            args.fields, lambda line: print(line, flush=True), args.teacher)
+        write_outputs(rows, args.out, command, monitor, args.teacher)  # after every student: a crash keeps
     print(f"wrote {args.out.with_suffix('.md')}")
     return 0
 
