@@ -217,7 +217,8 @@ def main(argv: list[str] | None = None) -> int:
     for label, name, overrides in specs:
         rows += run_student(label, name, overrides, cfg, sorted(set(args.steps)), monitor,
                             args.fields, lambda line: print(line, flush=True), args.teacher)
-        write_outputs(rows, args.out, command, monitor, args.teacher)  # after every student: a crash keeps
+        # written after every student: a crash keeps the finished curves
+        write_outputs(rows, args.out, command, monitor, args.teacher)
     print(f"wrote {args.out.with_suffix('.md')}")
     return 0
 
