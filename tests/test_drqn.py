@@ -289,7 +289,9 @@ def test_drqn_learns_to_beat_random():
     config = ScenarioConfig.preset("paper-uniform", n_uavs=4, horizon=64)
     model = DRQN("DualEnergyCnnLstmPolicy", make_vec_env(config, n_envs=2, seed=0),
                  learning_starts=1_000, buffer_size=50_000, exploration_fraction=0.3, seed=0)
-    model.learn(30_000)
+    # Measured: 15,000 UAV-steps cover 0.175 against random's 0.002 (30,000: 0.150), the bar
+    # being random + 0.05.
+    model.learn(15_000)
 
     def coverage(act) -> float:
         venv = make_vec_env(config, n_envs=4, seed=100)
