@@ -260,7 +260,9 @@ def test_recurrent_ppo_learns_to_beat_random():
     config = ScenarioConfig.preset("paper-uniform", n_uavs=4, horizon=64)
     model = RecurrentPPO(DualEnergyCnnLstmPolicy, make_vec_env(config, n_envs=2, seed=0),
                          n_steps=128, batch_size=256, n_epochs=4, learning_rate=1e-3, seed=0)
-    model.learn(40_000)
+    # Measured: 20,000 UAV-steps cover 0.123 against random's 0.002 (the bar: random + 0.05),
+    # as 40,000 do.
+    model.learn(20_000)
     rng = np.random.default_rng(0)
     random_cov = rollout_coverage(make_vec_env(config, n_envs=4, seed=100),
                                   lambda o, s, e: (rng.integers(11, size=len(o)), None), 256)
