@@ -12,7 +12,8 @@ the largest checkpoint, so a checkpoint is the run at that step, not a separate 
 A student is ``LABEL=STUDENT[:JSON]``: one of ``uavsb3.training.imitation.STUDENTS`` and
 DaggerSettings fields over the defaults, e.g. ``dual-nomem=dual:{"memory": false}`` (the
 dual with its memory switched off, trained on shuffled single samples) or
-``lstm-c10=lstm:{"chunk": 10, "burn_in": 2, "batch_chunks": 240}``.
+``lstm-c10=lstm:{"chunk": 10, "burn_in": 2, "batch_chunks": 240}``; the key ``policy``
+holds policy kwargs over the student's, e.g. ``dual:{"policy": {"ortho_init": true}}``.
 
 Example (results/imitation_curve.*)::
 
@@ -83,9 +84,11 @@ def held_accuracy(policy, held: TeacherData, settings: DaggerSettings) -> dict[s
 
 def run_student(label: str, name: str, overrides: dict, cfg: ScenarioConfig, steps: list[int],
                 monitor: list[int], n_fields: int, log, teacher: str = "epg") -> list[dict]:
+    overrides = dict(overrides)
+    policy_kwargs = overrides.pop("policy", None)
     settings = DaggerSettings(n_envs=n_fields, seed=1, **overrides)
     th.manual_seed(0)
-    policy = build_student(name, cfg).policy
+    policy = build_student(name, cfg, policy_kwargs=policy_kwargs).policy
     recurrent_memory = name in ("lstm", "dual") and settings.memory
     if name in ("lstm", "dual") and not settings.memory:
         memory_off(policy)
