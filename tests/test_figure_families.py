@@ -80,13 +80,20 @@ def test_families_and_methods():
     assert not policy_name_fits("mlp_dagger-paper-uniform-U12-k1", "a2c_lstm", "paper-uniform")
 
 
+def _shipped_pick(family: str, preset: str) -> Path:
+    """The card a k = 1 cell of ``family`` should use among the shipped ones: the mixed-U one
+    (U = 4-40) where it is shipped, else the U = 12 one."""
+    mixed = POLICIES / f"{family}-{preset}-U4-40-k1.zip"
+    return mixed if mixed.is_file() else POLICIES / f"{family}-{preset}-U12-k1.zip"
+
+
 def test_shipped_policies_each_family_finds_its_own():
     """What the figures used before the families (the a2c_lstm row: the DAgger-warm-started
-    policy, never a2c_lstm-scratch-…) and the new MLP student row."""
+    policy, never a2c_lstm-scratch-…) and the new MLP student row (mixed-U first)."""
     for preset in ("paper-uniform", "paper-clustered"):
         cfg = _cfg(12, preset=preset)
         for m in LEARNED:
-            assert FAMILIES[m].find(cfg, POLICIES, preset) == POLICIES / f"{m}-{preset}-U12-k1.zip"
+            assert FAMILIES[m].find(cfg, POLICIES, preset) == _shipped_pick(m, preset)
     # Without a prefix find_policy is as before (its other callers): algo, then U = 12, name.
     cfg = _cfg(12)
     assert find_policy("a2c_lstm", cfg, POLICIES, preset="paper-uniform") == \
@@ -143,11 +150,11 @@ def test_card_rule_mixed_u_then_u12_then_name(tmp_path):
 def test_cell_record_names_the_policy_it_used():
     rec = run_cell(Cell(2, "mlp_dagger", 1.0, 4, 6, (0, 1), str(POLICIES)))
     assert rec["status"] == "ok"
-    assert rec["source"] == str(POLICIES / "mlp_dagger-paper-uniform-U12-k1.zip")
+    assert rec["source"] == str(_shipped_pick("mlp_dagger", "paper-uniform"))
     assert len(rec["episodes"]) == 2
     row = summarise([rec])[0]
     assert row["label"] == "MLP student (DAgger)" and row["source"] == rec["source"]
-    skipped = run_cell(Cell(2, "mlp_dagger", 0.5, 4, 6, (0,), str(POLICIES)))
+    skipped = run_cell(Cell(2, "mlp_dagger", 0.75, 4, 6, (0,), str(POLICIES)))  # no k = 0.75 card
     assert skipped["status"] == "skipped"
     assert "MLP student (DAgger) card (algo maskable_ppo" in skipped["note"]
 

@@ -304,6 +304,15 @@ def _rl_recipe(job: ShipJob, run_dir: Path) -> Path:
                  argv=argv + ["--no-progress"], **dict(job.options))
 
 
+def _shown_path(path: Path) -> str:
+    """``path`` as a card's command shows it: relative to the working directory when it lies
+    below it (a shipped card names no machine's absolute paths), else as it is."""
+    try:
+        return str(Path(path).absolute().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
 def _imitate_recipe(job: ShipJob, run_dir: Path) -> Path:
     """DAgger from EPG (or ``options["teacher"]``) into the algorithm's student
     (:func:`uavsb3.training.imitation.imitate`, settings :data:`RECIPE_DAGGER` overridden by
@@ -324,7 +333,7 @@ def _imitate_recipe(job: ShipJob, run_dir: Path) -> Path:
     config = job.config()
     return imitate(student, config, run_dir, teacher=teacher,
                    settings=DaggerSettings(**settings), preset=job.preset, seed=int(job.seed),
-                   argv=argv + ["--out", str(run_dir)],
+                   argv=argv + ["--out", _shown_path(run_dir)],
                    log=lambda line: print(f"[{job.policy_name}] {line}", flush=True))
 
 
