@@ -94,12 +94,12 @@ def test_shipped_policies_each_family_finds_its_own():
         cfg = _cfg(12, preset=preset)
         for m in LEARNED:
             assert FAMILIES[m].find(cfg, POLICIES, preset) == _shipped_pick(m, preset)
-    # Without a prefix find_policy is as before (its other callers): algo, then U = 12, name.
+    # Without a prefix: algo, then a mixed-U card covering U, then U = 12, then name.
     cfg = _cfg(12)
     assert find_policy("a2c_lstm", cfg, POLICIES, preset="paper-uniform") == \
         POLICIES / "a2c_lstm-paper-uniform-U12-k1.zip"
     assert find_policy("maskable_ppo", cfg, POLICIES, preset="paper-uniform") == \
-        POLICIES / "mlp_dagger-paper-uniform-U12-k1.zip"
+        _shipped_pick("mlp_dagger", "paper-uniform")
 
 
 def test_scratch_policy_is_never_the_a2c_lstm_row(tmp_path):
