@@ -70,6 +70,11 @@ class DualEnergyCnnLstmPolicy(MaskableRecurrentMixin, RecurrentActorCriticPolicy
     :param shared_lstm: share the actor's DualLSTM with the critic (critic gradient not used).
     :param enable_critic_lstm: separate DualLSTM for the critic (default). One of the two must
         hold: a critic without an LSTM would lose the gate bit.
+    :param lstm_skip: the per-branch heads also read the branch features that enter the LSTM
+        (:class:`~uavsb3.policies.trunk.DualLSTM`'s ``skip``), a departure from the paper's
+        "LSTM → FC" (docs/model.md §14): a cloned dual otherwise fits its teacher's
+        distribution four times worse than a CNN student of the same steps, memory off or on
+        (docs/a2c_lstm.md). Default False.
     :param lstm_kwargs: extra ``nn.LSTM`` arguments.
     :param features_extractor_kwargs: extra :class:`DualEnergyExtractor` arguments (its
         ``low_energy_threshold`` etc. are set from the arguments above).
@@ -92,6 +97,7 @@ class DualEnergyCnnLstmPolicy(MaskableRecurrentMixin, RecurrentActorCriticPolicy
         ortho_init: bool = True,
         shared_lstm: bool = False,
         enable_critic_lstm: bool = True,
+        lstm_skip: bool = False,
         lstm_kwargs: dict[str, Any] | None = None,
         features_extractor_kwargs: dict[str, Any] | None = None,
         **kwargs: Any,
@@ -111,6 +117,9 @@ class DualEnergyCnnLstmPolicy(MaskableRecurrentMixin, RecurrentActorCriticPolicy
                           ("lstm_hidden_size", lstm_hidden_size), ("n_lstm_layers", n_lstm_layers)):
             if isinstance(val, bool) or not isinstance(val, int) or val < 1:
                 raise ValueError(f"{name} must be a positive int, got {val!r}")
+        if not isinstance(lstm_skip, bool):
+            raise ValueError(f"lstm_skip must be True or False, got {lstm_skip!r}")
+        self.lstm_skip = lstm_skip
         self.low_energy_threshold = check_threshold(low_energy_threshold)
         self.branch_features_dim = branch_features_dim
         self.conv_channels = tuple(conv_channels)
@@ -151,11 +160,13 @@ class DualEnergyCnnLstmPolicy(MaskableRecurrentMixin, RecurrentActorCriticPolicy
 
     def _make_dual_lstm(self) -> DualLSTM:
         return DualLSTM(self.branch_features_dim, self.branch_hidden_size,
-                        num_layers=self.lstm_hidden_state_shape[0], **self.lstm_kwargs)
+                        num_layers=self.lstm_hidden_state_shape[0], skip=self.lstm_skip,
+                        **self.lstm_kwargs)
 
     def _build_mlp_extractor(self) -> None:
-        self.mlp_extractor = DualBranchMlpExtractor(self.branch_hidden_size, self.net_arch,
-                                                    self.activation_fn, self.device)
+        width = self.branch_hidden_size + (self.branch_features_dim if self.lstm_skip else 0)
+        self.mlp_extractor = DualBranchMlpExtractor(width, self.net_arch, self.activation_fn,
+                                                    self.device)
 
     def _build(self, lr_schedule: Schedule) -> None:
         # ActorCriticPolicy._build with the two output layers replaced by gated per-branch FCs
@@ -188,6 +199,7 @@ class DualEnergyCnnLstmPolicy(MaskableRecurrentMixin, RecurrentActorCriticPolicy
             n_lstm_layers=self.lstm_hidden_state_shape[0],
             shared_lstm=self.shared_lstm,
             enable_critic_lstm=self.enable_critic_lstm,
+            lstm_skip=self.lstm_skip,
             lstm_kwargs=self.lstm_kwargs,
             share_features_extractor=self.share_features_extractor,
             normalize_images=self.normalize_images,

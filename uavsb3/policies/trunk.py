@@ -241,12 +241,17 @@ class DualLSTM(nn.Module):
     :param branch_input_size: F, features per branch.
     :param branch_hidden_size: H, hidden units per branch LSTM.
     :param num_layers: LSTM layers per branch.
+    :param skip: each branch's output also carries its input features,
+        ``[y_high | f_high | y_low | f_low | gate]`` (``2(H + F) + 1``): a feed-forward path
+        past the LSTM, so the heads read the branch's features directly as well as through
+        the gated recurrent cell (see :class:`~uavsb3.policies.DualEnergyCnnLstmPolicy`'s
+        ``lstm_skip``). The state is unchanged.
     :param lstm_kwargs: extra ``nn.LSTM`` arguments (``batch_first``, ``bidirectional`` and
         ``proj_size`` are refused: they would change the state layout sb3-contrib expects).
     """
 
     def __init__(self, branch_input_size: int, branch_hidden_size: int, num_layers: int = 1,
-                 **lstm_kwargs: Any):
+                 skip: bool = False, **lstm_kwargs: Any):
         super().__init__()
         for key in ("batch_first", "bidirectional", "proj_size"):
             if lstm_kwargs.get(key):
@@ -262,7 +267,10 @@ class DualLSTM(nn.Module):
         # The attributes sb3-contrib reads off an nn.LSTM:
         self.input_size = 2 * branch_input_size + 1
         self.hidden_size = 2 * branch_hidden_size
-        self.output_size = 2 * branch_hidden_size + 1
+        self.skip = bool(skip)
+        #: per-branch output width: H, or H + F with the skip
+        self.branch_output_size = branch_hidden_size + (branch_input_size if skip else 0)
+        self.output_size = 2 * self.branch_output_size + 1
         self.high = nn.LSTM(branch_input_size, branch_hidden_size, num_layers=num_layers,
                             **lstm_kwargs)
         self.low = nn.LSTM(branch_input_size, branch_hidden_size, num_layers=num_layers,
@@ -271,7 +279,8 @@ class DualLSTM(nn.Module):
     def forward(self, x: th.Tensor, state: tuple[th.Tensor, th.Tensor] | None = None
                 ) -> tuple[th.Tensor, tuple[th.Tensor, th.Tensor]]:
         """:param x: ``(seq, batch, 2F + 1)``. :param state: ``(h, c)``, ``(L, batch, 2H)``
-        each, zeros when ``None``. :return: ``(seq, batch, 2H + 1)`` output and the new state.
+        each, zeros when ``None``. :return: ``(seq, batch, 2H + 1)`` output (``2(H + F) + 1``
+        with the skip) and the new state.
         """
         if x.shape[-1] != self.input_size:
             raise ValueError(f"DualLSTM input must have {self.input_size} features "
@@ -285,7 +294,10 @@ class DualLSTM(nn.Module):
             x[..., :f], (h[..., :hh].contiguous(), c[..., :hh].contiguous()))
         y_low, (h_low, c_low) = self.low(
             x[..., f:2 * f], (h[..., hh:].contiguous(), c[..., hh:].contiguous()))
-        out = th.cat([y_high, y_low, x[..., 2 * f:]], dim=-1)
+        if self.skip:
+            out = th.cat([y_high, x[..., :f], y_low, x[..., f:2 * f], x[..., 2 * f:]], dim=-1)
+        else:
+            out = th.cat([y_high, y_low, x[..., 2 * f:]], dim=-1)
         return out, (th.cat([h_high, h_low], dim=-1), th.cat([c_high, c_low], dim=-1))
 
 
