@@ -149,6 +149,25 @@ def saturation(rows: list[dict]) -> str:
             f"step {first['step']} ({note})")
 
 
+def read_rows(paths: list[Path]) -> tuple[list[dict], list[str]]:
+    """The rows of earlier runs' CSVs and the commands their Markdown files name."""
+    rows, commands = [], []
+    for path in paths:
+        lines = path.read_text().splitlines()
+        header = lines[0].split(",")
+        for line in lines[1:]:
+            row = dict(zip(header, line.split(","), strict=True))
+            for key in header[1:]:
+                row[key] = float(row[key]) if "." in row[key] or "nan" in row[key] \
+                    else int(row[key])
+            rows.append(row)
+        md = path.with_suffix(".md")
+        if md.is_file():
+            commands += [ln[len("Command: `"):-1] for ln in md.read_text().splitlines()
+                         if ln.startswith("Command: `")]
+    return rows, commands
+
+
 def write_outputs(rows: list[dict], out: Path, command: str, monitor: list[int],
                   teacher: str = "epg") -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -204,7 +223,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--fields", type=int, default=8, help="teacher fields to clone")
     p.add_argument("--monitor-seeds", default="500-507")
     p.add_argument("--out", type=Path, default=Path("results/imitation_curve"))
+    p.add_argument("--from-csv", type=Path, nargs="+", default=[], metavar="CSV",
+                   help="train nothing: write --out from these earlier runs' CSVs (one "
+                        "table and plot of all their curves; same teacher and monitor seeds)")
     args = p.parse_args(argv)
+    command = " ".join(["scripts/imitation_curve.py", *(argv if argv is not None
+                                                        else sys.argv[1:])])
+    if args.from_csv:
+        rows, commands = read_rows(args.from_csv)
+        write_outputs(rows, args.out, "; ".join([command, *commands]),
+                      parse_seeds(args.monitor_seeds), args.teacher)
+        print(f"wrote {args.out.with_suffix('.md')}")
+        return 0
     try:
         specs = [parse_student(s) for s in args.students]
         monitor = parse_seeds(args.monitor_seeds)
@@ -214,8 +244,6 @@ def main(argv: list[str] | None = None) -> int:
         p.error(str(err))
     th.set_num_threads(1)
     cfg = student_config(ScenarioConfig.preset(args.preset, n_uavs=12, charge_kj=1.0))
-    command = " ".join(["scripts/imitation_curve.py", *(argv if argv is not None
-                                                        else sys.argv[1:])])
     rows: list[dict] = []
     for label, name, overrides in specs:
         rows += run_student(label, name, overrides, cfg, sorted(set(args.steps)), monitor,
