@@ -68,8 +68,10 @@ def _cfg(u: int, k: float = 1.0, preset: str = "paper-uniform") -> ScenarioConfi
 
 # ------------------------------------------------------------------------------- families
 def test_families_and_methods():
-    assert LEARNED == ("mlp_dagger", "a2c_lstm", "drqn")
+    assert LEARNED == ("mlp_dagger", "dual_dagger", "a2c_lstm", "drqn")
     assert FAMILIES["mlp_dagger"].algo == "maskable_ppo"
+    assert FAMILIES["dual_dagger"].algo == "a2c_lstm"  # the dual clone's model class
+    assert not policy_name_fits("dual_dagger-paper-uniform-U12-k1", "a2c_lstm", "paper-uniform")
     assert {m: FAMILIES[m].prefix for m in LEARNED} == {m: m for m in LEARNED}
     assert all(m in METHODS for m in LEARNED)
     assert policy_name_fits("a2c_lstm-paper-uniform-U12-k1", "a2c_lstm", "paper-uniform")
@@ -80,11 +82,13 @@ def test_families_and_methods():
     assert not policy_name_fits("mlp_dagger-paper-uniform-U12-k1", "a2c_lstm", "paper-uniform")
 
 
-def _shipped_pick(family: str, preset: str) -> Path:
+def _shipped_pick(family: str, preset: str) -> Path | None:
     """The card a k = 1 cell of ``family`` should use among the shipped ones: the mixed-U one
-    (U = 4-40) where it is shipped, else the U = 12 one."""
-    mixed = POLICIES / f"{family}-{preset}-U4-40-k1.zip"
-    return mixed if mixed.is_file() else POLICIES / f"{family}-{preset}-U12-k1.zip"
+    (U = 4-40) where it is shipped, else the U = 12 one, else none."""
+    for name in (f"{family}-{preset}-U4-40-k1.zip", f"{family}-{preset}-U12-k1.zip"):
+        if (POLICIES / name).is_file():
+            return POLICIES / name
+    return None
 
 
 def test_shipped_policies_each_family_finds_its_own():
@@ -203,10 +207,10 @@ def _claims_rows() -> list[dict]:
 
 def test_claims_ab_cell_by_cell():
     md = "\n".join(_claims_ab(_table(_claims_rows()), [0.5, 1.0], [4, 12, 20]))
-    assert "| 1 | 4 | > | < | 0.750 | < | 0.500 | < | 0.250 |" in md
-    assert "| 1 | 12 | > | ≈ | 1.000 | ≈ | 1.010 | < | 0.200 |" in md
-    assert "| 1 | 20 | < | > | 1.167 | > | 1.333 | > | 1.417 |" in md
-    assert "| 0.5 | 12 | – | – | – | – | – | – | – |" in md
+    assert "| 1 | 4 | > | < | 0.750 | – | – | < | 0.500 | < | 0.250 |" in md
+    assert "| 1 | 12 | > | ≈ | 1.000 | – | – | ≈ | 1.010 | < | 0.200 |" in md
+    assert "| 1 | 20 | < | > | 1.167 | – | – | > | 1.333 | > | 1.417 |" in md
+    assert "| 0.5 | 12 | – | – | – | – | – | – | – | – | – |" in md
     assert '(a) "A2C-LSTM beats DRQN everywhere": holds in 2 of 3 cells (`<` in 1, ' \
         "3 skipped)" in md
     assert "U ≥ 12: holds in 2 of 2 cells." in md  # (b): U = 12 ≈, U = 20 >
@@ -234,7 +238,7 @@ def test_figures_markdown_claim_c_on_coverage_over_bound():
         "in 1 of 1 cells." in md
     assert "- (c) for MLP student (DAgger) (EPG degrades and MLP student (DAgger) does not, " \
         "on coverage / bound): holds in 0 of 1 cells." in md
-    assert "Not run: DRQN." in md
+    assert "Not run: dual CNN-LSTM (DAgger), DRQN." in md
     assert "- A2CLSTM, k = 1: `policies/a2c_lstm-x.zip` (U = 12)" in md
 
 

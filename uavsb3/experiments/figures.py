@@ -10,7 +10,9 @@ cache file so that a crashed sweep resumes where it stopped. :func:`summarise`,
 ``results/fig2.png`` and ``results/figures.md`` (``scripts/reproduce.py``).
 
 Learned methods are *families* (:data:`FAMILIES`): ``mlp_dagger`` (the MLP student cloned
-from EPG by DAgger, cards with ``"algo": "maskable_ppo"``), ``a2c_lstm`` and ``drqn``. A family
+from EPG by DAgger, cards with ``"algo": "maskable_ppo"``), ``dual_dagger`` (the paper's dual
+CNN-LSTM distilled from that student, no RL; its cards say ``"algo": "a2c_lstm"``, the model
+that holds it), ``a2c_lstm`` and ``drqn``. A family
 is a card ``algo`` plus a file-name prefix; its policy for a cell is a *shipped* one, found by
 :func:`~uavsb3.schedulers.card.find_policy` under this rule:
 
@@ -92,6 +94,8 @@ class Family:
 #: Learned method -> its family (the order of the table columns).
 FAMILIES: dict[str, Family] = {f.method: f for f in (
     Family("mlp_dagger", "MLP student (DAgger)", "maskable_ppo", "mlp_dagger"),
+    # the paper's dual CNN-LSTM distilled from the MLP student, no RL (algo: its A2CLSTM model)
+    Family("dual_dagger", "dual CNN-LSTM (DAgger)", "a2c_lstm", "dual_dagger"),
     Family("a2c_lstm", "A2CLSTM", "a2c_lstm", "a2c_lstm"),
     Family("drqn", "DRQN", "drqn", "drqn"),
 )}
