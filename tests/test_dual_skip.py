@@ -26,18 +26,16 @@ def test_skip_output_carries_each_branch_input_beside_its_lstm_output():
     assert plain.shape == (4, 5, 2 * 2 + 1)
 
 
-def test_a_memory_off_skip_dual_ignores_its_state_and_round_trips_through_its_card(tmp_path):
+def test_a_memory_off_skip_dual_round_trips_through_its_card(tmp_path):
+    """(That its state reaches no output: tests/test_warm_start.py, memory_off.)"""
     model = build_student("dual", CFG, policy_kwargs={"lstm_skip": True})
     pol = model.policy
     memory_off(pol)
     obs = th.rand(6, *pol.observation_space.shape)
     n_layers, _, hidden = pol.lstm_hidden_state_shape
     zeros = th.zeros(n_layers, 6, hidden)
-    noise = (th.randn(n_layers, 6, hidden), th.randn(n_layers, 6, hidden))
     with th.no_grad():
         a, _ = pol.get_distribution(obs, (zeros, zeros), th.zeros(6))
-        b, _ = pol.get_distribution(obs, noise, th.zeros(6))
-    assert th.allclose(a.distribution.logits, b.distribution.logits, atol=1e-6)
     path = tmp_path / "skip.zip"
     model.save(path)
     write_card(path, card_for(model, CFG, preset=None, command="test", deterministic=False))

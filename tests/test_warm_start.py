@@ -162,9 +162,10 @@ def _mlp_teacher() -> PolicyScheduler:
                            seed=5)
 
 
-def test_memory_off_makes_the_lstm_state_irrelevant_to_every_output():
+@pytest.mark.parametrize("skip", [False, True], ids=["plain", "lstm_skip"])
+def test_memory_off_makes_the_lstm_state_irrelevant_to_every_output(skip):
     cfg = student_config(CFG)
-    pol = build_student("dual", cfg).policy
+    pol = build_student("dual", cfg, policy_kwargs={"lstm_skip": skip}).policy
     assert memory_off(pol) == 4  # high and low LSTM of the actor and of the critic
     obs = th.rand(6, *pol.observation_space.shape)
     n_layers, _, hidden = pol.lstm_hidden_state_shape
@@ -176,7 +177,7 @@ def test_memory_off_makes_the_lstm_state_irrelevant_to_every_output():
     assert th.allclose(from_zero.distribution.logits, from_noise.distribution.logits, atol=1e-6)
     # The LSTM outputs themselves ignore the state; with the memory on they do not.
     x = th.rand(1, 6, pol.lstm_actor.input_size)
-    on = build_student("dual", cfg).policy
+    on = build_student("dual", cfg, policy_kwargs={"lstm_skip": skip}).policy
     with th.no_grad():
         assert th.allclose(pol.lstm_actor(x, (zeros, zeros))[0], pol.lstm_actor(x, noise)[0],
                            atol=1e-6)
