@@ -44,9 +44,14 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     rows = list(csv.DictReader((out / "summary.csv").open()))
     by = {(r["preset"], r["method"]) for r in rows}
     cards = {p.stem: read_card(p) for p in SHIPPED}
+    summary = (out / "summary.md").read_text()
     for stem, card in cards.items():  # each shipped policy on the preset it was trained on
-        if card["scenario"]["preset"] in ("paper-uniform", "paper-clustered"):
+        if card["scenario"]["preset"] not in ("paper-uniform", "paper-clustered"):
+            continue
+        if card["scenario"]["charge_kj"] == 1.0:  # the demo's k
             assert (card["scenario"]["preset"], stem) in by
+        else:  # named, with the reason it is not in the table
+            assert f"`{stem}`: trained at k = {card['scenario']['charge_kj']:g}" in summary
     for preset in ("paper-uniform", "paper-clustered"):
         for method in ("EPG (complete information)", "always-SERVE", "certified upper bound"):
             assert (preset, method) in by
@@ -55,7 +60,8 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     assert "T = 20 is shorter than the preset's T = 1000" in text
     last = text.strip().splitlines()[-1]
     assert last == capsys.readouterr().out.strip().splitlines()[-1]  # stdout ends with it too
-    best = max((s for s, c in cards.items() if c["scenario"]["preset"] == "paper-uniform"),
+    best = max((s for s, c in cards.items() if c["scenario"]["preset"] == "paper-uniform"
+                and c["scenario"]["charge_kj"] == 1.0),  # the demo's k
                key=lambda s: cards[s]["coverage"]["mean"])
     assert last.startswith("A longer run") and f"`{best}`" in last
     card = cards[best]

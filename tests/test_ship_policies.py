@@ -226,7 +226,13 @@ def test_ship_policy_adds_size_rows_to_a_shipped_card(tmp_path):
     assert mod.main(["--policy", str(tmp_path / "p.zip"), "--n-uavs", "4",
                      "--size-seeds", "9000"]) == 0
     card = read_card(tmp_path / "p.zip")
-    (row,) = card["coverage_by_n_uavs"]
+    before_rows = read_card(f"{src}.json").get("coverage_by_n_uavs") or []
+    rows = {r["n_uavs"]: r for r in card["coverage_by_n_uavs"]}
+    assert sorted(rows) == sorted({4, *(r["n_uavs"] for r in before_rows)})  # merged
+    for old in before_rows:  # the rows at other sizes are kept as they were
+        if old["n_uavs"] != 4:
+            assert rows[old["n_uavs"]] == old
+    row = rows[4]
     cfg = ScenarioConfig.preset("paper-uniform", n_uavs=4)
     assert row["epg"] == round(evaluate(ship.make_scheduler("epg"), cfg, [9000])
                                .values("coverage_ratio")[0], 4)
