@@ -43,7 +43,7 @@ from uavsb3.core.config import ScenarioConfig  # noqa: E402
 from uavsb3.core.io import atomic_savefig, atomic_write_text  # noqa: E402
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds  # noqa: E402
 from uavsb3.schedulers.card import load_policy  # noqa: E402
-from uavsb3.schedulers.policy import PolicyScheduler  # noqa: E402
+from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent  # noqa: E402
 from uavsb3.training.imitation import STUDENTS, build_student, student_config  # noqa: E402
 from uavsb3.training.warm_start import (  # noqa: E402
     DaggerSettings,
@@ -89,8 +89,8 @@ def run_student(label: str, name: str, overrides: dict, cfg: ScenarioConfig, ste
     settings = DaggerSettings(n_envs=n_fields, seed=1, **overrides)
     th.manual_seed(0)
     policy = build_student(name, cfg, policy_kwargs=policy_kwargs).policy
-    recurrent_memory = name in ("lstm", "dual") and settings.memory
-    if name in ("lstm", "dual") and not settings.memory:
+    recurrent_memory = is_recurrent(policy) and settings.memory
+    if is_recurrent(policy) and not settings.memory:
         memory_off(policy)
     tutor = load_policy(teacher, cfg) if teacher.endswith(".zip") else teacher
     train = collect(policy, tutor, cfg, [TRAIN_FIELDS + i for i in range(n_fields)], 1.0,

@@ -25,6 +25,7 @@ from uavsb3.algorithms.a2c_lstm import A2CLSTM
 from uavsb3.core.config import RewardConfig, ScenarioConfig
 from uavsb3.core.io import atomic_write_yaml
 from uavsb3.envs.vec_env import make_vec_env
+from uavsb3.evaluation import parse_seeds
 from uavsb3.policies.dual_energy import DualEnergyCnnLstmPolicy
 from uavsb3.training.imitation import FINETUNE_REWARDS, MonitorCallback
 from uavsb3.training.warm_start import critic_only
@@ -60,8 +61,7 @@ def main(argv: list[str] | None = None) -> int:
                     tensorboard_log=str(args.out / "tb"))
     model.policy.load_state_dict(clone.policy.state_dict())
     model.policy_target.load_state_dict(clone.policy.state_dict())
-    lo, _, hi = args.monitor_seeds.partition("-")
-    seeds = list(range(int(lo), int(hi or lo) + 1))
+    seeds = parse_seeds(args.monitor_seeds)
     args.out.mkdir(parents=True, exist_ok=True)
     monitor = MonitorCallback(config, seeds, args.monitor_every, args.out / "best_model.zip",
                               log=lambda line: print(line, flush=True))

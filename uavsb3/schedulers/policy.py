@@ -69,6 +69,8 @@ class PolicyScheduler:
         self._rng = np.random.default_rng(self.seed)
         # (h, c): torch tensors for an actor-critic LSTM, numpy arrays for a Q-policy.
         self._state: tuple[Any, Any] | None = None
+        #: ``(E*U, 11)`` masked logits of the last :meth:`act` (None before the first).
+        self.last_logits: np.ndarray | None = None
 
     def reset(self, n_envs: int, seeds: Sequence[int | None] | None = None,
               config: ScenarioConfig | None = None) -> None:
@@ -108,6 +110,9 @@ class PolicyScheduler:
                                  "action masks (or use_masks=False)")
             masks = full_state.action_masks().reshape(E * U, N_ACTIONS)
         logits = self.logits(obs, masks).numpy()
+        # Kept for a caller that needs the distribution the actions were drawn from (a policy
+        # teacher's probabilities in uavsb3.training.warm_start.collect).
+        self.last_logits = logits
         return sample_actions(logits, self.deterministic, self._rng).reshape(E, U)
 
     def __repr__(self) -> str:

@@ -40,7 +40,7 @@ from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers import make_scheduler
-from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent, sample_actions
+from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
 
 __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_parameters",
            "dagger", "make_teacher", "memory_off", "refresh_states", "round_parts", "train_bc",
@@ -251,13 +251,9 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
         if t % chunk == 0 and student._state is not None:
             state_buf[0, :, t // chunk] = student._state[0].numpy()
             state_buf[1, :, t // chunk] = student._state[1].numpy()
-        if soft:  # the teacher's masked distribution, and one draw from it as the label
-            logits = teacher.logits(obs, masks.reshape(N, -1) if teacher.use_masks else None)
-            prob_buf[t] = th.softmax(logits, dim=-1).numpy()
-            a_teacher = sample_actions(logits.numpy(), teacher.deterministic,
-                                       teacher._rng).reshape(E, U)
-        else:
-            a_teacher = teacher.act(obs, sim)
+        a_teacher = teacher.act(obs, sim)
+        if soft:  # the masked distribution the teacher's label was drawn from
+            prob_buf[t] = th.softmax(th.as_tensor(teacher.last_logits), dim=-1).numpy()
         a_student = student.act(obs, sim)
         executed = np.where(rng.random((E, U)) < beta, a_teacher, a_student)
         obs_buf[t] = obs.reshape(N, *obs_shape)
