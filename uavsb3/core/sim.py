@@ -13,6 +13,8 @@ Turn order
 
 from __future__ import annotations
 
+import copy
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,6 +104,12 @@ class UAVSim:
     :param n_envs: number of independent envs in the batch.
     """
 
+    #: The per-env state arrays (leading axis ``n_envs``): everything :meth:`select` copies.
+    PER_ENV_ARRAYS = ("row_col", "battery", "demand", "slots", "servers_last", "chargers_last",
+                      "own_last", "last_action", "t", "turn_key", "needs_reset", "station_dist",
+                      "ssl_sum", "battery_ratio_sum", "action_counts", "fail_counts",
+                      "fail_slot", "failed_slots", "working_battery_sum", "working_count")
+
     def __init__(self, config: ScenarioConfig, n_envs: int = 1):
         if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
             raise ValueError(f"n_envs: expected an integer >= 1, got {n_envs!r}")
@@ -164,6 +172,9 @@ class UAVSim:
 
     def _reset_one(self, e: int) -> None:
         cfg, rng, n = self.config, self.rngs[e], self.config.n_cells
+        if rng is None:
+            raise ValueError(f"seeds: env {e} is a copy made by select(copy_rngs=False) and "
+                             "has no generator; reset it with a seed")
         rows, cols = cfg.grid
         # Draw order is part of the reproducibility contract: stations, demand, cells, batteries,
         # turn-order key.
@@ -226,6 +237,30 @@ class UAVSim:
         dist = np.take_along_axis(self.station_dist, cell, axis=1)
         return (-self.config.rewards.station_shaping
                 * (1.0 - battery / self.config.battery_kj) * dist)
+
+    def select(self, envs: np.ndarray | Sequence[int], copy_rngs: bool = True) -> UAVSim:
+        """A new batch whose env ``i`` is an independent copy of env ``envs[i]`` of this one
+        (an index may repeat): same state, same turn order to come, its own arrays.
+
+        What a lookahead planner steps (:class:`~uavsb3.schedulers.rollout.RolloutScheduler`);
+        this batch is left as it is. The copies share the (read-only) geometry and config.
+
+        :param copy_rngs: also copy each env's generator (what a later unseeded ``reset``
+            draws from). Stepping never draws from it, so a planner that only steps the copies
+            passes False (copying a generator costs more than copying the state) and a copy
+            must then be reset with a seed.
+        """
+        idx = np.asarray(envs, dtype=np.int64).ravel()
+        if idx.size == 0 or idx.min() < 0 or idx.max() >= self.n_envs:
+            raise ValueError(f"envs: expected indices in [0, {self.n_envs - 1}], got "
+                             f"{idx.tolist()[:8]}")
+        out = copy.copy(self)
+        for name in self.PER_ENV_ARRAYS:
+            setattr(out, name, getattr(self, name)[idx].copy())
+        out.rngs = ([copy.deepcopy(self.rngs[i]) for i in idx] if copy_rngs
+                    else [None] * int(idx.size))
+        out.n_envs = int(idx.size)
+        return out
 
     # ------------------------------------------------------------------ derived state
     @property

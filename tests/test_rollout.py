@@ -1,0 +1,199 @@
+"""The rollout scheduler (uavsb3/schedulers/rollout.py) on hand-built scenarios whose best
+action is worked out by hand, and UAVSim.select, the copies it plans on."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import torch as th
+from helpers import hand_sim
+
+from uavsb3 import ScenarioConfig, evaluate
+from uavsb3.core import UAVSim
+from uavsb3.core.sim import CHARGE, N_ACTIONS, REST, SERVE
+from uavsb3.schedulers.policy import PolicyScheduler
+from uavsb3.schedulers.rollout import RolloutScheduler, base_probabilities
+from uavsb3.training.warm_start import memory_off
+
+
+class FixedPolicy(th.nn.Module):
+    """A memoryless 'policy' with the same logits for every observation."""
+
+    def __init__(self, logits):
+        super().__init__()
+        self.register_buffer("fixed", th.as_tensor(logits, dtype=th.float32))
+
+    def get_distribution(self, obs):
+        logits = self.fixed.expand(obs.shape[0], N_ACTIONS)
+        return SimpleNamespace(distribution=SimpleNamespace(logits=logits))
+
+
+UNIFORM = np.zeros(N_ACTIONS)
+
+
+def rest_or_serve(p_serve: float) -> np.ndarray:
+    logits = np.full(N_ACTIONS, -1e9)
+    logits[REST], logits[SERVE] = np.log(1 - p_serve), np.log(p_serve)
+    return logits
+
+
+def planner(logits, **kw) -> RolloutScheduler:
+    kw = {"horizon": 1, "top_k": N_ACTIONS, "p_sure": 1.0, "p_min": 0.0, **kw}
+    return RolloutScheduler(PolicyScheduler(FixedPolicy(logits)), **kw)
+
+
+def snapshot(sim: UAVSim) -> dict[str, np.ndarray]:
+    return {name: getattr(sim, name).copy() for name in UAVSim.PER_ENV_ARRAYS}
+
+
+# ---------------------------------------------------------------- UAVSim.select
+def test_select_copies_every_per_env_array_and_nothing_else():
+    cfg = ScenarioConfig(grid=(4, 5), n_uavs=2, horizon=6)  # E=3 apart from U and n_cells
+    sim = UAVSim(cfg, 3)
+    sim.reset(seeds=[0, 1, 2])
+    per_env = {name for name, v in vars(sim).items()
+               if isinstance(v, np.ndarray) and v.ndim and v.shape[0] == 3}
+    assert per_env == set(UAVSim.PER_ENV_ARRAYS)
+
+
+def test_a_copy_steps_like_its_source_and_leaves_it_alone():
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=6, horizon=30)
+    sim = UAVSim(cfg, 3)
+    sim.reset(seeds=[4, 5, 6])
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        sim.step(rng.integers(0, N_ACTIONS, (3, 6)))
+    before = snapshot(sim)
+    copy = sim.select([2, 0, 2], copy_rngs=False)
+    twin = UAVSim(cfg, 3)
+    twin.reset(seeds=[4, 5, 6])
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        twin.step(rng.integers(0, N_ACTIONS, (3, 6)))
+    for _ in range(10):
+        a = rng.integers(0, N_ACTIONS, (3, 6))
+        got = copy.step(a[[2, 0, 2]])
+        want = twin.step(a)
+        assert np.array_equal(got.ssl, want.ssl[[2, 0, 2]])
+        assert np.array_equal(got.rewards, want.rewards[[2, 0, 2]])
+    assert np.array_equal(copy.battery, twin.battery[[2, 0, 2]])
+    after = snapshot(sim)
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+    with pytest.raises(ValueError, match="no generator"):
+        copy.reset()
+    copy.reset(seeds=[1, 2, 3])  # a seed gives it one
+
+
+def test_select_refuses_bad_indices():
+    sim = hand_sim([(0, 0)])
+    with pytest.raises(ValueError, match="envs"):
+        sim.select([1])
+    with pytest.raises(ValueError, match="envs"):
+        sim.select([])
+
+
+# ---------------------------------------------------------------- the lookahead, by hand
+def test_one_uav_serves_when_a_kj_is_worth_less_than_the_cells_it_covers():
+    # Centre of a 7x7 grid with d = 1 everywhere: SERVE satisfies the 21 cells of its disk.
+    sim = hand_sim([(3, 3)], {(r, c): 1 for r in range(7) for c in range(7)})
+    ro = planner(UNIFORM, battery_value=1.0)
+    ro.reset(1, seeds=[0])
+    assert ro.act(sim.observe(), sim).tolist() == [[SERVE]]
+    assert ro.last_improved.tolist() == [[True]]
+    # Worth 30 SSL a kJ, the battery is worth more than 21 cells for one slot: it rests.
+    ro = planner(UNIFORM, battery_value=30.0)
+    ro.reset(1, seeds=[0])
+    assert ro.act(sim.observe(), sim).tolist() == [[REST]]
+
+
+def test_a_uav_on_a_free_station_charges_when_its_battery_is_dear():
+    sim = hand_sim([(0, 0)], {(3, 3): 1}, battery=0.5)  # station (0, 0) with 2 slots
+    ro = planner(UNIFORM, battery_value=1.0)
+    ro.reset(1, seeds=[0])
+    assert ro.act(sim.observe(), sim).tolist() == [[CHARGE]]
+
+
+def test_the_planner_never_writes_to_the_simulator():
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=5, horizon=40)
+    sim = UAVSim(cfg, 2)
+    sim.reset(seeds=[1, 2])
+    ro = planner(UNIFORM, horizon=5, battery_value=2.0)
+    ro.reset(2, seeds=[1, 2])
+    before = snapshot(sim)
+    ro.act(sim.observe(), sim)
+    after = snapshot(sim)
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+    assert ro.stats.rollouts > 0 and ro.stats.sim_slots == 5 * ro.stats.rollouts
+
+
+def _servers_per_slot(mode: str, slots: int = 60) -> list[int]:
+    """Two UAVs on the centre of a 3x3 grid with d = 1: one server satisfies all 9 cells."""
+    sim = hand_sim([(1, 1), (1, 1)], {(r, c): 1 for r in range(3) for c in range(3)},
+                   grid=(3, 3), horizon=slots)
+    ro = planner(rest_or_serve(0.6), battery_value=1.0, top_k=2, mode=mode)
+    ro.reset(1, seeds=[3])
+    served = []
+    for _ in range(slots):
+        served.append(int(sim.step(ro.act(sim.observe(), sim)).served.sum()))
+    return served
+
+
+def test_sequential_improvement_puts_exactly_one_server_on_the_field():
+    # In turn order: the first UAV, against the other's base SERVE, rests (saves 1 kJ) or,
+    # against its REST, serves; the second answers the first's improved action.
+    assert set(_servers_per_slot("sequential")) == {1}
+
+
+def test_independent_improvement_miscoordinates_when_both_base_draws_serve():
+    # Each UAV best-responds to the other's *base* draw: both draws SERVE (p = 0.36 a slot)
+    # make both rest, both REST make both serve.
+    served = _servers_per_slot("independent")
+    assert 0 in served and 2 in served and 1 in served
+
+
+def test_target_distribution_sharpens_the_chosen_action_only_where_a_rollout_ran():
+    sim = hand_sim([(3, 3), (0, 0)], {(3, 3): 1}, battery=0.5)
+    logits = np.log(np.array([0.5, 0.48] + [0.02 / 9] * 9))
+    ro = planner(logits, p_sure=0.5, top_k=2, sharpen=0.1)
+    ro.reset(1, seeds=[0])
+    actions = ro.act(sim.observe(), sim)
+    target = np.exp(ro.last_logits)
+    assert np.allclose(target.sum(1), 1.0, atol=1e-5)
+    p = base_probabilities(ro.base.policy, sim.observe(), sim.action_masks())[0]
+    for u in range(2):
+        if ro.last_improved[0, u]:
+            assert target[u].argmax() == actions[0, u]
+            assert target[u, actions[0, u]] >= 0.9
+        else:
+            assert np.allclose(target[u], p[u], atol=1e-5)
+
+
+def test_same_seeds_same_episodes_and_refuses_what_it_cannot_plan_with():
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=4, horizon=20)
+    runs = [evaluate(planner(UNIFORM, horizon=3, top_k=3, p_sure=0.5, battery_value=5.0),
+                     cfg, [7, 8]).values("coverage_ratio") for _ in range(2)]
+    assert np.array_equal(runs[0], runs[1])
+    with pytest.raises(ValueError, match="base"):
+        RolloutScheduler(object())
+    with pytest.raises(ValueError, match="top_k"):
+        planner(UNIFORM, top_k=1)
+    with pytest.raises(ValueError, match="mode"):
+        planner(UNIFORM, mode="joint")
+    ro = planner(UNIFORM)
+    ro.reset(1)
+    sim = hand_sim([(0, 0)])
+    with pytest.raises(ValueError, match="full_state"):
+        ro.act(sim.observe(), None)
+
+
+def test_a_recurrent_base_must_have_its_memory_off():
+    from uavsb3.training.imitation import build_student, student_config
+
+    cfg = student_config(ScenarioConfig.preset("paper-uniform", n_uavs=2, horizon=10))
+    policy = build_student("dual", cfg).policy
+    with pytest.raises(ValueError, match="memory"):
+        RolloutScheduler(PolicyScheduler(policy))
+    memory_off(policy)
+    RolloutScheduler(PolicyScheduler(policy))  # accepted

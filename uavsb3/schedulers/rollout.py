@@ -1,0 +1,311 @@
+"""Rollout policy improvement over a base policy: a complete-information lookahead scheduler.
+
+Bertsekas' *rollout* operator, batched. At every slot the base policy (a shipped student, any
+:class:`~uavsb3.schedulers.policy.PolicyScheduler` without memory) gives each UAV a masked
+action distribution ``p``. Every UAV draws its *base action* from ``p``. A UAV is
+*uncertain* when ``max p < p_sure``; its *candidates* are its ``top_k`` most probable actions
+with ``p >= p_min`` (at least two). Each candidate is tried in a copy of the simulator
+(:meth:`UAVSim.select`: one batch of all candidates of all envs) in which the other UAVs take
+their base actions; then every UAV of the copy follows the base policy, sampled, for the
+rest of ``horizon`` slots. All candidates of one env share their random numbers (one uniform
+per UAV and slot: common random numbers, so two candidates differ by their first action and
+what it causes, not by luck). A candidate's score is the SSL summed over those slots
+(eq. 1, the objective of eq. 10) plus a terminal value of the state reached:
+``battery_value`` × the swarm's battery in kJ, and/or a learned ``value_fn``. Each uncertain
+UAV then takes its best-scoring candidate.
+
+``mode="independent"`` improves every uncertain UAV against the others' base actions at once
+(one batch a slot); ``mode="sequential"`` improves them one after another in this slot's
+turn order, each against the improved actions of the UAVs before it (one batch per position,
+the multi-agent rollout of Bertsekas 2020, which keeps the cost linear in U).
+
+This is a *planner*: it reads the simulator state (and copies it, never writing to it), so
+it is a complete-information method like EPG, labelled as such in every table, and a teacher
+for the decentralised students (:func:`uavsb3.training.expert_iteration.expert_iteration`).
+After each :meth:`RolloutScheduler.act` it leaves :attr:`~RolloutScheduler.last_logits`
+(the log of its target distribution: the base distribution where no rollout ran, the chosen
+action sharpened where one did) for a student to learn from, and per-slot counts in
+:attr:`~RolloutScheduler.stats`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from uavsb3.core.config import ScenarioConfig
+from uavsb3.core.sim import N_ACTIONS, UAVSim
+from uavsb3.policies.masking import mask_logits
+from uavsb3.schedulers.base import check_obs
+from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
+
+__all__ = ["RolloutScheduler", "RolloutStats", "ROLLOUT_MODES", "base_probabilities",
+           "battery_value_of"]
+
+ROLLOUT_MODES = ("independent", "sequential")
+
+#: A learned terminal value: the simulator copies after the lookahead -> ``(n_envs,)``.
+ValueFn = Callable[[UAVSim], np.ndarray]
+
+
+def _memory_is_off(policy: Any) -> bool:
+    """Whether every LSTM of ``policy`` ignores its past state (recurrent weights 0 and the
+    forget gate shut, as :func:`uavsb3.training.warm_start.memory_off` leaves them)."""
+    for lstm in (m for m in policy.modules() if isinstance(m, th.nn.LSTM)):
+        H = lstm.hidden_size
+        for layer in range(lstm.num_layers):
+            if getattr(lstm, f"weight_hh_l{layer}").abs().max() > 0:
+                return False
+            if lstm.bias:
+                forget = (getattr(lstm, f"bias_ih_l{layer}")[H:2 * H]
+                          + getattr(lstm, f"bias_hh_l{layer}")[H:2 * H])
+                if forget.max() > -10:
+                    return False
+    return True
+
+
+def base_probabilities(policy: Any, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
+    """``(..., 11)`` masked action probabilities of a memoryless ``policy`` for ``obs`` of
+    shape ``(..., C, W, W)`` (a recurrent one from the zero state)."""
+    lead = obs.shape[:-3]
+    flat = th.as_tensor(obs.reshape(-1, *obs.shape[-3:]))
+    with th.no_grad():
+        if is_recurrent(policy):
+            n_layers, _, hidden = policy.lstm_hidden_state_shape
+            zeros = th.zeros(n_layers, flat.shape[0], hidden)
+            dist, _ = policy.get_distribution(flat, (zeros, zeros), th.zeros(flat.shape[0]))
+        else:
+            dist = policy.get_distribution(flat)
+        logits = mask_logits(dist.distribution.logits, masks.reshape(-1, N_ACTIONS))
+        return th.softmax(logits, dim=-1).numpy().reshape(*lead, N_ACTIONS)
+
+
+def _draw(p: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Inverse-CDF draw of one action per row of ``p`` (``(..., 11)``) from uniforms ``u``."""
+    cdf = np.cumsum(p, axis=-1)
+    return np.minimum((cdf < u[..., None] * cdf[..., -1:]).sum(-1), N_ACTIONS - 1)
+
+
+def battery_value_of(base: PolicyScheduler, config: ScenarioConfig,
+                     seeds: Sequence[int]) -> float:
+    """The base policy's SSL per kJ spent (serving and flying) over episodes on ``seeds``: what
+    one kJ left in a battery is worth to it, the default terminal value per kJ."""
+    sim = UAVSim(config, len(seeds))
+    sim.reset(seeds=list(seeds))
+    base.reset(len(seeds), seeds=list(seeds), config=config)
+    spent = 0.0
+    for _ in range(config.horizon):
+        result = sim.step(base.act(sim.observe(), sim))
+        spent += float((result.served * config.serve_kj + result.moved * config.fly_kj).sum())
+    return float(sim.ssl_sum.sum() / max(spent, 1e-9))
+
+
+@dataclass
+class RolloutStats:
+    """Running counts of a :class:`RolloutScheduler` since its last reset."""
+
+    slots: int = 0
+    decisions: int = 0  # UAV-slots
+    improved: int = 0  # UAV-slots with a rollout
+    changed: int = 0  # UAV-slots whose chosen action differs from the base draw
+    rollouts: int = 0  # candidate rollouts simulated
+    sim_slots: int = 0  # simulated env-slots (rollouts x their length)
+    per_slot: list[int] = field(default_factory=list)
+
+
+class RolloutScheduler:
+    """One-step lookahead with base-policy rollouts (see the module docstring).
+
+    :param base: the base policy as a scheduler (``load_policy(...)`` or a
+        :class:`~uavsb3.schedulers.policy.PolicyScheduler`); its policy must be memoryless
+        (feed-forward, or recurrent with its memory off); it is never stepped itself.
+    :param horizon: slots simulated per candidate, the first included (H).
+    :param top_k: candidates per uncertain UAV (its most probable actions).
+    :param p_sure: a UAV whose top probability is at least this keeps its base action.
+    :param p_min: a candidate must have at least this probability under the base.
+    :param battery_value: terminal value per kJ left in the swarm's batteries (the base's
+        SSL per kJ spent, :func:`battery_value_of`, is the measured choice); 0 with a
+        ``value_fn`` uses the learned value alone.
+    :param value_fn: optional learned terminal value of the copies (see :data:`ValueFn`).
+    :param mode: ``"independent"`` or ``"sequential"`` (see the module docstring).
+    :param sharpen: the target distribution puts ``1 - sharpen`` on the chosen action of an
+        improved UAV and ``sharpen`` × the base distribution on all (:attr:`last_logits`).
+    :param max_batch: at most this many simulator copies are stepped together (memory).
+    :param seed: seeds the random numbers (combined with each reset's seeds).
+    """
+
+    def __init__(self, base: PolicyScheduler, horizon: int = 20, top_k: int = 4,
+                 p_sure: float = 0.97, p_min: float = 0.03, battery_value: float = 10.0,
+                 value_fn: ValueFn | None = None, mode: str = "independent",
+                 sharpen: float = 0.05, max_batch: int = 4096, seed: int = 0,
+                 name: str | None = None):
+        if not isinstance(base, PolicyScheduler) or base.q_policy:
+            raise ValueError(f"base: expected an actor-critic PolicyScheduler (e.g. "
+                             f"load_policy(...)), got {type(base).__name__}")
+        if base.recurrent and not _memory_is_off(base.policy):
+            raise ValueError("base: a recurrent policy with its memory on cannot be rolled "
+                             "out from copies of the simulator alone (its LSTM state would "
+                             "have to be copied too); use a memoryless policy")
+        for arg, value, lo in (("horizon", horizon, 1), ("top_k", top_k, 2),
+                               ("max_batch", max_batch, 1)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < lo:
+                raise ValueError(f"{arg}: expected an integer >= {lo}, got {value!r}")
+        if not 0 < p_sure <= 1:
+            raise ValueError(f"p_sure: expected a number in (0, 1], got {p_sure!r}")
+        if not 0 <= p_min < 0.5:
+            raise ValueError(f"p_min: expected a number in [0, 0.5), got {p_min!r}")
+        if not battery_value >= 0:
+            raise ValueError(f"battery_value: expected a number >= 0, got {battery_value!r}")
+        if mode not in ROLLOUT_MODES:
+            raise ValueError(f"mode: expected one of {ROLLOUT_MODES}, got {mode!r}")
+        if not 0 <= sharpen < 1:
+            raise ValueError(f"sharpen: expected a number in [0, 1), got {sharpen!r}")
+        if value_fn is not None and not callable(value_fn):
+            raise ValueError(f"value_fn: expected a callable or None, got {value_fn!r}")
+        self.base = base
+        self.horizon, self.top_k, self.p_sure, self.p_min = horizon, top_k, p_sure, p_min
+        self.battery_value = float(battery_value)
+        self.value_fn = value_fn
+        self.mode = mode
+        self.sharpen = float(sharpen)
+        self.max_batch = max_batch
+        self.seed = int(seed)
+        self.name = name or f"rollout[{getattr(base, 'name', type(base.policy).__name__)}]"
+        self._rng = np.random.default_rng(self.seed)
+        self.stats = RolloutStats()
+        #: ``(E*U, 11)`` log target probabilities of the last :meth:`act`.
+        self.last_logits: np.ndarray | None = None
+        #: ``(E, U)`` bool: which UAVs a rollout decided in the last :meth:`act`.
+        self.last_improved: np.ndarray | None = None
+
+    # ------------------------------------------------------------------ Scheduler
+    def observation_options(self) -> dict[str, Any]:
+        """What the base policy observes (the copies are observed the same way)."""
+        declare = getattr(self.base, "observation_options", None)
+        return dict(declare()) if callable(declare) else {}
+
+    def reset(self, n_envs: int, seeds: Sequence[int | None] | None = None,
+              config: ScenarioConfig | None = None) -> None:
+        self.base.reset(n_envs, seeds, config)
+        entropy = [self.seed, 7] + [int(s) for s in (seeds or []) if s is not None]
+        self._rng = np.random.default_rng(entropy)
+        self.stats = RolloutStats()
+
+    def act(self, obs: np.ndarray, full_state: UAVSim) -> np.ndarray:
+        obs = check_obs(obs)
+        if not isinstance(full_state, UAVSim):
+            raise ValueError("full_state: the rollout scheduler plans on the simulator "
+                             "(a complete-information method); pass the UAVSim")
+        sim = full_state
+        E, U = obs.shape[:2]
+        masks = sim.action_masks()
+        p = base_probabilities(self.base.policy, obs, masks)
+        actions = _draw(p, self._rng.random((E, U)))
+        base_actions = actions.copy()
+        # One uniform per (env, slot ahead, UAV), shared by all candidates of an env.
+        steps = int(min(self.horizon, sim.config.horizon - sim.t.max()))
+        crn = self._rng.random((E, max(steps - 1, 0), U))
+        envs, uavs, acts = self._candidates(p)
+        improved = np.zeros((E, U), dtype=bool)
+        if envs.size:
+            if self.mode == "independent":
+                groups = [np.arange(envs.size)]
+            else:  # by position in this slot's turn order among each env's uncertain UAVs
+                groups = self._by_turn(sim.turn_rank(), envs, uavs)
+            for group in groups:
+                score = self._score(sim, actions, envs[group], uavs[group], acts[group], crn,
+                                    steps)
+                self._choose(actions, envs[group], uavs[group], acts[group], score)
+            improved[envs, uavs] = True
+        self._tally(E * U, improved, actions != base_actions, envs.size, steps)
+        self.last_improved = improved
+        self.last_logits = self._target_logits(p, actions, improved)
+        return actions.astype(np.int64)
+
+    # ------------------------------------------------------------------ the lookahead
+    def _candidates(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Flat ``(env, uav, action)`` of every candidate, UAV-major within each env."""
+        order = np.argsort(-p, axis=-1, kind="stable")[..., :self.top_k]
+        ok = np.take_along_axis(p, order, axis=-1) >= max(self.p_min, 1e-12)
+        uncertain = (p.max(-1) < self.p_sure) & (ok.sum(-1) >= 2)
+        ok &= uncertain[..., None]
+        e, u, j = np.nonzero(ok)
+        return e, u, order[e, u, j]
+
+    @staticmethod
+    def _by_turn(rank: np.ndarray, envs: np.ndarray, uavs: np.ndarray) -> list[np.ndarray]:
+        """Candidate indices grouped by their UAV's position among its env's uncertain UAVs
+        in turn order (group 0: each env's first uncertain UAV to act)."""
+        pos = np.zeros(envs.size, dtype=np.int64)
+        for e in np.unique(envs):
+            here = np.flatnonzero(envs == e)
+            ranks = rank[e, uavs[here]]
+            pos[here] = np.searchsorted(np.unique(ranks), ranks)
+        return [np.flatnonzero(pos == k) for k in range(pos.max() + 1)]
+
+    def _score(self, sim: UAVSim, actions: np.ndarray, envs: np.ndarray, uavs: np.ndarray,
+               acts: np.ndarray, crn: np.ndarray, steps: int) -> np.ndarray:
+        """Lookahead score of each candidate, ``max_batch`` copies at a time."""
+        score = np.empty(envs.size)
+        for lo in range(0, envs.size, self.max_batch):
+            sl = slice(lo, lo + self.max_batch)
+            score[sl] = self._score_batch(sim, actions, envs[sl], uavs[sl], acts[sl], crn, steps)
+        return score
+
+    def _score_batch(self, sim: UAVSim, actions: np.ndarray, envs: np.ndarray,
+                     uavs: np.ndarray, acts: np.ndarray, crn: np.ndarray,
+                     steps: int) -> np.ndarray:
+        roll = sim.select(envs, copy_rngs=False)
+        first = actions[envs].copy()
+        first[np.arange(envs.size), uavs] = acts
+        score = roll.step(first).ssl.copy()
+        for h in range(steps - 1):
+            p = base_probabilities(self.base.policy, roll.observe(), roll.action_masks())
+            score += roll.step(_draw(p, crn[envs, h])).ssl
+        if self.battery_value:
+            score += self.battery_value * roll.battery.sum(axis=1)
+        if self.value_fn is not None:
+            score += np.asarray(self.value_fn(roll), dtype=np.float64).reshape(envs.size)
+        self.stats.sim_slots += envs.size * steps
+        return score
+
+    @staticmethod
+    def _choose(actions: np.ndarray, envs: np.ndarray, uavs: np.ndarray, acts: np.ndarray,
+                score: np.ndarray) -> None:
+        """Each (env, UAV)'s best candidate into ``actions`` (ties: the more probable one,
+        listed first)."""
+        pair = envs * actions.shape[1] + uavs
+        # Sort by pair, then by score descending (stable: listing order breaks ties).
+        order = np.lexsort((-score, pair))
+        first = np.ones(order.size, dtype=bool)
+        first[1:] = pair[order][1:] != pair[order][:-1]
+        best = order[first]
+        actions[envs[best], uavs[best]] = acts[best]
+
+    def _target_logits(self, p: np.ndarray, actions: np.ndarray,
+                       improved: np.ndarray) -> np.ndarray:
+        """log of the target distribution a student learns (the class docstring)."""
+        chosen = np.zeros_like(p)
+        np.put_along_axis(chosen, actions[..., None], 1.0, axis=-1)
+        target = np.where(improved[..., None], (1 - self.sharpen) * chosen + self.sharpen * p, p)
+        with np.errstate(divide="ignore"):
+            logits = np.log(target)
+        return np.maximum(logits, -1e8).reshape(-1, N_ACTIONS).astype(np.float32)
+
+    def _tally(self, decisions: int, improved: np.ndarray, changed: np.ndarray,
+               n_rollouts: int, steps: int) -> None:
+        s = self.stats
+        s.slots += 1
+        s.decisions += decisions
+        s.improved += int(improved.sum())
+        s.changed += int(changed.sum())
+        s.rollouts += n_rollouts
+        s.per_slot.append(n_rollouts)
+
+    def __repr__(self) -> str:
+        return (f"RolloutScheduler({self.name}, H={self.horizon}, top_k={self.top_k}, "
+                f"p_sure={self.p_sure}, c={self.battery_value:g}, mode={self.mode})")
