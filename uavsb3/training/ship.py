@@ -87,7 +87,9 @@ def _read_run(run: Path) -> tuple[dict[str, Any], dict[str, Any], str | None]:
     except (OSError, yaml.YAMLError) as err:
         raise ValueError(f"run folder {str(run)!r}: {err}") from err
     warm = None
-    if ws:
+    if ws and ws.get("description"):  # e.g. expert iteration says what it did in its words
+        warm = str(ws["description"])
+    elif ws:
         rounds = ws.get("rounds") or []
         sizes = (ws.get("settings") or {}).get("n_uavs") or []
         at = f" at U = {', '.join(map(str, sizes))}" if sizes else ""

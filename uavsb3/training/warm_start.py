@@ -41,6 +41,7 @@ from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers import make_scheduler
 from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
+from uavsb3.schedulers.rollout import RolloutScheduler
 
 __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_parameters",
            "dagger", "make_teacher", "memory_off", "refresh_states", "round_parts", "train_bc",
@@ -200,20 +201,30 @@ def tell_teacher(teacher: object, executed: np.ndarray) -> None:
             setattr(teacher, attr, executed.copy())
 
 
-Teacher = str | PolicyScheduler
+Teacher = str | PolicyScheduler | RolloutScheduler
+
+
+def is_distribution_teacher(teacher: object) -> bool:
+    """Whether ``teacher`` leaves the distribution its actions came from after every ``act``
+    (``last_logits``: a policy, or a rollout planner's sharpened target), which a student then
+    learns whole instead of the drawn label."""
+    return isinstance(teacher, PolicyScheduler | RolloutScheduler)
 
 
 def make_teacher(teacher: Teacher) -> Any:
-    """A rule teacher by name (:data:`TEACHERS`) or a policy teacher as it is (a
-    :class:`~uavsb3.schedulers.policy.PolicyScheduler`, e.g. a shipped student from
-    :func:`~uavsb3.schedulers.card.load_policy`)."""
+    """A rule teacher by name (:data:`TEACHERS`), or a distribution teacher as it is: a
+    :class:`~uavsb3.schedulers.policy.PolicyScheduler` (e.g. a shipped student from
+    :func:`~uavsb3.schedulers.card.load_policy`) or a
+    :class:`~uavsb3.schedulers.rollout.RolloutScheduler` (the expert of expert iteration)."""
+    if isinstance(teacher, RolloutScheduler):
+        return teacher
     if isinstance(teacher, PolicyScheduler):
         if teacher.q_policy:
             raise ValueError("teacher: a Q-policy has no action distribution to distil")
         return teacher
     if teacher not in TEACHERS:
-        raise ValueError(f"teacher: expected one of {TEACHERS} or a PolicyScheduler, "
-                         f"got {teacher!r}")
+        raise ValueError(f"teacher: expected one of {TEACHERS}, a PolicyScheduler or a "
+                         f"RolloutScheduler, got {teacher!r}")
     return make_scheduler(teacher)
 
 
@@ -224,7 +235,7 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
     else the student's; every step is labelled with the teacher's action (and, for a policy
     teacher, the teacher's action probabilities)."""
     teacher = make_teacher(teacher_name)
-    soft = isinstance(teacher, PolicyScheduler)
+    soft = is_distribution_teacher(teacher)
     E, U, T = len(seeds), config.n_uavs, config.horizon
     if T % chunk:
         raise ValueError(f"chunk: expected a divisor of the horizon {T}, got {chunk}")

@@ -1,0 +1,198 @@
+#!/usr/bin/env python
+"""Expert iteration from the rollout planner into a shipped student; or the iteration table.
+
+Run mode writes a run folder that ``scripts/ship_policy.py`` ships: ``config.yml``,
+``warm_start.yml`` (every iteration's row), ``summary.yml``, ``iterations.csv``, ``model.zip``
+(the best monitored student) and ``latest.zip`` (after each iteration)::
+
+    python scripts/expert_iteration.py --base policies/mlp_dagger-paper-uniform-U12-k1.zip \\
+        --preset paper-uniform --out runs/exit/mlp-uniform --set iterations=4
+
+Table mode renders the iterations of run folders into ``<table>.{csv,md,png}``::
+
+    python scripts/expert_iteration.py --table results/expert_iteration runs/exit/mlp-uniform ...
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime as _dt
+import sys
+import time
+from pathlib import Path
+
+import torch as th
+import yaml
+
+from uavsb3.algorithms.registry import algo_class
+from uavsb3.core.config import ScenarioConfig
+from uavsb3.core.io import atomic_save_model, atomic_write_yaml
+from uavsb3.evaluation import parse_seeds
+from uavsb3.schedulers.card import read_card
+from uavsb3.training.expert_iteration import ExpertIterationSettings, expert_iteration
+from uavsb3.training.imitation import student_config
+from uavsb3.training.run import parse_set
+
+COLUMNS = ["run", "preset", "student", "iteration", "student_coverage", "expert_coverage",
+           "epg_coverage", "student_vs_epg", "expert_vs_epg", "kept", "battery_value",
+           "samples", "labels_per_s", "rollout_share", "label_s", "iteration_s", "accuracy"]
+
+
+def run(args: argparse.Namespace, argv: list[str]) -> Path:
+    card = read_card(args.base)
+    config = student_config(ScenarioConfig.preset(args.preset, n_uavs=args.n_uavs,
+                                                  charge_kj=args.charge_kj))
+    settings = ExpertIterationSettings(**parse_set(args.set))
+    out = args.out
+    if out.exists() and any(out.iterdir()):
+        raise ValueError(f"--out: {str(out)!r} exists and is not empty")
+    out.mkdir(parents=True, exist_ok=True)
+    model = algo_class(card["algo"]).load(args.base, device="cpu")
+    monitor = parse_seeds(args.monitor_seeds)
+    atomic_write_yaml(out / "config.yml", {
+        "algo": card["algo"], "student": Path(args.base).stem, "preset": args.preset,
+        "teacher": f"rollout over the current student (expert iteration from {args.base})",
+        "command": argv, "started": _dt.datetime.now().isoformat(timespec="seconds"),
+        "scenario": config.to_dict(), "expert_iteration": settings.as_dict(),
+        "monitor_seeds": monitor})
+    lines: list[str] = []
+
+    def log(line: str) -> None:
+        lines.append(line)
+        print(line, flush=True)
+
+    def save_latest(row: dict, policy) -> None:
+        rows_so_far.append(row)
+        atomic_save_model(model, out / "latest.zip")
+        write_rows(out / "iterations.csv", rows_so_far)
+
+    rows_so_far: list[dict] = []
+    t0 = time.perf_counter()
+    rows = expert_iteration(model.policy, config, settings, monitor, log=log,
+                            on_iteration=save_latest)
+    wall = time.perf_counter() - t0
+    atomic_save_model(model, out / "model.zip")
+    write_rows(out / "iterations.csv", rows)
+    kept = next(r["iteration"] for r in rows if r["kept"])
+    atomic_write_yaml(out / "warm_start.yml", {
+        "teacher": "rollout", "settings": settings.as_dict(), "eval_seeds": monitor,
+        "description": (f"expert iteration from {args.base}: {settings.iterations} "
+                        f"iterations of the rollout planner over the current student "
+                        f"(H {settings.horizon}, top {settings.top_k} below "
+                        f"{settings.p_sure}), iteration {kept} kept on seeds "
+                        f"{args.monitor_seeds}"),
+        "rounds": [{k: (float(v) if isinstance(v, float) else v) for k, v in r.items()}
+                   for r in rows], "log": lines})
+    atomic_write_yaml(out / "summary.yml", {
+        "wall_s": round(wall, 1), "num_timesteps": int(model.num_timesteps),
+        "finished": _dt.datetime.now().isoformat(timespec="seconds")})
+    return out
+
+
+def write_rows(path: Path, rows: list[dict]) -> None:
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with path.open("w", newline="") as f:
+        w = csv.DictWriter(f, keys)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def table(prefix: Path, runs: list[Path]) -> None:
+    out_rows = []
+    for folder in runs:
+        record = yaml.safe_load((folder / "config.yml").read_text())
+        with (folder / "iterations.csv").open() as f:
+            for r in csv.DictReader(f):
+                def num(key: str, digits: int = 4, r: dict = r) -> float | str:
+                    return round(float(r[key]), digits) if r.get(key) not in (None, "") else ""
+                epg = float(r["epg"])
+                out_rows.append({
+                    "run": folder.name, "preset": record["preset"],
+                    "student": record["student"], "iteration": int(r["iteration"]),
+                    "student_coverage": num("student"), "expert_coverage": num("expert"),
+                    "epg_coverage": round(epg, 4),
+                    "student_vs_epg": round(float(r["student"]) / epg, 3),
+                    "expert_vs_epg": round(float(r["expert"]) / epg, 3),
+                    "kept": r.get("kept", ""), "battery_value": num("battery_value", 2),
+                    "samples": r.get("samples", ""), "labels_per_s": num("labels_per_s", 0),
+                    "rollout_share": num("rollout_share"), "label_s": num("label_s", 0),
+                    "iteration_s": num("iteration_s", 0), "accuracy": num("accuracy")})
+    prefix.parent.mkdir(parents=True, exist_ok=True)
+    with prefix.with_suffix(".csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, COLUMNS)
+        w.writeheader()
+        w.writerows(out_rows)
+    md = ["# Expert iteration: the rollout planner over the current student, into the student",
+          "", "Written by `scripts/expert_iteration.py --table` from the run folders' "
+          "`iterations.csv`. Closed-loop coverage on the monitor seeds (500-507, never the "
+          "card seeds 9000-9039): the student (decentralised, sampled), its expert (the "
+          "rollout planner over it: complete information) and EPG (complete information). "
+          "Iteration 0 is the starting student. `kept`: the student the run ends with.", "",
+          "| run | iteration | student | expert | EPG | student / EPG | expert / EPG | kept | "
+          "samples | labels / s | by rollout | label s | iteration s |",
+          "|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
+    for r in out_rows:
+        md.append(f"| {r['run']} | {r['iteration']} | {r['student_coverage']} | "
+                  f"{r['expert_coverage']} | {r['epg_coverage']} | {r['student_vs_epg']} | "
+                  f"{r['expert_vs_epg']} | {r['kept']} | {r['samples']} | {r['labels_per_s']} | "
+                  f"{r['rollout_share']} | {r['label_s']} | {r['iteration_s']} |")
+    prefix.with_suffix(".md").write_text("\n".join(md) + "\n")
+    plot(prefix.with_suffix(".png"), out_rows)
+
+
+def plot(path: Path, rows: list[dict]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(dict.fromkeys(r["run"] for r in rows))
+    fig, axes = plt.subplots(1, len(names), figsize=(5 * len(names), 3.6), squeeze=False)
+    for ax, name in zip(axes[0], names):
+        mine = [r for r in rows if r["run"] == name]
+        it = [r["iteration"] for r in mine]
+        ax.plot(it, [r["student_coverage"] for r in mine], "o-", label="student (decentralised)")
+        ax.plot(it, [r["expert_coverage"] for r in mine], "s--", label="its rollout expert")
+        ax.axhline(mine[0]["epg_coverage"], color="k", lw=1, label="EPG")
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("iteration")
+        ax.set_ylabel("coverage ratio (seeds 500-507)")
+        ax.set_xticks(it)
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--base", type=Path, help="the shipped student's .zip to start from")
+    p.add_argument("--preset", default="paper-uniform")
+    p.add_argument("--n-uavs", type=int, default=12)
+    p.add_argument("--charge-kj", type=float, default=1.0)
+    p.add_argument("--monitor-seeds", default="500-507")
+    p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="ExpertIterationSettings fields, e.g. iterations=4 teacher_fields=6")
+    p.add_argument("--out", type=Path, help="the run folder")
+    p.add_argument("--table", type=Path, default=None,
+                   help="render the iteration table of the RUNS into TABLE.{csv,md,png}")
+    p.add_argument("runs", nargs="*", type=Path)
+    args = p.parse_args(argv)
+    th.set_num_threads(1)
+    try:
+        if args.table is not None:
+            table(args.table, args.runs)
+            return 0
+        if args.base is None or args.out is None:
+            p.error("--base and --out are required (or --table)")
+        folder = run(args, sys.argv if argv is None else ["scripts/expert_iteration.py", *argv])
+    except (ValueError, TypeError, OSError) as err:
+        print(f"expert_iteration.py: error: {err}", file=sys.stderr)
+        return 2
+    print(f"run folder: {folder}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

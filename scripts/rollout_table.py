@@ -1,0 +1,148 @@
+#!/usr/bin/env python
+"""The rollout scheduler against EPG and its own base policy, paired on the same fields.
+
+For each preset: the base policy (a shipped student, sampled), the rollout scheduler over it
+(:class:`uavsb3.schedulers.rollout.RolloutScheduler`, complete information) and EPG (complete
+information), all through ``uavsb3.evaluate`` on the same seeds, plus the paired per-seed
+difference rollout − EPG (mean, 95 % t-interval, Wilcoxon signed-rank p). The terminal value
+per kJ is measured on calibration seeds (:func:`battery_value_of`), never on the table's.
+Appends one row per (preset, variant) to ``<out>.csv`` and rewrites ``<out>.md`` from it.
+
+    python scripts/rollout_table.py --presets paper-uniform paper-clustered \\
+        --seeds 9000-9039 --out results/rollout
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch as th
+from scipy.stats import wilcoxon
+
+from uavsb3 import ScenarioConfig, evaluate, load_policy
+from uavsb3.evaluation import mean_ci, parse_seeds
+from uavsb3.schedulers import EPGScheduler
+from uavsb3.schedulers.base import observed_config
+from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
+
+FIELDS = ["preset", "n_uavs", "charge_kj", "base", "seeds", "mode", "horizon", "top_k",
+          "p_sure", "battery_value", "base_coverage", "rollout_coverage", "rollout_ci_lo",
+          "rollout_ci_hi", "epg_coverage", "epg_ci_lo", "epg_ci_hi", "diff_vs_epg",
+          "diff_ci_lo", "diff_ci_hi", "wilcoxon_p", "seeds_above_epg", "ratio_vs_epg",
+          "s_per_episode", "rollouts_per_episode", "share_changed"]
+
+
+def default_base(preset: str, n_uavs: int, charge_kj: float) -> Path:
+    kj = f"{charge_kj:g}"
+    return Path("policies") / f"mlp_dagger-{preset}-U{n_uavs}-k{kj}.zip"
+
+
+def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
+              epg_cache: dict[str, np.ndarray]) -> dict[str, object]:
+    config = ScenarioConfig.preset(preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)
+    base_path = args.base or default_base(preset, args.n_uavs, args.charge_kj)
+    base = load_policy(base_path, config, deterministic=False)
+    c = (battery_value_of(base, observed_config(base, config), parse_seeds(args.calib_seeds))
+         if args.battery_value is None else args.battery_value)
+    planner = RolloutScheduler(base, horizon=args.horizon, top_k=args.top_k,
+                               p_sure=args.p_sure, battery_value=c, mode=args.mode)
+    t0 = time.perf_counter()
+    rollout = evaluate(planner, config, seeds).values("coverage_ratio")
+    seconds = (time.perf_counter() - t0) / len(seeds)
+    stats = planner.stats
+    base_cov = evaluate(load_policy(base_path, config, deterministic=False), config,
+                        seeds).values("coverage_ratio")
+    if preset not in epg_cache:
+        epg_cache[preset] = evaluate(EPGScheduler(), config, seeds).values("coverage_ratio")
+    epg = epg_cache[preset]
+    diff = rollout - epg
+    r_mean, r_lo, r_hi = mean_ci(rollout)
+    e_mean, e_lo, e_hi = mean_ci(epg)
+    d_mean, d_lo, d_hi = mean_ci(diff)
+    return {"preset": preset, "n_uavs": args.n_uavs, "charge_kj": args.charge_kj,
+            "base": Path(base_path).stem, "seeds": args.seeds, "mode": args.mode,
+            "horizon": args.horizon, "top_k": args.top_k, "p_sure": args.p_sure,
+            "battery_value": round(c, 3), "base_coverage": round(float(base_cov.mean()), 4),
+            "rollout_coverage": round(r_mean, 4), "rollout_ci_lo": round(r_lo, 4),
+            "rollout_ci_hi": round(r_hi, 4), "epg_coverage": round(e_mean, 4),
+            "epg_ci_lo": round(e_lo, 4), "epg_ci_hi": round(e_hi, 4),
+            "diff_vs_epg": round(d_mean, 4), "diff_ci_lo": round(d_lo, 4),
+            "diff_ci_hi": round(d_hi, 4),
+            "wilcoxon_p": float(f"{wilcoxon(diff).pvalue:.2g}") if np.any(diff) else 1.0,
+            "seeds_above_epg": f"{int((diff > 0).sum())}/{len(seeds)}",
+            "ratio_vs_epg": round(r_mean / e_mean, 3), "s_per_episode": round(seconds, 1),
+            "rollouts_per_episode": round(stats.rollouts / len(seeds)),
+            "share_changed": round(stats.changed / max(stats.decisions, 1), 4)}
+
+
+def write_markdown(csv_path: Path, md_path: Path) -> None:
+    with csv_path.open() as f:
+        rows = list(csv.DictReader(f))
+    lines = ["# The rollout scheduler against EPG (complete-information methods both)", "",
+             f"Written by `scripts/rollout_table.py` from `{csv_path.name}`. Coverage ratio, "
+             "sampled base policy; the difference is paired per seed (rollout − EPG, 95 % "
+             "t-interval, Wilcoxon signed-rank p). `c` is the terminal value per kJ, measured "
+             "on calibration seeds 700-703 (the base's SSL per kJ spent) unless set.", "",
+             "| preset | U | k | base | seeds | mode | H | top k | p_sure | c | base | rollout "
+             "[95 % CI] | EPG [95 % CI] | rollout − EPG [95 % CI] | p | seeds above EPG | "
+             "× EPG | s / episode | rollouts / episode |",
+             "|---|---:|---:|---|---|---|---:|---:|---:|---:|---:|---|---|---|---:|---:|---:|"
+             "---:|---:|"]
+    for r in rows:
+        lines.append(
+            f"| {r['preset']} | {r['n_uavs']} | {float(r['charge_kj']):g} | `{r['base']}` | "
+            f"{r['seeds']} | {r['mode']} | {r['horizon']} | {r['top_k']} | {r['p_sure']} | "
+            f"{r['battery_value']} | {r['base_coverage']} | **{r['rollout_coverage']}** "
+            f"[{r['rollout_ci_lo']}, {r['rollout_ci_hi']}] | {r['epg_coverage']} "
+            f"[{r['epg_ci_lo']}, {r['epg_ci_hi']}] | {r['diff_vs_epg']} [{r['diff_ci_lo']}, "
+            f"{r['diff_ci_hi']}] | {r['wilcoxon_p']} | {r['seeds_above_epg']} | "
+            f"{r['ratio_vs_epg']} | {r['s_per_episode']} | {r['rollouts_per_episode']} |")
+    md_path.write_text("\n".join(lines) + "\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--presets", nargs="+", default=["paper-uniform", "paper-clustered"])
+    p.add_argument("--n-uavs", type=int, default=12)
+    p.add_argument("--charge-kj", type=float, default=1.0)
+    p.add_argument("--base", type=Path, default=None,
+                   help="the base policy's .zip (default: policies/mlp_dagger-<preset>-U-k)")
+    p.add_argument("--seeds", default="9000-9039")
+    p.add_argument("--calib-seeds", default="700-703")
+    p.add_argument("--mode", choices=ROLLOUT_MODES, default="independent")
+    p.add_argument("--horizon", type=int, default=20)
+    p.add_argument("--top-k", type=int, default=4)
+    p.add_argument("--p-sure", type=float, default=0.97)
+    p.add_argument("--battery-value", type=float, default=None,
+                   help="terminal value per kJ (default: measured on --calib-seeds)")
+    p.add_argument("--out", type=Path, default=Path("results/rollout"))
+    args = p.parse_args(argv)
+    th.set_num_threads(1)
+    try:
+        seeds = parse_seeds(args.seeds)
+        csv_path, md_path = args.out.with_suffix(".csv"), args.out.with_suffix(".md")
+        csv_path.parent.mkdir(parents=True, exist_ok=True)
+        epg_cache: dict[str, np.ndarray] = {}
+        for preset in args.presets:
+            row = table_row(preset, args, seeds, epg_cache)
+            print(row, flush=True)
+            new = not csv_path.exists()
+            with csv_path.open("a", newline="") as f:
+                w = csv.DictWriter(f, FIELDS)
+                if new:
+                    w.writeheader()
+                w.writerow(row)
+            write_markdown(csv_path, md_path)
+    except ValueError as err:
+        print(f"rollout_table.py: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,94 @@
+"""Expert iteration (uavsb3/training/expert_iteration.py) on a tiny scenario: the loop, its
+rows, keep-best, its run folder and table, and its settings' errors."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch as th
+
+from uavsb3 import ScenarioConfig
+from uavsb3.training.expert_iteration import (
+    ExpertIterationSettings,
+    expert_iteration,
+    make_expert,
+)
+from uavsb3.training.imitation import build_student, student_config
+from uavsb3.training.warm_start import collect
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = student_config(ScenarioConfig.preset("paper-uniform", n_uavs=3, horizon=50,
+                                            grid=(6, 6), n_stations=2))
+FAST = {"iterations": 2, "teacher_fields": 1, "student_fields": 1, "epochs": 1,
+        "horizon": 3, "top_k": 2, "p_sure": 0.99, "calib_seeds": (700,), "seed": 4}
+
+
+def test_rows_keep_the_best_student_and_the_expert_labels_with_its_target():
+    policy = build_student("mlp", TINY, seed=0).policy
+    seen = []
+    rows = expert_iteration(policy, TINY, ExpertIterationSettings(**FAST),
+                            monitor_seeds=[1, 2], log=lambda _: None,
+                            on_iteration=lambda row, p: seen.append(row["iteration"]))
+    assert [r["iteration"] for r in rows] == [0, 1, 2] and seen == [1, 2]
+    assert sum(r["kept"] for r in rows) == 1
+    kept = next(r for r in rows if r["kept"])
+    assert kept["student"] == max(r["student"] for r in rows)
+    assert all(0 <= r["student"] <= 1 and 0 <= r["expert"] <= 1 for r in rows)
+    assert rows[2]["samples"] == 2 * rows[1]["samples"]  # aggregated: two iterations' data
+    assert 0 < rows[1]["rollout_share"] <= 1 and rows[1]["labels_per_s"] > 0
+
+
+def test_the_expert_is_a_frozen_copy_and_its_labels_are_distributions():
+    policy = build_student("mlp", TINY, seed=0).policy
+    expert = make_expert(policy, TINY, ExpertIterationSettings(**FAST))
+    assert expert.base.policy is not policy
+    with th.no_grad():
+        next(policy.parameters()).add_(1.0)  # the student moves on, the expert does not
+    assert not th.equal(next(policy.parameters()), next(expert.base.policy.parameters()))
+    data = collect(policy, expert, TINY, [11], beta=1.0, chunk=50)
+    assert data.probs is not None
+    assert np.allclose(data.probs.astype(np.float32).sum(-1), 1.0, atol=1e-2)
+    # The label is the action the expert took; its target puts the most mass on it where a
+    # rollout decided (sharpened), and the label is always allowed.
+    assert np.take_along_axis(data.masks, data.labels[..., None], -1).all()
+
+
+@pytest.mark.parametrize("field, value, match", [
+    ("iterations", 0, "iterations"), ("teacher_fields", -1, "teacher_fields"),
+    ("mode", "joint", "mode"), ("learning_rate", 0.0, "learning_rate")])
+def test_bad_settings_name_the_field(field, value, match):
+    with pytest.raises(ValueError, match=match):
+        ExpertIterationSettings(**{field: value})
+    with pytest.raises(ValueError, match="needs a field"):
+        ExpertIterationSettings(teacher_fields=0, student_fields=0)
+
+
+def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch):
+    spec = importlib.util.spec_from_file_location("expert_iteration_script",
+                                                  ROOT / "scripts" / "expert_iteration.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    monkeypatch.setattr(script, "student_config", lambda cfg: TINY)
+    from uavsb3.training.imitation import build_student as build
+
+    zip_path = tmp_path / "student.zip"
+    model = build("mlp", TINY, seed=0)
+    model.save(zip_path)
+    card = {"algo": "maskable_ppo"}
+    monkeypatch.setattr(script, "read_card", lambda path: card)
+    sets = [f"{k}={list(v) if isinstance(v, tuple) else v}" for k, v in FAST.items()]
+    out = tmp_path / "run"
+    assert script.main(["--base", str(zip_path), "--out", str(out), "--monitor-seeds", "1-2",
+                        "--set", *sets]) == 0
+    for name in ("config.yml", "warm_start.yml", "summary.yml", "model.zip", "latest.zip",
+                 "iterations.csv"):
+        assert (out / name).is_file(), name
+    assert script.main(["--table", str(tmp_path / "table"), str(out)]) == 0
+    rows = list(csv.DictReader((tmp_path / "table.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
+    assert (tmp_path / "table.md").read_text().count("| run | iteration |") == 1
+    assert (tmp_path / "table.png").stat().st_size > 0

@@ -1,0 +1,204 @@
+"""Expert iteration: approximate policy iteration from a rollout planner into a student.
+
+Each iteration ``i``:
+
+1. the *expert* is the :class:`~uavsb3.schedulers.rollout.RolloutScheduler` over a frozen copy
+   of the current student (complete information: it plans on copies of the simulator);
+2. it labels ``teacher_fields`` episodes it executes itself and ``student_fields`` episodes
+   the student executes (the DAgger states), through
+   :func:`~uavsb3.training.warm_start.collect`. The target of every UAV-slot is the expert's
+   distribution: the student's own where no rollout ran (the UAV was sure), the chosen action
+   sharpened where one did (:attr:`RolloutScheduler.last_logits`);
+3. the student (decentralised: its own observation only) trains on the targets of this
+   iteration, and of all earlier ones when ``aggregate``;
+4. the student and its expert are measured closed-loop on the monitor seeds; with ``ratchet``
+   the next iteration starts from the best student so far (the iteration is not monotone:
+   a round that loses is undone, its data kept).
+
+What a student can take in of its expert is bounded by what its observation holds: the
+expert's choice depends on the whole field (other UAVs' batteries and positions, the turn
+order to come), the student's only on its 9 × 9 window.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from uavsb3.core.config import ScenarioConfig
+from uavsb3.evaluation import evaluate
+from uavsb3.schedulers.epg import EPGScheduler
+from uavsb3.schedulers.policy import PolicyScheduler
+from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
+from uavsb3.training.warm_start import DaggerSettings, TeacherData, collect, train_bc
+
+__all__ = ["ExpertIterationSettings", "expert_iteration", "make_expert"]
+
+
+@dataclass(frozen=True)
+class ExpertIterationSettings:
+    """:param iterations: expert iterations.
+    :param teacher_fields, student_fields: episodes an iteration labels, executed by the
+        expert / by the student.
+    :param epochs: passes over the training data per iteration.
+    :param learning_rate: Adam learning rate (cosine-annealed within an iteration).
+    :param batch_samples: samples per gradient step.
+    :param aggregate: train on every iteration's data (True) or this iteration's only.
+    :param ratchet: start each iteration from the best student measured so far.
+    :param horizon, top_k, p_sure, p_min, mode, sharpen: the expert's
+        (:class:`~uavsb3.schedulers.rollout.RolloutScheduler`).
+    :param battery_value: the expert's terminal value per kJ; None: measured on the current
+        student every iteration (:func:`battery_value_of` on ``calib_seeds``).
+    :param calib_seeds: episodes ``battery_value`` is measured on.
+    :param seed: training fields are ``seed * 100_000 + 1_000 * i + e`` (iteration ``i`` from
+        1; the student's fields from ``+ 500``): keep evaluation seeds out of that range.
+    """
+
+    iterations: int = 4
+    teacher_fields: int = 6
+    student_fields: int = 6
+    epochs: int = 3
+    learning_rate: float = 3e-4
+    batch_samples: int = 1024
+    aggregate: bool = True
+    ratchet: bool = True
+    horizon: int = 20
+    top_k: int = 4
+    p_sure: float = 0.97
+    p_min: float = 0.03
+    mode: str = "independent"
+    sharpen: float = 0.05
+    battery_value: float | None = None
+    calib_seeds: tuple[int, ...] = (700, 701)
+    seed: int = 3
+
+    def __post_init__(self) -> None:
+        for name in ("iterations", "epochs", "batch_samples", "seed"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name}: expected an integer >= 1, got {v!r}")
+        for name in ("teacher_fields", "student_fields"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise ValueError(f"{name}: expected an integer >= 0, got {v!r}")
+        if self.teacher_fields + self.student_fields == 0:
+            raise ValueError("teacher_fields, student_fields: an iteration needs a field")
+        if not self.learning_rate > 0:
+            raise ValueError(f"learning_rate: expected a number > 0, got {self.learning_rate!r}")
+        if self.mode not in ROLLOUT_MODES:
+            raise ValueError(f"mode: expected one of {ROLLOUT_MODES}, got {self.mode!r}")
+        object.__setattr__(self, "calib_seeds", tuple(int(s) for s in self.calib_seeds))
+
+    def as_dict(self) -> dict[str, Any]:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+
+def make_expert(policy: Any, config: ScenarioConfig, settings: ExpertIterationSettings,
+                ) -> RolloutScheduler:
+    """The rollout expert over a frozen copy of ``policy`` (sampled base)."""
+    base = PolicyScheduler(copy.deepcopy(policy), deterministic=False)
+    c = (settings.battery_value if settings.battery_value is not None
+         else battery_value_of(base, config, settings.calib_seeds))
+    return RolloutScheduler(base, horizon=settings.horizon, top_k=settings.top_k,
+                            p_sure=settings.p_sure, p_min=settings.p_min, battery_value=c,
+                            mode=settings.mode, sharpen=settings.sharpen)
+
+
+def _coverage(scheduler: Any, config: ScenarioConfig, seeds: Sequence[int]) -> float:
+    return float(evaluate(scheduler, config, list(seeds)).values("coverage_ratio").mean())
+
+
+def _fields(settings: ExpertIterationSettings, i: int) -> tuple[list[int], list[int]]:
+    first = settings.seed * 100_000 + 1_000 * i
+    return ([first + e for e in range(settings.teacher_fields)],
+            [first + 500 + e for e in range(settings.student_fields)])
+
+
+def _label(policy: Any, expert: RolloutScheduler, config: ScenarioConfig, seeds: list[int],
+           beta: float, rng_seed: int) -> tuple[TeacherData | None, dict[str, float]]:
+    """Label ``seeds`` with the expert (``beta`` 1: it executes; 0: the student does)."""
+    if not seeds:
+        return None, {"seconds": 0.0, "decisions": 0, "rollout_labels": 0}
+    t0 = time.perf_counter()
+    data = collect(policy, expert, config, seeds, beta, chunk=50, rng_seed=rng_seed)
+    return data, {"seconds": time.perf_counter() - t0, "decisions": expert.stats.decisions,
+                  "rollout_labels": expert.stats.improved}
+
+
+def expert_iteration(policy: Any, config: ScenarioConfig,
+                     settings: ExpertIterationSettings | None = None,
+                     monitor_seeds: Sequence[int] = tuple(range(500, 508)),
+                     log: Callable[[str], None] = print,
+                     on_iteration: Callable[[dict[str, Any], Any], None] | None = None,
+                     ) -> list[dict[str, Any]]:
+    """Improve ``policy`` (a memoryless student, trained in place) by expert iteration.
+
+    :param config: the training scenario, observed as the student observes it.
+    :param monitor_seeds: the student and its expert are measured here every iteration (keep
+        them apart from the seeds a result is reported on).
+    :param on_iteration: called with each iteration's row and the policy (e.g. to save it).
+    :return: one row per iteration, iteration 0 being the starting student: its monitor
+        coverage (``student``), its expert's (``expert``), EPG's, the labels and their cost.
+    """
+    settings = settings or ExpertIterationSettings()
+    th.manual_seed(settings.seed)
+    generator = np.random.default_rng(settings.seed)
+    train = DaggerSettings(learning_rate=settings.learning_rate,
+                           batch_samples=settings.batch_samples, memory=False,
+                           seed=settings.seed)
+    epg = _coverage(EPGScheduler(), config, monitor_seeds)
+    expert = make_expert(policy, config, settings)
+    row = {"iteration": 0, "student": _coverage(PolicyScheduler(policy), config, monitor_seeds),
+           "expert": _coverage(expert, config, monitor_seeds), "epg": epg,
+           "battery_value": expert.battery_value}
+    log(f"iteration 0: student {row['student']:.4f} expert {row['expert']:.4f} epg {epg:.4f}")
+    rows = [row]
+    best = (row["student"], 0, copy.deepcopy(policy.state_dict()))
+    parts: list[TeacherData] = []
+    for i in range(1, settings.iterations + 1):
+        if settings.ratchet and best[1] != i - 1:
+            policy.load_state_dict(best[2])
+            expert = make_expert(policy, config, settings)
+        t0 = time.perf_counter()
+        teacher_seeds, student_seeds = _fields(settings, i)
+        new, cost = [], {"seconds": 0.0, "decisions": 0, "rollout_labels": 0}
+        for seeds, beta, offset in ((teacher_seeds, 1.0, 0), (student_seeds, 0.0, 1)):
+            data, part_cost = _label(policy, expert, config, seeds, beta,
+                                     settings.seed * 1_000 + 2 * i + offset)
+            if data is not None:
+                new.append(data)
+            for key in cost:
+                cost[key] += part_cost[key]
+        label_cov = float(np.mean([c for part in new for c in part.coverage]))
+        parts = [*parts, *new] if settings.aggregate else new
+        stats = train_bc(policy, TeacherData.concat(parts), settings.epochs, train, generator,
+                         log)
+        student = _coverage(PolicyScheduler(policy), config, monitor_seeds)
+        expert = make_expert(policy, config, settings)
+        row = {"iteration": i, "student": student,
+               "expert": _coverage(expert, config, monitor_seeds), "epg": epg,
+               "battery_value": expert.battery_value, "label_fields_coverage": label_cov,
+               "samples": int(sum(p.labels.size for p in parts)),
+               "labels_per_s": cost["decisions"] / max(cost["seconds"], 1e-9),
+               "rollout_share": cost["rollout_labels"] / max(cost["decisions"], 1),
+               "label_s": cost["seconds"], "loss": stats.get("loss"),
+               "accuracy": stats.get("accuracy"), "iteration_s": time.perf_counter() - t0}
+        log(f"iteration {i}: student {student:.4f} expert {row['expert']:.4f} (labels "
+            f"{row['labels_per_s']:.0f}/s, {row['rollout_share']:.3f} by rollout, "
+            f"{row['iteration_s']:.0f} s)")
+        rows.append(row)
+        if on_iteration is not None:
+            on_iteration(row, policy)
+        if student > best[0]:
+            best = (student, i, copy.deepcopy(policy.state_dict()))
+    policy.load_state_dict(best[2])
+    for r in rows:
+        r["kept"] = r["iteration"] == best[1]
+    log(f"kept iteration {best[1]} (student {best[0]:.4f})")
+    return rows
