@@ -29,10 +29,11 @@ from uavsb3.evaluation import mean_ci, parse_seeds
 from uavsb3.schedulers import EPGScheduler
 from uavsb3.schedulers.base import observed_config
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
+from uavsb3.training.rollout_value import fit_team_value
 
 FIELDS = ["preset", "n_uavs", "charge_kj", "base", "seeds", "mode", "horizon", "top_k",
-          "p_sure", "battery_value", "base_coverage", "rollout_coverage", "rollout_ci_lo",
-          "rollout_ci_hi", "epg_coverage", "epg_ci_lo", "epg_ci_hi", "diff_vs_epg",
+          "p_sure", "terminal", "battery_value", "base_coverage", "rollout_coverage",
+          "rollout_ci_lo", "rollout_ci_hi", "epg_coverage", "epg_ci_lo", "epg_ci_hi", "diff_vs_epg",
           "diff_ci_lo", "diff_ci_hi", "wilcoxon_p", "seeds_above_epg", "ratio_vs_epg",
           "s_per_episode", "rollouts_per_episode", "share_changed"]
 
@@ -47,10 +48,17 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
     config = ScenarioConfig.preset(preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)
     base_path = args.base or default_base(preset, args.n_uavs, args.charge_kj)
     base = load_policy(base_path, config, deterministic=False)
-    c = (battery_value_of(base, observed_config(base, config), parse_seeds(args.calib_seeds))
+    observed = observed_config(base, config)
+    c = (battery_value_of(base, observed, parse_seeds(args.calib_seeds))
          if args.battery_value is None else args.battery_value)
+    value_fn = None
+    if args.terminal != "battery":  # a critic fitted on the base's own episodes
+        value_fn = fit_team_value(base, observed, parse_seeds(args.value_seeds))
+    if args.terminal == "learned":
+        c = 0.0
     planner = RolloutScheduler(base, horizon=args.horizon, top_k=args.top_k,
-                               p_sure=args.p_sure, battery_value=c, mode=args.mode)
+                               p_sure=args.p_sure, battery_value=c, value_fn=value_fn,
+                               mode=args.mode)
     t0 = time.perf_counter()
     rollout = evaluate(planner, config, seeds).values("coverage_ratio")
     seconds = (time.perf_counter() - t0) / len(seeds)
@@ -67,7 +75,8 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
     return {"preset": preset, "n_uavs": args.n_uavs, "charge_kj": args.charge_kj,
             "base": Path(base_path).stem, "seeds": args.seeds, "mode": args.mode,
             "horizon": args.horizon, "top_k": args.top_k, "p_sure": args.p_sure,
-            "battery_value": round(c, 3), "base_coverage": round(float(base_cov.mean()), 4),
+            "terminal": args.terminal, "battery_value": round(c, 3),
+            "base_coverage": round(float(base_cov.mean()), 4),
             "rollout_coverage": round(r_mean, 4), "rollout_ci_lo": round(r_lo, 4),
             "rollout_ci_hi": round(r_hi, 4), "epg_coverage": round(e_mean, 4),
             "epg_ci_lo": round(e_lo, 4), "epg_ci_hi": round(e_hi, 4),
@@ -80,6 +89,21 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
             "share_changed": round(stats.changed / max(stats.decisions, 1), 4)}
 
 
+def append_row(csv_path: Path, row: dict[str, object]) -> None:
+    """Append ``row``; rows of an older layout are rewritten in :data:`FIELDS` (a column they
+    lack: ``terminal`` is ``battery``, the only one there was)."""
+    old: list[dict[str, str]] = []
+    if csv_path.exists():
+        with csv_path.open() as f:
+            old = list(csv.DictReader(f))
+    for r in old:
+        r.setdefault("terminal", "battery")
+    with csv_path.open("w", newline="") as f:
+        w = csv.DictWriter(f, FIELDS, extrasaction="ignore")
+        w.writeheader()
+        w.writerows([*old, row])
+
+
 def write_markdown(csv_path: Path, md_path: Path) -> None:
     with csv_path.open() as f:
         rows = list(csv.DictReader(f))
@@ -88,16 +112,17 @@ def write_markdown(csv_path: Path, md_path: Path) -> None:
              "sampled base policy; the difference is paired per seed (rollout − EPG, 95 % "
              "t-interval, Wilcoxon signed-rank p). `c` is the terminal value per kJ, measured "
              "on calibration seeds 700-703 (the base's SSL per kJ spent) unless set.", "",
-             "| preset | U | k | base | seeds | mode | H | top k | p_sure | c | base | rollout "
-             "[95 % CI] | EPG [95 % CI] | rollout − EPG [95 % CI] | p | seeds above EPG | "
+             "| preset | U | k | base | seeds | mode | H | top k | p_sure | terminal | c | base | "
+             "rollout [95 % CI] | EPG [95 % CI] | rollout − EPG [95 % CI] | p | seeds above EPG | "
              "× EPG | s / episode | rollouts / episode |",
-             "|---|---:|---:|---|---|---|---:|---:|---:|---:|---:|---|---|---|---:|---:|---:|"
+             "|---|---:|---:|---|---|---|---:|---:|---:|---|---:|---:|---|---|---|---:|---:|---:|"
              "---:|---:|"]
     for r in rows:
         lines.append(
             f"| {r['preset']} | {r['n_uavs']} | {float(r['charge_kj']):g} | `{r['base']}` | "
             f"{r['seeds']} | {r['mode']} | {r['horizon']} | {r['top_k']} | {r['p_sure']} | "
-            f"{r['battery_value']} | {r['base_coverage']} | **{r['rollout_coverage']}** "
+            f"{r.get('terminal') or 'battery'} | {r['battery_value']} | {r['base_coverage']} | "
+            f"**{r['rollout_coverage']}** "
             f"[{r['rollout_ci_lo']}, {r['rollout_ci_hi']}] | {r['epg_coverage']} "
             f"[{r['epg_ci_lo']}, {r['epg_ci_hi']}] | {r['diff_vs_epg']} [{r['diff_ci_lo']}, "
             f"{r['diff_ci_hi']}] | {r['wilcoxon_p']} | {r['seeds_above_epg']} | "
@@ -120,6 +145,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--p-sure", type=float, default=0.97)
     p.add_argument("--battery-value", type=float, default=None,
                    help="terminal value per kJ (default: measured on --calib-seeds)")
+    p.add_argument("--terminal", choices=["battery", "learned", "both"], default="battery",
+                   help="terminal value: c x battery, a critic fitted on the base's returns "
+                        "(training/rollout_value.py, on --value-seeds), or their sum")
+    p.add_argument("--value-seeds", default="710-717")
     p.add_argument("--out", type=Path, default=Path("results/rollout"))
     args = p.parse_args(argv)
     th.set_num_threads(1)
@@ -131,12 +160,7 @@ def main(argv: list[str] | None = None) -> int:
         for preset in args.presets:
             row = table_row(preset, args, seeds, epg_cache)
             print(row, flush=True)
-            new = not csv_path.exists()
-            with csv_path.open("a", newline="") as f:
-                w = csv.DictWriter(f, FIELDS)
-                if new:
-                    w.writeheader()
-                w.writerow(row)
+            append_row(csv_path, row)
             write_markdown(csv_path, md_path)
     except ValueError as err:
         print(f"rollout_table.py: error: {err}", file=sys.stderr)

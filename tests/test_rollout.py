@@ -197,3 +197,31 @@ def test_a_recurrent_base_must_have_its_memory_off():
         RolloutScheduler(PolicyScheduler(policy))
     memory_off(policy)
     RolloutScheduler(PolicyScheduler(policy))  # accepted
+
+
+# ---------------------------------------------------------------- the learned terminal value
+def test_discounted_returns_by_hand():
+    from uavsb3.training.rollout_value import discounted_returns
+
+    got = discounted_returns(np.array([[1.0, 2.0, 4.0]]), 0.5)
+    assert got.tolist() == [[1 + 0.5 * 2 + 0.25 * 4, 2 + 0.5 * 4, 4.0]]
+
+
+def test_team_value_is_the_sum_of_per_uav_values_and_plans_as_a_value_fn():
+    from uavsb3.training.rollout_value import fit_team_value
+
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=3, horizon=40, grid=(6, 6),
+                                n_stations=2)
+    base = PolicyScheduler(FixedPolicy(UNIFORM))
+    lines = []
+    value = fit_team_value(base, cfg, [1, 2], epochs=2, log=lines.append)
+    assert len(lines) == 2 and "rmse" in lines[0]
+    sim = UAVSim(cfg, 2)
+    sim.reset(seeds=[5, 6])
+    obs = th.as_tensor(sim.observe().reshape(6, *sim.observe().shape[2:]))
+    with th.no_grad():
+        per_uav = value.per_uav(obs).numpy().reshape(2, 3).sum(1)
+    assert np.allclose(value(sim), per_uav, rtol=1e-5)
+    ro = planner(UNIFORM, horizon=3, battery_value=0.0, value_fn=value)
+    ro.reset(2, seeds=[5, 6])
+    assert ro.act(sim.observe(), sim).shape == (2, 3)
