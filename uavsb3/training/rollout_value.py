@@ -107,7 +107,7 @@ def fit_team_value(base: PolicyScheduler, config: ScenarioConfig, seeds: Sequenc
             opt.zero_grad()
             loss.backward()
             opt.step()
-            total += float(loss) * len(idx)
+            total += loss.item() * len(idx)
         rmse = float(np.sqrt(total / len(y))) * value.scale
         log(f"  value epoch {epoch}: rmse {rmse:.2f} per UAV (targets mean {y.mean():.1f}, "
             f"sd {y.std():.1f}; {time.perf_counter() - t0:.0f} s)")
