@@ -50,9 +50,14 @@ def run(args: argparse.Namespace, argv: list[str]) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     model = algo_class(card["algo"]).load(args.base, device="cpu")
     monitor = parse_seeds(args.monitor_seeds)
+    expert_base = None
+    if args.expert_base is not None:  # a fixed policy the expert plans over
+        expert_base = algo_class(read_card(args.expert_base)["algo"]).load(
+            args.expert_base, device="cpu").policy
     atomic_write_yaml(out / "config.yml", {
         "algo": card["algo"], "student": Path(args.base).stem, "preset": args.preset,
-        "teacher": f"rollout over the current student (expert iteration from {args.base})",
+        "teacher": (f"rollout over {args.expert_base}" if args.expert_base is not None else
+                    f"rollout over the current student (expert iteration from {args.base})"),
         "command": argv, "started": _dt.datetime.now().isoformat(timespec="seconds"),
         "scenario": config.to_dict(), "expert_iteration": settings.as_dict(),
         "monitor_seeds": monitor})
@@ -70,7 +75,7 @@ def run(args: argparse.Namespace, argv: list[str]) -> Path:
     rows_so_far: list[dict] = []
     t0 = time.perf_counter()
     rows = expert_iteration(model.policy, config, settings, monitor, log=log,
-                            on_iteration=save_latest)
+                            on_iteration=save_latest, expert_base=expert_base)
     wall = time.perf_counter() - t0
     atomic_save_model(model, out / "model.zip")
     write_rows(out / "iterations.csv", rows)
@@ -78,8 +83,10 @@ def run(args: argparse.Namespace, argv: list[str]) -> Path:
     atomic_write_yaml(out / "warm_start.yml", {
         "teacher": "rollout", "settings": settings.as_dict(), "eval_seeds": monitor,
         "description": (f"expert iteration from {args.base}: {settings.iterations} "
-                        f"iterations of the rollout planner over the current student "
-                        f"(H {settings.horizon}, top {settings.top_k} below "
+                        f"iterations of the rollout planner over "
+                        + (f"{args.expert_base}" if args.expert_base is not None
+                           else "the current student")
+                        + f" (H {settings.horizon}, top {settings.top_k} below "
                         f"{settings.p_sure}), iteration {kept} kept on seeds "
                         f"{args.monitor_seeds}"),
         "rounds": [{k: (float(v) if isinstance(v, float) else v) for k, v in r.items()}
@@ -172,6 +179,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--n-uavs", type=int, default=12)
     p.add_argument("--charge-kj", type=float, default=1.0)
     p.add_argument("--monitor-seeds", default="500-507")
+    p.add_argument("--expert-base", type=Path, default=None,
+                   help="a shipped policy's .zip the expert plans over, fixed (default: the "
+                        "current student, i.e. expert iteration proper)")
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                    help="ExpertIterationSettings fields, e.g. iterations=4 teacher_fields=6")
     p.add_argument("--out", type=Path, help="the run folder")

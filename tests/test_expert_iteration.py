@@ -92,3 +92,13 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch):
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
     assert (tmp_path / "table.md").read_text().count("| run | iteration |") == 1
     assert (tmp_path / "table.png").stat().st_size > 0
+
+
+def test_a_fixed_expert_base_is_learned_by_dagger_rounds():
+    student = build_student("mlp", TINY, seed=0).policy
+    fixed = build_student("mlp", TINY, seed=1).policy
+    before = [p.clone() for p in fixed.parameters()]
+    rows = expert_iteration(student, TINY, ExpertIterationSettings(**FAST),
+                            monitor_seeds=[1], log=lambda _: None, expert_base=fixed)
+    assert len({r["expert"] for r in rows}) == 1  # one expert, measured once
+    assert all(th.equal(a, b) for a, b in zip(before, fixed.parameters()))

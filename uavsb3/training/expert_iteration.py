@@ -49,6 +49,8 @@ class ExpertIterationSettings:
     :param epochs: passes over the training data per iteration.
     :param learning_rate: Adam learning rate (cosine-annealed within an iteration).
     :param batch_samples: samples per gradient step.
+    :param epoch_samples: an epoch draws at most this many samples of the training data at
+        random (0: all of it), so that a dear student's iteration costs the same every time.
     :param aggregate: train on every iteration's data (True) or this iteration's only.
     :param ratchet: start each iteration from the best student measured so far.
     :param horizon, top_k, p_sure, p_min, mode, sharpen: the expert's
@@ -66,6 +68,7 @@ class ExpertIterationSettings:
     epochs: int = 3
     learning_rate: float = 3e-4
     batch_samples: int = 1024
+    epoch_samples: int = 0
     aggregate: bool = True
     ratchet: bool = True
     horizon: int = 20
@@ -87,6 +90,10 @@ class ExpertIterationSettings:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"{name}: expected an integer >= 0, got {v!r}")
+        if (isinstance(self.epoch_samples, bool) or not isinstance(self.epoch_samples, int)
+                or self.epoch_samples < 0):
+            raise ValueError(f"epoch_samples: expected an integer >= 0, "
+                             f"got {self.epoch_samples!r}")
         if self.teacher_fields + self.student_fields == 0:
             raise ValueError("teacher_fields, student_fields: an iteration needs a field")
         if not self.learning_rate > 0:
@@ -136,10 +143,13 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
                      monitor_seeds: Sequence[int] = tuple(range(500, 508)),
                      log: Callable[[str], None] = print,
                      on_iteration: Callable[[dict[str, Any], Any], None] | None = None,
-                     ) -> list[dict[str, Any]]:
+                     expert_base: Any | None = None) -> list[dict[str, Any]]:
     """Improve ``policy`` (a memoryless student, trained in place) by expert iteration.
 
     :param config: the training scenario, observed as the student observes it.
+    :param expert_base: a fixed policy the expert plans over instead of the current student
+        (e.g. an improved MLP student whose rollouts cost a ninth of the dual's): the student
+        then learns one fixed expert by DAgger, its iterations being rounds.
     :param monitor_seeds: the student and its expert are measured here every iteration (keep
         them apart from the seeds a result is reported on).
     :param on_iteration: called with each iteration's row and the policy (e.g. to save it).
@@ -151,9 +161,10 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
     generator = np.random.default_rng(settings.seed)
     train = DaggerSettings(learning_rate=settings.learning_rate,
                            batch_samples=settings.batch_samples, memory=False,
-                           seed=settings.seed)
+                           epoch_samples=settings.epoch_samples, seed=settings.seed)
     epg = _coverage(EPGScheduler(), config, monitor_seeds)
-    expert = make_expert(policy, config, settings)
+    fixed = expert_base is not None
+    expert = make_expert(expert_base if fixed else policy, config, settings)
     row = {"iteration": 0, "student": _coverage(PolicyScheduler(policy), config, monitor_seeds),
            "expert": _coverage(expert, config, monitor_seeds), "epg": epg,
            "battery_value": expert.battery_value}
@@ -164,7 +175,8 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
     for i in range(1, settings.iterations + 1):
         if settings.ratchet and best[1] != i - 1:
             policy.load_state_dict(best[2])
-            expert = make_expert(policy, config, settings)
+            if not fixed:
+                expert = make_expert(policy, config, settings)
         t0 = time.perf_counter()
         teacher_seeds, student_seeds = _fields(settings, i)
         new, cost = [], {"seconds": 0.0, "decisions": 0, "rollout_labels": 0}
@@ -180,9 +192,12 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
         stats = train_bc(policy, TeacherData.concat(parts), settings.epochs, train, generator,
                          log)
         student = _coverage(PolicyScheduler(policy), config, monitor_seeds)
-        expert = make_expert(policy, config, settings)
-        row = {"iteration": i, "student": student,
-               "expert": _coverage(expert, config, monitor_seeds), "epg": epg,
+        if not fixed:
+            expert = make_expert(policy, config, settings)
+            expert_cov = _coverage(expert, config, monitor_seeds)
+        else:  # the same expert as iteration 0
+            expert_cov = rows[0]["expert"]
+        row = {"iteration": i, "student": student, "expert": expert_cov, "epg": epg,
                "battery_value": expert.battery_value, "label_fields_coverage": label_cov,
                "samples": int(sum(p.labels.size for p in parts)),
                "labels_per_s": cost["decisions"] / max(cost["seconds"], 1e-9),
