@@ -1,8 +1,9 @@
 """The learned families of the Fig. 2 / Fig. 3 sweep: which shipped card a cell uses (the
 family's algo and file-name prefix, mixed-U cards first, never ``policies/compared/``), the
-claims tables of figures.md (symbols, counts, ratios to EPG, claim (c) on coverage / bound)
-and the U = 12 against mixed-U tables of scripts/policy_table.py, on tiny synthetic cards and
-records."""
+claims tables of figures.md (symbols, counts, ratios to EPG, claim (c) on coverage / bound),
+the rollout row (a complete-information method over the cell's MLP student, only in the cells
+asked for, never among the learned families' claims) and the U = 12 against mixed-U tables of
+scripts/policy_table.py, on tiny synthetic cards and records."""
 
 from __future__ import annotations
 
@@ -14,20 +15,26 @@ from pathlib import Path
 
 import pytest
 
-from uavsb3 import ScenarioConfig
+from uavsb3 import ScenarioConfig, evaluate, load_policy
 from uavsb3.experiments.figures import (
+    COMPLETE_INFO,
     FAMILIES,
     LEARNED,
     METHODS,
+    ROLLOUT,
     Cell,
     _claims_ab,
     _symbol,
     _table,
     figures_markdown,
+    make_cells,
+    rollout_runs,
     run_cell,
     summarise,
 )
+from uavsb3.schedulers.base import observed_config
 from uavsb3.schedulers.card import card_train_uavs, find_policy, policy_name_fits, write_card
+from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
 
 ROOT = Path(__file__).resolve().parents[1]
 POLICIES = ROOT / "policies"
@@ -255,6 +262,125 @@ def test_summarise_coverage_over_the_bound_per_seed():
     assert epg["coverage_of_bound_ci_low"] < 0.75 < epg["coverage_of_bound_ci_high"]
     assert math.isnan(rows[0]["coverage_of_bound_mean"])
     assert math.isnan(summarise([rec("epg", [0.2, 0.3])])[0]["coverage_of_bound_mean"])
+
+
+# ---------------------------------------------------------------------------- rollout row
+def test_rollout_is_a_complete_information_method_not_a_learned_family():
+    assert "rollout" in METHODS and "rollout" in COMPLETE_INFO
+    assert "rollout" not in LEARNED and "rollout" not in FAMILIES
+    assert "complete info" in METHODS["rollout"] and "MLP student" in METHODS["rollout"]
+    assert ROLLOUT["base"] == "mlp_dagger" and ROLLOUT["calib_seeds"] == [700, 701, 702, 703]
+    assert (ROLLOUT["horizon"], ROLLOUT["top_k"], ROLLOUT["p_sure"], ROLLOUT["mode"]) == \
+        (20, 4, 0.97, "independent")
+
+
+def test_rollout_cells_only_where_asked():
+    kw = dict(rates=(0.5, 1.0), uavs=(4, 8, 12, 16), methods=("epg", "rollout"), seeds=(0,),
+              horizon=10)
+    where = [(c.charge_kj, c.n_uavs) for c in make_cells(2, **kw) if c.method == "rollout"]
+    assert where == [(k, u) for k in (0.5, 1.0) for u in (4, 8, 12)]  # default: U <= 12
+    cells = make_cells(2, **kw, rollout_uavs=(8, 16, 20), rollout_rates=(1.0,))
+    assert [(c.charge_kj, c.n_uavs) for c in cells if c.method == "rollout"] == \
+        [(1.0, 8), (1.0, 16)]  # U = 20 is not among --uavs
+    # The other methods' cells are the same whatever the rollout runs at.
+    epg = [c.key() for c in make_cells(2, **{**kw, "methods": ("epg",)})]
+    assert [c.key() for c in cells if c.method == "epg"] == epg
+    assert rollout_runs(1.0, 12) and not rollout_runs(1.0, 16)
+    assert rollout_runs(2.0, 40, rollout_uavs=[40]) and not rollout_runs(2.0, 40, [40], [1.0])
+
+
+def test_rollout_cell_uses_the_mlp_students_card_and_keeps_other_fingerprints():
+    for preset, fig in (("paper-uniform", 2), ("paper-clustered", 3)):
+        for k, u in ((1.0, 4), (1.0, 12), (0.5, 8)):
+            roll = Cell(fig, "rollout", k, u, 10, (0,), str(POLICIES))
+            mlp = Cell(fig, "mlp_dagger", k, u, 10, (0,), str(POLICIES))
+            assert roll.policy() == mlp.policy() == FAMILIES["mlp_dagger"].find(
+                roll.config(), POLICIES, preset)
+            fp, fp_mlp = roll.fingerprint(), mlp.fingerprint()
+            assert fp["rollout"] == ROLLOUT and "rollout" not in fp_mlp
+            assert fp["policy_sha256"] == fp_mlp["policy_sha256"] is not None
+    # Another method's fingerprint (and so its cached cells) is as before the rollout row.
+    assert set(Cell(2, "epg", 1.0, 4, 10, (0,)).fingerprint()) == {
+        "version", "figure", "method", "charge_kj", "n_uavs", "horizon", "seeds",
+        "policy_sha256"}
+
+
+def test_rollout_cell_runs_the_planner_over_the_student():
+    cell = Cell(2, "rollout", 1.0, 4, 24, (0, 1), str(POLICIES))
+    rec = run_cell(cell)
+    assert rec["status"] == "ok" and rec["source"] == str(cell.policy())
+    assert rec["note"].startswith("complete information (reads the simulator): rollout over "
+                                  f"{cell.policy().stem} (sampled), H = 20, top 4")
+    assert rec["rollout"]["rollouts_per_episode"] > 0 and rec["rollout"]["battery_value"] > 0
+    # The same numbers as the planner built by hand (scripts/rollout_table.py's way).
+    cfg = cell.config()
+    base = load_policy(cell.policy(), cfg, deterministic=False)
+    c = battery_value_of(base, observed_config(base, cfg), [700, 701, 702, 703])
+    assert rec["rollout"]["battery_value"] == pytest.approx(c)
+    want = evaluate(RolloutScheduler(base, horizon=20, top_k=4, p_sure=0.97, battery_value=c,
+                                     mode="independent"), cfg, [0, 1])
+    assert [e["coverage_ratio"] for e in rec["episodes"]] == pytest.approx(
+        list(want.values("coverage_ratio")))
+    row = summarise([rec])[0]
+    assert row["label"] == METHODS["rollout"] and "complete info" in row["label"]
+
+
+def test_rollout_cell_without_a_student_card_is_skipped(tmp_path):
+    card_like(tmp_path, "a2c_lstm-paper-uniform-U12-k1", "a2c_lstm-paper-uniform-U12-k1")
+    rec = run_cell(Cell(2, "rollout", 1.0, 4, 10, (0,), str(tmp_path)))
+    assert rec["status"] == "skipped" and rec["source"] == ""
+    assert rec["note"].startswith("no shipped policy: no MLP student (DAgger) card (the "
+                                  "rollout's base policy)")
+
+
+def _with_rollout(figure: int = 2) -> list[dict]:
+    """Synthetic rows where the rollout covers the most: it must still not be a learner."""
+    rows = []
+    for u, (mlp, a2c, drqn, epg, roll) in {4: (0.30, 0.20, 0.10, 0.40, 0.45),
+                                           12: (0.50, 0.505, 0.10, 0.50, 0.60),
+                                           20: (0.70, 0.80, 0.85, 0.60, None)}.items():
+        rows += [_row("mlp_dagger", 1, u, mlp, figure=figure, of_bound=mlp),
+                 _row("a2c_lstm", 1, u, a2c, figure=figure, of_bound=a2c),
+                 _row("drqn", 1, u, drqn, figure=figure, of_bound=drqn),
+                 _row("epg", 1, u, epg, figure=figure, of_bound=epg),
+                 _row("bound", 1, u, 0.99, 0.0, figure=figure)]
+        if roll is not None:  # the rollout ran at U <= 12 only
+            rows.append(_row("rollout", 1, u, roll, figure=figure, of_bound=roll))
+            rows[-1]["source"] = "policies/mlp_dagger-x.zip"
+    return rows
+
+
+def test_figures_markdown_lists_the_rollout_among_complete_information_methods():
+    rows2 = _with_rollout()
+    rows3 = [{**r, "preset": "paper-clustered"} for r in _with_rollout(3)]
+    md = figures_markdown({2: rows2, 3: rows3}, "python scripts/reproduce.py --figure 3")
+    label = METHODS["rollout"]
+    assert "Complete-information methods (they read the simulator's state" in md
+    assert f"EPG, EPG (simult.), {label}." in md
+    assert f"- {label}, k = 1: base policy `policies/mlp_dagger-x.zip` (U = 4, 12)" in md
+    # Not a learner: absent from claims (a)/(b) and (c) and from the "best of the learned".
+    for figure in ("## Fig. 2", "## Fig. 3"):
+        section = md.split(figure)[1].split("\n## ")[0]
+        claims = section.split("### The paper's claims (a) and (b)")[1].split("### ")[0]
+        assert label not in claims
+        cov = section.split("### k = 1 kJ/slot: coverage ratio")[1].split("### ")[0]
+        assert f"| {label} |" in cov.splitlines()[2]  # its column is in the coverage table
+        lines = {ln.split("|")[1].strip(): ln for ln in cov.splitlines() if ln.startswith("| ")}
+        # "best of the learned and EPG": never the rollout, though it covers the most.
+        assert lines["4"].endswith("| EPG | 0.590 |")
+        assert lines["12"].endswith("| A2CLSTM | 0.485 |")
+        assert "| 0.600 ± 0.010 |" in lines["12"]  # the rollout's own column
+        column = [c.strip() for c in lines["U"].split("|")].index(label)
+        assert lines["20"].split("|")[column].strip() == "—"  # not run at U = 20
+    claim_c = md.split("## Claim (c)")[1]
+    assert label not in claim_c
+    info = md.split("### Complete-information methods: the rollout row")[1].split("### ")[0]
+    assert "(not among the learned families' claims)" in info
+    assert "| 1 | 4 | 0.450 ± 0.010 | > | 1.125 | > | 1.500 |" in info
+    assert "| 1 | 12 | 0.600 ± 0.010 | > | 1.200 | > | 1.200 |" in info
+    assert "| 1 | 20 |" not in info
+    assert "- Ran at: k = 1: U = 4, 12 (`--rollout-uavs`, `--rollout-rates`)" in info
+    assert f"- {label} beats EPG (`>`): holds in 2 of 2 cells" in info
 
 
 # ------------------------------------------------------------------------- policy table

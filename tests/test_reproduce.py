@@ -1,5 +1,6 @@
 """scripts/reproduce.py and uavsb3.experiments: the quick sweep end to end, resuming, shipped
-policies, the Ray backend, and the simultaneous EPG variant."""
+policies, the rollout row's cells (only where asked, the other cells from the cache), the Ray
+backend, and the simultaneous EPG variant."""
 
 from __future__ import annotations
 
@@ -57,7 +58,7 @@ def test_quick_figure_end_to_end(tmp_path, capsys):
         assert (out / name).is_file(), name
     assert not (out / "fig2.csv").exists()  # --quick never writes over the full sweep
     rows = _rows(out / "fig2_quick.csv")
-    assert len(rows) == 2 * 9  # U in {4, 8} x 9 methods (4 learned families), k = 1
+    assert len(rows) == 2 * 10  # U in {4, 8} x 10 methods (4 learned families), k = 1
     by = {(r["method"], int(r["n_uavs"])): r for r in rows}
 
     # Every number is evaluate's (or the bound's) on the same seeds.
@@ -71,7 +72,7 @@ def test_quick_figure_end_to_end(tmp_path, capsys):
             res.values("residual_energy_ratio").mean(), rel=1e-5)
     assert float(by["bound", 8]["coverage_ratio_mean"]) == pytest.approx(
         np.mean([coverage_upper_bound(cfg, seed=s).value for s in seeds]), rel=1e-5)
-    for method in ("mlp_dagger", "dual_dagger", "a2c_lstm", "drqn"):
+    for method in ("mlp_dagger", "dual_dagger", "a2c_lstm", "drqn", "rollout"):
         assert by[method, 4]["status"] == "skipped"
         assert by[method, 4]["coverage_ratio_mean"] == ""
         assert "no shipped policy" in by[method, 4]["note"]
@@ -83,7 +84,42 @@ def test_quick_figure_end_to_end(tmp_path, capsys):
     import matplotlib.image
 
     assert matplotlib.image.imread(out / "fig2_quick.png").shape[0] > 300
-    assert "18 cells (18 run now" in capsys.readouterr().out
+    assert "20 cells (20 run now" in capsys.readouterr().out
+
+
+def test_rollout_row_only_where_asked_and_other_cells_from_the_cache(tmp_path, capsys):
+    """The rollout row over the shipped MLP student: only at --rollout-uavs (default U <= 12),
+    labelled complete information, outside the learned families' claims; adding it to a
+    cached sweep runs only its own cells."""
+    out = tmp_path / "results"
+    common = ["--figure", "2", "--quick", "--out", str(out), "--no-progress", "--policies",
+              str(ROOT / "policies"), "--horizon", "12", "--seeds", "2", "--uavs", "4", "16"]
+    main = _script().main
+    assert main([*common, "--methods", "mlp_dagger", "epg"]) == 0
+    assert "4 cells (4 run now, 0 from the cache)" in capsys.readouterr().out
+    assert main([*common, "--methods", "mlp_dagger", "epg", "rollout"]) == 0  # default U <= 12
+    assert "5 cells (1 run now, 4 from the cache)" in capsys.readouterr().out
+    rows = _rows(out / "fig2_quick.csv")
+    roll = [r for r in rows if r["method"] == "rollout"]
+    assert [(r["n_uavs"], r["status"]) for r in roll] == [("4", "ok")]
+    assert roll[0]["label"] == "rollout over MLP student (complete info)"
+    assert roll[0]["note"].startswith("complete information (reads the simulator)")
+    mlp = next(r for r in rows if r["method"] == "mlp_dagger" and r["n_uavs"] == "4")
+    assert roll[0]["source"] == mlp["source"]  # the base: the MLP row's card of the cell
+    md = (out / "figures_quick.md").read_text()
+    claims = md.split("### The paper's claims (a) and (b)")[1].split("### ")[0]
+    assert "rollout" not in claims
+    info = md.split("### Complete-information methods: the rollout row")[1].split("### ")[0]
+    assert "| 1 | 4 |" in info and "| 1 | 16 |" not in info
+    assert "- Ran at: k = 1: U = 4 (" in info
+    assert main([*common, "--methods", "mlp_dagger", "epg", "rollout", "--rollout-uavs",
+                 "16", "--rollout-rates", "1"]) == 0
+    assert "5 cells (1 run now, 4 from the cache)" in capsys.readouterr().out
+    assert [r["n_uavs"] for r in _rows(out / "fig2_quick.csv") if r["method"] == "rollout"] \
+        == ["16"]
+    assert main([*common, "--methods", "rollout", "--rollout-uavs", "4", "16",
+                 "--rollout-rates", "2"]) == 2  # k = 1 is not among --rollout-rates
+    assert "no cells to run: the rollout row runs only" in capsys.readouterr().err
 
 
 def test_resumes_from_the_cell_cache(tmp_path, monkeypatch):

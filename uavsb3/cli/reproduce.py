@@ -4,18 +4,21 @@ Cells k ∈ {0.5, 1, 2} × U ∈ {4, 8, …, 40} for the learned families (the M
 A2CLSTM, DRQN: a shipped policy of ``policies/`` for the figure's preset and k, chosen by the
 rule of :mod:`uavsb3.experiments.figures`, a mixed-U card covering the cell's U before one
 trained at U = 12; skipped with a note when absent), EPG, greedy, always-SERVE, EPG with
-simultaneous best responses and the certified bound. Writes ``<out>/fig2.csv`` (one row per
-cell, with the policy file in ``source``), ``fig2_episodes.csv`` (one row per seed),
-``fig2.png`` (panels (a)-(c) coverage per k, (d) residual energy, 95 % bands over seeds) and
-``figures.md`` (our numbers against the paper's claims, cell by cell for every learned
-family, for every figure whose CSV is in ``<out>``; claim (c) when both are). Finished
-cells are cached in ``<out>/cache/fig2/``, so a rerun after a crash skips them.
-``uavsb3-reproduce`` (installed by ``pip install -e .``), or ``python scripts/reproduce.py``
-from a checkout; run from the repository root:
+simultaneous best responses, the rollout scheduler over the cell's MLP student (a
+complete-information planner like EPG, listed apart from the learned families; only at U ≤ 12
+unless ``--rollout-uavs`` / ``--rollout-rates`` say where) and the certified bound. Writes
+``<out>/fig2.csv`` (one row per cell, with the policy file in ``source``),
+``fig2_episodes.csv`` (one row per seed), ``fig2.png`` (panels (a)-(c) coverage per k, (d)
+residual energy, 95 % bands over seeds) and ``figures.md`` (our numbers against the paper's
+claims, cell by cell for every learned family, for every figure whose CSV is in ``<out>``;
+claim (c) when both are). Finished cells are cached in ``<out>/cache/fig2/``, so a rerun after
+a crash skips them. ``uavsb3-reproduce`` (installed by ``pip install -e .``), or ``python
+scripts/reproduce.py`` from a checkout; run from the repository root:
 
     uavsb3-reproduce --figure 2                 # full sweep, 5 seeds
     uavsb3-reproduce --figure 3 --seeds 10 --backend ray
     uavsb3-reproduce --figure 2 --quick         # tiny: seconds
+    uavsb3-reproduce --figure 2 --rollout-uavs 4 8 12 16 20   # the rollout row up to U = 20
 
 ``--quick`` runs k = 1, U ∈ {4, 8}, T = 60, 3 seeds into ``fig2_quick.*`` and
 ``figures_quick.md`` (never over the full sweep's files).
@@ -35,6 +38,7 @@ from uavsb3.experiments.figures import (
     FIGURES,
     METHODS,
     RATES,
+    ROLLOUT_MAX_U,
     UAVS,
     episode_rows,
     figures_markdown,
@@ -62,6 +66,14 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--uavs", type=positive_int, nargs="+", help="U values (default 4 … 40)")
     p.add_argument("--methods", nargs="+", choices=list(METHODS),
                    help="methods (default: all)")
+    p.add_argument("--rollout-uavs", type=positive_int, nargs="+", metavar="U",
+                   help="U values (of --uavs) at which the rollout row runs (default: U ≤ "
+                        f"{ROLLOUT_MAX_U}). It is a complete-information planner over the "
+                        "cell's MLP student and costs far more than the other rows: about "
+                        "10 s per 1000-slot episode on one core at U = 12 with 5 seeds, "
+                        "growing about linearly with U")
+    p.add_argument("--rollout-rates", type=float, nargs="+", metavar="K",
+                   help="k values (of --rates) at which the rollout row runs (default: all)")
     p.add_argument("--backend", choices=("local", "ray"), default="local")
     p.add_argument("--ray-address", help="ray.init(address=...) (default: local Ray)")
     p.add_argument("--policies", type=Path, default=Path("policies"),
@@ -88,7 +100,12 @@ def main(argv: list[str] | None = None) -> int:
     out: Path = args.out
     try:
         cells = make_cells(fig, rates=rates, uavs=uavs, methods=methods, seeds=seeds,
-                           horizon=horizon, policies_dir=args.policies)
+                           horizon=horizon, policies_dir=args.policies,
+                           rollout_uavs=args.rollout_uavs, rollout_rates=args.rollout_rates)
+        if not cells:
+            raise ValueError("no cells to run: the rollout row runs only at the U of "
+                             f"--rollout-uavs (default U ≤ {ROLLOUT_MAX_U}) and the k of "
+                             "--rollout-rates that are among --uavs and --rates")
         start = time.perf_counter()
         records = run_cells(cells, out / "cache" / f"fig{fig}{suffix}", backend=args.backend,
                             progress=not args.no_progress, ray_address=args.ray_address)

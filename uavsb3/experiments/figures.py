@@ -29,6 +29,18 @@ is a card ``algo`` plus a file-name prefix; its policy for a cell is a *shipped*
 The policy is shared by all UAVs and its observation does not depend on U, so one policy
 serves every U. Every cell's record names the file it used (``source``); without a fitting
 policy the cell is recorded as skipped, with the reason; no number is made up.
+
+The ``rollout`` row is a *complete-information* method, like EPG: the rollout scheduler
+(:class:`~uavsb3.schedulers.rollout.RolloutScheduler`, one-step lookahead with base-policy
+rollouts in copies of the simulator; :data:`ROLLOUT` its settings) over the ``mlp_dagger``
+card that the MLP student's row uses in the same cell (loaded sampled; without one the cell
+is skipped, "no shipped policy", as the learned rows are), its terminal value per kJ measured
+on :data:`ROLLOUT` ``calib_seeds`` with :func:`~uavsb3.schedulers.rollout.battery_value_of`.
+It reads the simulator, so it is a planner / teacher, never one of the learned decentralised
+families: figures.md lists it among the complete-information methods
+(:data:`COMPLETE_INFO`), outside claims (a), (b) and (c). It costs tens of times a learned
+cell, so :func:`make_cells` makes its cells only at the U of ``rollout_uavs`` (default
+U ≤ :data:`ROLLOUT_MAX_U`) and the k of ``rollout_rates`` (default all).
 """
 
 from __future__ import annotations
@@ -50,10 +62,12 @@ from uavsb3.core.io import atomic_savefig, atomic_write_text, file_sha256
 from uavsb3.evaluation import evaluate, mean_ci
 from uavsb3.evaluation.bound import coverage_upper_bound
 from uavsb3.schedulers import make_scheduler
-from uavsb3.schedulers.card import find_policy, load_shipped, policy_name_fits
+from uavsb3.schedulers.base import observed_config
+from uavsb3.schedulers.card import find_policy, load_policy, load_shipped, policy_name_fits
+from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
 
 __all__ = ["Cell", "Family", "FAMILIES", "METHODS", "FIGURES", "RATES", "UAVS", "make_cells",
-           "run_cell", "run_cells",
+           "run_cell", "run_cells", "COMPLETE_INFO", "ROLLOUT", "ROLLOUT_MAX_U", "make_rollout",
            "summarise", "write_csv", "plot_figure", "figures_markdown"]
 
 #: Figure number -> scenario preset.
@@ -103,9 +117,21 @@ LEARNED = tuple(FAMILIES)
 #: Method name -> label in tables and plots.
 METHODS: dict[str, str] = {
     **{m: f.label for m, f in FAMILIES.items()}, "epg": "EPG",
-    "epg-simultaneous": "EPG (simult.)", "greedy": "greedy", "serve": "always-SERVE",
+    "epg-simultaneous": "EPG (simult.)",
+    "rollout": "rollout over MLP student (complete info)",
+    "greedy": "greedy", "serve": "always-SERVE",
     "bound": "upper bound",
 }
+#: The methods that read the simulator's state (planners / teachers, not decentralised
+#: policies): listed apart in figures.md, never among the learned families' claims.
+COMPLETE_INFO = ("epg", "epg-simultaneous", "rollout")
+#: The rollout row's scheduler: the family whose card is its base policy (the cell's), the
+#: :class:`~uavsb3.schedulers.rollout.RolloutScheduler` settings, and the seeds on which its
+#: terminal value per kJ is measured (:func:`~uavsb3.schedulers.rollout.battery_value_of`).
+ROLLOUT: dict[str, Any] = {"base": "mlp_dagger", "horizon": 20, "top_k": 4, "p_sure": 0.97,
+                           "mode": "independent", "calib_seeds": [700, 701, 702, 703]}
+#: :func:`make_cells` makes rollout cells at U ≤ this unless told which U.
+ROLLOUT_MAX_U = 12
 #: Bump when a cell's record format or evaluation changes: old cache files are then rerun.
 CACHE_VERSION = 1
 
@@ -160,17 +186,29 @@ class Cell:
         return (f"{self.method}_k{self.charge_kj:g}_U{self.n_uavs}_T{self.horizon}"
                 f"_n{len(self.seeds)}-{digest}")
 
+    def family(self) -> Family | None:
+        """The family whose shipped card the cell uses: a learned method's own, the rollout
+        row's base (:data:`ROLLOUT`); None for the other methods."""
+        if self.method == "rollout":
+            return FAMILIES[ROLLOUT["base"]]
+        return FAMILIES.get(self.method)
+
     def policy(self) -> Path | None:
-        """The shipped policy of a learned method (None: none, or not a learned method)."""
-        if self.method not in LEARNED:
+        """The shipped policy of a learned method, or the rollout row's base policy (the
+        card its base family's row uses in this cell); None: none, or another method."""
+        family = self.family()
+        if family is None:
             return None
-        return FAMILIES[self.method].find(self.config(), self.policies_dir, self.preset)
+        return family.find(self.config(), self.policies_dir, self.preset)
 
     def fingerprint(self) -> dict[str, Any]:
-        """What a cached record must match to be reused (the cell, plus the policy file)."""
+        """What a cached record must match to be reused (the cell, plus the policy file;
+        for the rollout row its settings too)."""
         fp: dict[str, Any] = {"version": CACHE_VERSION, **asdict(self)}
         fp["seeds"] = list(self.seeds)
         fp.pop("policies_dir")
+        if self.method == "rollout":
+            fp["rollout"] = json.loads(json.dumps(ROLLOUT))
         path = self.policy()
         fp["policy_sha256"] = None if path is None else _sha256(path)
         if path is not None:  # the card too: it says how the policy acts (argmax, sampled)
@@ -179,13 +217,52 @@ class Cell:
         return fp
 
 
+def rollout_runs(charge_kj: float, n_uavs: int, rollout_uavs: Sequence[int] | None = None,
+                 rollout_rates: Sequence[float] | None = None) -> bool:
+    """Whether :func:`make_cells` makes the rollout row's cell at (k, U): U among
+    ``rollout_uavs`` (None: U ≤ :data:`ROLLOUT_MAX_U`) and k among ``rollout_rates`` (None:
+    every k)."""
+    u_ok = (n_uavs <= ROLLOUT_MAX_U if rollout_uavs is None
+            else int(n_uavs) in {int(u) for u in rollout_uavs})
+    k_ok = rollout_rates is None or any(math.isclose(float(charge_kj), float(k))
+                                        for k in rollout_rates)
+    return u_ok and k_ok
+
+
 def make_cells(figure: int, *, rates: Sequence[float] = RATES, uavs: Sequence[int] = UAVS,
                methods: Sequence[str] = tuple(METHODS), seeds: Sequence[int] = range(5),
-               horizon: int = 1000, policies_dir: str | Path = "policies") -> list[Cell]:
-    """Every (k, U, method) cell of one figure, k-major then U then method."""
+               horizon: int = 1000, policies_dir: str | Path = "policies",
+               rollout_uavs: Sequence[int] | None = None,
+               rollout_rates: Sequence[float] | None = None) -> list[Cell]:
+    """Every (k, U, method) cell of one figure, k-major then U then method; the rollout
+    row's only where :func:`rollout_runs` (default: U ≤ :data:`ROLLOUT_MAX_U`, every k)."""
     seeds = tuple(int(s) for s in seeds)
     return [Cell(int(figure), m, float(k), int(u), int(horizon), seeds, str(policies_dir))
-            for k in rates for u in uavs for m in methods]
+            for k in rates for u in uavs for m in methods
+            if m != "rollout" or rollout_runs(k, u, rollout_uavs, rollout_rates)]
+
+
+def make_rollout(path: str | Path, config: ScenarioConfig
+                 ) -> tuple[RolloutScheduler, dict[str, Any]]:
+    """The rollout row's scheduler over the shipped policy ``path`` (loaded sampled) for
+    ``config``, with :data:`ROLLOUT`'s settings and its terminal value per kJ measured on
+    ``calib_seeds`` in ``config``; and those settings as a plain-JSON dict (``battery_value``
+    included). A complete-information planner: it reads and copies the simulator."""
+    base = load_policy(path, config, deterministic=False)
+    seeds = [int(s) for s in ROLLOUT["calib_seeds"]]
+    c = battery_value_of(base, observed_config(base, config), seeds)
+    planner = RolloutScheduler(base, horizon=ROLLOUT["horizon"], top_k=ROLLOUT["top_k"],
+                               p_sure=ROLLOUT["p_sure"], battery_value=c,
+                               mode=ROLLOUT["mode"], name=f"rollout[{Path(path).stem}]")
+    return planner, {**ROLLOUT, "base_policy": str(path), "battery_value": float(c)}
+
+
+def _rollout_note(settings: dict[str, Any]) -> str:
+    return (f"complete information (reads the simulator): rollout over "
+            f"{Path(settings['base_policy']).stem} (sampled), H = {settings['horizon']}, "
+            f"top {settings['top_k']}, p_sure {settings['p_sure']:g}, {settings['mode']}, "
+            f"c = {settings['battery_value']:.3f} per kJ (seeds "
+            f"{', '.join(map(str, settings['calib_seeds']))})")
 
 
 def run_cell(cell: Cell) -> dict[str, Any]:
@@ -215,23 +292,32 @@ def run_cell(cell: Cell) -> dict[str, Any]:
                                     "optimal": bool(b.optimal)})
         rec["source"] = "uavsb3.coverage_upper_bound (proven, no time limit)"
     else:
-        if cell.method in LEARNED:
+        fam = cell.family()
+        if fam is not None:
             path = cell.policy()
             if path is None:
-                fam = FAMILIES[cell.method]
+                base = " (the rollout's base policy)" if cell.method == "rollout" else ""
                 rec.update(status="skipped", note=(
-                    f"no shipped policy: no {fam.label} card (algo {fam.algo}, "
+                    f"no shipped policy: no {fam.label} card{base} (algo {fam.algo}, "
                     f"{fam.prefix}-{cell.preset}-…) in {cell.policies_dir}/ for "
                     f"{cell.preset}, k = {cell.charge_kj:g} that fits the scenario"))
                 rec["seconds"] = time.perf_counter() - start
                 return rec
-            scheduler = load_shipped(path, cfg)  # declares its card's observation options
+            if cell.method == "rollout":
+                scheduler, rec["rollout"] = make_rollout(path, cfg)
+                rec["note"] = _rollout_note(rec["rollout"])
+            else:
+                scheduler = load_shipped(path, cfg)  # declares its card's observation options
             rec["source"] = str(path)
         else:
 
             scheduler = make_scheduler(cell.method)
             rec["source"] = repr(scheduler)
         result = evaluate(scheduler, cfg, list(cell.seeds))
+        if cell.method == "rollout":
+            stats, n = scheduler.stats, len(cell.seeds)
+            rec["rollout"].update(rollouts_per_episode=stats.rollouts / n,
+                                  share_changed=stats.changed / max(stats.decisions, 1))
         rec["episodes"] = [{"seed": r.seed, **{k: (float(v) if isinstance(v, float) else int(v))
                                                for k, v in r.metrics.items()}}
                            for r in result.records]
@@ -332,7 +418,8 @@ def run_cells(cells: Sequence[Cell], cache_dir: str | Path, backend: str = "loca
             bounds = [i for i in todo if cells[i].method == "bound"]
             if bounds:
                 pending[remote_many.remote([cells[i] for i in bounds])] = bounds
-            for i in todo:
+            # The rollout's cells (the longest) are submitted first.
+            for i in sorted(todo, key=lambda i: cells[i].method != "rollout"):
                 if cells[i].method != "bound":
                     pending[remote.remote(cells[i])] = [i]
             while pending:
@@ -454,6 +541,7 @@ _STYLE = {
     "drqn": dict(color="tab:blue", marker="s"),
     "epg": dict(color="tab:green", marker="^"),
     "epg-simultaneous": dict(color="tab:olive", marker="v", linestyle="--"),
+    "rollout": dict(color="tab:brown", marker="*", linestyle="-."),
     "greedy": dict(color="tab:purple", marker="D", linestyle=":"),
     "serve": dict(color="tab:gray", marker="x", linestyle=":"),
     "bound": dict(color="black", marker="", linestyle="--"),
@@ -638,6 +726,17 @@ def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str,
               for f in FAMILIES.values()) + "; each cell uses the shipped policy named in "
           "the list under its figure (uavsb3.experiments.figures: the rule for which card).",
           "",
+          "Complete-information methods (they read the simulator's state: planners and "
+          "teachers, not decentralised policies, so never among the learned families of the "
+          "claims (a), (b), (c) or the \"best of the learned and EPG\" column; EPG is the "
+          "paper's baseline): " + ", ".join(METHODS[m] for m in COMPLETE_INFO) + ". The "
+          f"{METHODS['rollout']} row is `uavsb3.schedulers.rollout.RolloutScheduler` "
+          f"(H = {ROLLOUT['horizon']}, top {ROLLOUT['top_k']}, p_sure {ROLLOUT['p_sure']:g}, "
+          f"{ROLLOUT['mode']}, terminal value per kJ measured on seeds "
+          f"{', '.join(map(str, ROLLOUT['calib_seeds']))}) over the "
+          f"{FAMILIES[ROLLOUT['base']].label} card that row uses in the same cell, sampled; "
+          "it runs only in the cells `--rollout-uavs` / `--rollout-rates` name (default "
+          f"U ≤ {ROLLOUT_MAX_U}).", "",
           "The paper's §VI gives its results as plots only (no numbers), so its claims are "
           "checked as the qualitative statements it makes about them.", ""]
     for figure in sorted(tables):
@@ -676,6 +775,8 @@ def _figure_section(figure: int, rows: Sequence[dict[str, Any]], wall: float | N
                               f"{_verdict(a, b, rel_ab, False)} |")
     md += _energy_table(t, methods, rates, uavs)
     md += _claims_ab(t, rates, uavs)
+    if "rollout" in methods:
+        md += _complete_info(t, rates, uavs)
     energy = _energy_claims(figure, t, rates, uavs)
     md += ["### The paper's other claims: summary", "",
            "| claim | statement | holds | does not hold | not shown (CIs overlap) "
@@ -688,11 +789,12 @@ def _figure_section(figure: int, rows: Sequence[dict[str, Any]], wall: float | N
 
 
 def _sources(rows: Sequence[dict[str, Any]]) -> list[str]:
-    """Which policy file each learned (family, k) used, at which U; which were skipped."""
+    """Which policy file each learned (family, k) used, at which U (and the rollout row's
+    base policy); which were skipped."""
     used: dict[tuple[str, float, str], list[int]] = {}
     missing: dict[tuple[str, float], str] = {}
     for r in rows:
-        if r["method"] not in LEARNED:
+        if r["method"] not in (*LEARNED, "rollout"):
             continue
         if r["status"] == "ok":
             used.setdefault((r["method"], float(r["charge_kj"]), r["source"]), []).append(
@@ -700,7 +802,8 @@ def _sources(rows: Sequence[dict[str, Any]]) -> list[str]:
         else:
             missing.setdefault((r["method"], float(r["charge_kj"])), r.get("note") or "")
     order = {m: i for i, m in enumerate(METHODS)}
-    out = [f"- {METHODS[m]}, k = {k:g}: `{src}` (U = {', '.join(map(str, sorted(us)))})"
+    out = [f"- {METHODS[m]}, k = {k:g}: {'base policy ' if m == 'rollout' else ''}`{src}` "
+           f"(U = {', '.join(map(str, sorted(us)))})"
            for (m, k, src), us in sorted(used.items(), key=lambda p: (order[p[0][0]], p[0][1:]))]
     out += [f"- {METHODS[m]}, k = {k:g}: **no shipped policy** (rows skipped)"
             for m, k in sorted(missing, key=lambda p: (order[p[0]], p[1]))]
@@ -829,7 +932,7 @@ def _claims_ab(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str
                 sym[m].append((k, u, s, q))
                 cells += [s, "–" if q is None else f"{q:.3f}"]
             md.append(f"| {k:g} | {u} | " + " | ".join(cells) + " |")
-    b_cells = [s for k, u, s, _ in sym["a2c_lstm"] if _in_b(k, u)]
+    b_cells = [s for k, u, s, _ in sym.get("a2c_lstm", []) if _in_b(k, u)]  # may not be run
     md += ["", f"- (a) \"{CLAIM_A}\": {_count(sym_a, '>')}.",
            f"- (b) \"{CLAIM_B}\", in the cells with k ≥ 1 and U ≥ 12: "
            f"{_count(b_cells, '>≈')}."]
@@ -849,6 +952,38 @@ def _claims_ab(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str
                   + f" ({len(low)} of {n} cells)")
     why = _why_missing(t, [*fams, "epg"], rates, uavs)
     md += ["", "Skipped cells (`–`):" if why else "No cell skipped.", *why, ""]
+    return md
+
+
+def _complete_info(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str]:
+    """The rollout row against EPG and against its base policy's row, in the cells where it
+    ran: complete-information methods, apart from the learned families' claims."""
+    base = ROLLOUT["base"]
+    name, bname = METHODS["rollout"], METHODS[base]
+    ran = [(k, u) for k in rates for u in uavs if t.get(("rollout", k, u)) is not None]
+    md = ["### Complete-information methods: the rollout row (not among the learned "
+          "families' claims)", "",
+          f"{name}: a planner that reads and copies the simulator, like EPG, so it is no "
+          "decentralised policy and is left out of claims (a), (b), (c) above. Against EPG "
+          f"and against its base policy's row ({bname}), in the cells where it ran; "
+          "symbols as above.", "",
+          f"| k | U | {name} | vs EPG | / EPG | vs {bname} | / {bname} |",
+          "|---|---|---|---|---|---|---|"]
+    vs_epg, vs_base = [], []
+    for k, u in ran:
+        r, epg, b = t.get(("rollout", k, u)), t.get(("epg", k, u)), t.get((base, k, u))
+        vs_epg.append(_symbol(r, epg))
+        vs_base.append(_symbol(r, b))
+        q_epg, q_base = _ratio(r, epg), _ratio(r, b)
+        md.append(f"| {k:g} | {u} | {_cell_text(r)} | {vs_epg[-1]} | "
+                  f"{'–' if q_epg is None else f'{q_epg:.3f}'} | {vs_base[-1]} | "
+                  f"{'–' if q_base is None else f'{q_base:.3f}'} |")
+    where = {k: [u for kk, u in ran if kk == k] for k in rates}
+    md += ["", f"- {name} beats EPG (`>`): {_count(vs_epg, '>')}; beats {bname} (`>`): "
+           f"{_count(vs_base, '>')}.",
+           "- Ran at: " + "; ".join(f"k = {k:g}: U = {', '.join(map(str, us)) or 'none'}"
+                                   for k, us in where.items())
+           + " (`--rollout-uavs`, `--rollout-rates`); elsewhere its column is `—`.", ""]
     return md
 
 
