@@ -1,13 +1,19 @@
-"""What the project achieves, in about a minute: a short A2C-LSTM training run, then that run,
-the shipped policies, EPG, greedy, always-SERVE and the certified upper bound on the same
-fields of ``paper-uniform`` and ``paper-clustered``.
+"""What the project achieves, in a minute or two: a short A2C-LSTM training run, then that
+run, the shipped policies, EPG, the rollout scheduler, greedy, always-SERVE and the certified
+upper bound on the same fields of ``paper-uniform`` and ``paper-clustered``.
 
     python scripts/demo.py --out results/demo [--timesteps 48000] [--seeds 1000-1002]
 
 Every method is scored by ``uavsb3.evaluate`` on the same seeds (the same fields); each
 shipped policy (``policies/<name>.zip`` with its card) is evaluated on the preset it was
 trained on, loaded by ``uavsb3.load_policy`` (it brings its observation options along); the
-bound is ``uavsb3.coverage_upper_bound`` of each field. Writes ``<out>/summary.md`` and
+bound is ``uavsb3.coverage_upper_bound`` of each field. The rollout row, beside EPG, is
+a complete-information planner like EPG (it reads and copies the simulator: a teacher, not a
+decentralised policy): ``uavsb3.schedulers.rollout.RolloutScheduler`` over the best shipped
+MLP student of the preset (by its card's coverage), with the settings of the figures' rollout
+row (``uavsb3.experiments.figures.ROLLOUT``); it is the slowest row (about 10 s per 1000-slot
+episode on one core at U = 12, more per episode with few seeds), its cost is in the summary,
+and ``--no-rollout`` leaves it out. Writes ``<out>/summary.md`` and
 ``summary.csv`` (one row per preset and method), ``<out>/model.zip`` (this run's policy,
 loadable with ``uavsb3.A2CLSTM.load``), ``<out>/episode.gif`` (one episode of the best shipped
 policy, by its card's coverage, on the first seed) with its last frame as
@@ -41,6 +47,7 @@ from uavsb3.core.io import atomic_path, atomic_write_bytes, atomic_write_csv, at
 from uavsb3.envs.render import write_episode_gif
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
 from uavsb3.evaluation.bound import coverage_upper_bound
+from uavsb3.experiments.figures import FAMILIES, ROLLOUT, make_rollout
 from uavsb3.schedulers import SB3Scheduler, make_scheduler
 from uavsb3.schedulers.base import observed_config
 from uavsb3.schedulers.card import load_policy, policy_misfit, read_card, with_card_observation
@@ -51,6 +58,8 @@ BASELINES = {"EPG (complete information)": "epg", "greedy (decentralised heurist
              "always-SERVE": "serve"}
 #: The presets the demo shows: the training one first, then the paper's other.
 PAPER_PRESETS = ("paper-uniform", "paper-clustered")
+#: The rollout row (a complete-information planner), shown right after EPG's.
+ROLLOUT_LABEL = "rollout over the MLP student (complete information)"
 
 
 def main(argv: list[str] | None = None) -> Path:
@@ -74,6 +83,10 @@ def main(argv: list[str] | None = None) -> Path:
                    help="GIF: one frame every this many slots of the whole episode")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="processes evaluating beside the training (0: all in this one)")
+    p.add_argument("--no-rollout", action="store_true",
+                   help="leave out the rollout rows (a complete-information planner over the "
+                        "best shipped MLP student of each preset, beside EPG; the slowest "
+                        "rows: about 10 s per 1000-slot episode on one core at U = 12)")
     args = p.parse_args(argv)
     if args.timesteps < 1 or args.gif_every < 1 or args.workers < 0:
         p.error("--timesteps and --gif-every must be >= 1, --workers >= 0")
@@ -91,8 +104,13 @@ def main(argv: list[str] | None = None) -> Path:
     shipped = {name: _shipped(args.policies, name, cfg) for name, cfg in configs.items()}
     best = max(shipped[args.preset][0], key=lambda s: s["card"]["coverage"]["mean"],
                default=None)
+    students = {name: None if args.no_rollout else _best_student(shipped[name][0])
+                for name in configs}
     jobs: list[tuple[str, str, tuple]] = []  # (preset, label, job arguments)
-    for name, cfg in configs.items():  # the longest first
+    for name, cfg in configs.items():  # the longest first: the rollout, then the policies
+        if students[name] is not None:
+            jobs.append((name, ROLLOUT_LABEL, ("rollout", cfg, seeds, students[name]["path"])))
+    for name, cfg in configs.items():
         jobs += [(name, s["name"], ("policy", cfg, seeds, s["path"])) for s in shipped[name][0]]
     for name, cfg in configs.items():
         jobs.append((name, "bound", ("bound", cfg, seeds, args.bound_time_limit)))
@@ -150,13 +168,18 @@ def main(argv: list[str] | None = None) -> Path:
                              _budget(card), results[(name, s["name"])]))
         for label in BASELINES:
             rows.append(_row(name, label, "baseline", "-", results[(name, label)]))
+            if BASELINES[label] == "epg" and (name, ROLLOUT_LABEL) in results:
+                res = results[(name, ROLLOUT_LABEL)]
+                rows.append(_row(name, ROLLOUT_LABEL, _rollout_kind(students[name]["name"]),
+                                 f"none beyond its base; c = {res['battery_value']:.2f} / kJ",
+                                 res))
         bound = results[(name, "bound")]
         rows.append(_row(name, "certified upper bound", "no schedule can beat it ("
                          + ("proven)" if bound["proven"] else
                             f"HiGHS solves stopped after {args.bound_time_limit:g} s: valid, "
                             "may be loose)"), "-", bound))
     sentence = _longer_run(best, rows, args.preset)
-    _write(args, argv_used, configs, seeds, rows, shipped, best, sentence, total_s)
+    _write(args, argv_used, configs, seeds, rows, shipped, best, sentence, total_s, students)
     print(f"wrote {args.out}/summary.md, summary.csv, model.zip"
           + (", episode.gif" if best is not None else "") + f" ({total_s:.0f} s)")
     print(sentence)
@@ -201,6 +224,20 @@ def _shipped(folder: Path, preset: str, config: ScenarioConfig
     return found, notes
 
 
+def _best_student(found: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The best shipped MLP student (``mlp_dagger`` family) among ``found``, by its card's
+    coverage: the rollout row's base policy (None: there is none)."""
+    family = FAMILIES[ROLLOUT["base"]]
+    return max((s for s in found if family.owns(s["name"], s["card"])),
+               key=lambda s: s["card"]["coverage"]["mean"], default=None)
+
+
+def _rollout_kind(base: str) -> str:
+    return (f"complete-information planner (reads the simulator, like EPG): one-step "
+            f"lookahead over the shipped `{base}` (sampled), H = {ROLLOUT['horizon']}, top "
+            f"{ROLLOUT['top_k']}")
+
+
 def _job(kind: str, config: ScenarioConfig, *rest: Any) -> dict[str, Any]:
     """One evaluation (or the bound, or the GIF); runs in a worker or in this process."""
     t0 = time.perf_counter()
@@ -228,8 +265,11 @@ def _job(kind: str, config: ScenarioConfig, *rest: Any) -> dict[str, Any]:
               f"({time.perf_counter() - t0:.0f} s)", flush=True)
         return {"coverage": values, "residual": None, "proven": all(b.optimal for b in bounds),
                 "seconds": time.perf_counter() - t0}
+    settings: dict[str, Any] = {}
     if kind == "policy":
         scheduler = load_policy(rest[1])
+    elif kind == "rollout":  # complete information: plans on copies of the simulator
+        scheduler, settings = make_rollout(rest[1], config)
     elif kind == "model":  # this run's model, observing as it was trained
         scheduler = SB3Scheduler.load(rest[1], algo="a2c_lstm", deterministic=False)
         options = rest[2]
@@ -240,7 +280,10 @@ def _job(kind: str, config: ScenarioConfig, *rest: Any) -> dict[str, Any]:
     out = {"coverage": result.values("coverage_ratio"),
            "residual": result.values("residual_energy_ratio"),
            "seconds": time.perf_counter() - t0}
-    label = Path(rest[1]).stem if kind in ("policy", "model") else rest[1]
+    if kind == "rollout":
+        out["battery_value"] = settings["battery_value"]
+    label = (Path(rest[1]).stem if kind in ("policy", "model") else
+             f"rollout[{Path(rest[1]).stem}]" if kind == "rollout" else rest[1])
     print(f"  {config.demand:9s} {label:40s} coverage {out['coverage'].mean():.3f} "
           f"({out['seconds']:.0f} s)", flush=True)
     return out
@@ -320,7 +363,8 @@ def _ci(r: dict[str, Any]) -> str:
     return f"{r['coverage_ci_high'] - r['coverage']:.3f}"
 
 
-def _write(args, argv_used, configs, seeds, rows, shipped, best, sentence, total_s) -> None:
+def _write(args, argv_used, configs, seeds, rows, shipped, best, sentence, total_s,
+           students) -> None:
     atomic_write_csv(args.out / "summary.csv", rows)
     cmd = shlex.join(["python", "scripts/demo.py", *argv_used])
     first = configs[args.preset]
@@ -347,13 +391,33 @@ def _write(args, argv_used, configs, seeds, rows, shipped, best, sentence, total
             res = "" if not np.isfinite(r["residual_energy"]) else f"{r['residual_energy']:.3f}"
             lines.append(f"| {r['method']} | {r['kind']} | {r['training']} | "
                          f"{r['coverage']:.3f} | {_ci(r)} | {res} |")
-        lines += [*(f"- {n}" for n in shipped[name][1]), ""]
+        lines += [*(f"- {n}" for n in shipped[name][1]),
+                  _rollout_note(name, rows, students[name], args.no_rollout,
+                                configs[name].horizon), ""]
     if best is not None:
         lines += [f"`episode.gif`: `{best['name']}` (the best shipped {args.preset} policy by "
                   f"its card's coverage) on seed {seeds[0]}, one frame every {args.gif_every} "
                   f"slots of the episode; `episode_last.png` is its last frame.", ""]
     lines += [sentence, ""]
     atomic_write_text(args.out / "summary.md", "\n".join(lines))
+
+
+def _rollout_note(preset: str, rows: list[dict[str, Any]], student: dict[str, Any] | None,
+                  left_out: bool, horizon: int = 1000) -> str:
+    """The rollout row's line under a preset's table: what it is and what it cost."""
+    if left_out:
+        return "- No rollout row (`--no-rollout`)."
+    if student is None:
+        return (f"- No rollout row: no shipped MLP student (`{FAMILIES[ROLLOUT['base']].prefix}"
+                f"-{preset}-…`) at this k to plan over.")
+    r = next(r for r in rows if r["preset"] == preset and r["method"] == ROLLOUT_LABEL)
+    return (f"- {ROLLOUT_LABEL}: a complete-information method like EPG (it reads and copies "
+            "the simulator: a planner and teacher, not a decentralised policy), over "
+            f"`{student['name']}`, the best shipped MLP student by its card. It cost "
+            f"{r['seconds']:.1f} s for {r['seeds']} episodes of T = {horizon} slots "
+            f"({r['seconds'] / r['seeds']:.1f} s per episode on one core, the measurement of "
+            "its terminal value per kJ included; every row's cost is the `seconds` column of "
+            "`summary.csv`); `--no-rollout` leaves it out.")
 
 
 if __name__ == "__main__":

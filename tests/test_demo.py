@@ -1,5 +1,6 @@
 """scripts/demo.py (``make demo``) on a tiny budget: the short run, the shipped policies and
-the baselines on both presets, the bound, the GIF, and the closing sentence from the card."""
+the baselines on both presets (the rollout row beside EPG, complete information), the bound,
+the GIF, and the closing sentence from the card; ``--no-rollout`` leaves the rollout out."""
 
 from __future__ import annotations
 
@@ -56,6 +57,21 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
         for method in ("EPG (complete information)", "always-SERVE", "certified upper bound"):
             assert (preset, method) in by
     assert ("paper-uniform", "A2C-LSTM, this run") in by
+    # The rollout row: right after EPG's, complete information, over the best MLP student.
+    demo = sys.modules["demo_script"]
+    for preset in ("paper-uniform", "paper-clustered"):
+        here = [r for r in rows if r["preset"] == preset]
+        names = [r["method"] for r in here]
+        i = names.index("EPG (complete information)")
+        assert names[i + 1] == demo.ROLLOUT_LABEL and "complete information" in names[i + 1]
+        student = max((s for s, c in cards.items() if s.startswith(f"mlp_dagger-{preset}-")
+                       and c["scenario"]["charge_kj"] == 1.0),
+                      key=lambda s: cards[s]["coverage"]["mean"])
+        assert f"`{student}`" in here[i + 1]["kind"]
+        assert "complete-information planner" in here[i + 1]["kind"]
+        assert 0 <= float(here[i + 1]["coverage"]) <= 1 and int(here[i + 1]["seeds"]) == 2
+        assert f"a complete-information method like EPG (it reads and copies the simulator: " \
+            f"a planner and teacher, not a decentralised policy), over `{student}`" in summary
     text = (out / "summary.md").read_text()
     assert "T = 20 is shorter than the preset's T = 1000" in text
     last = text.strip().splitlines()[-1]
@@ -81,3 +97,19 @@ def test_budget_of_an_rl_card_and_of_a_clone():
              "warm_start": "dagger from epg (5 rounds, 43200 trajectory chunks)"}
     assert demo._budget(clone) == ("trained by DAgger from EPG: 5 rounds, 43,200 trajectory "
                                    "chunks, 666 s")
+
+
+@pytest.mark.skipif(not SHIPPED, reason="no shipped policy in policies/")
+def test_demo_without_rollout_and_the_best_student():
+    demo = _demo()
+    cfg = demo._config("paper-uniform", demo.argparse.Namespace(n_uavs=4, charge_kj=1.0,
+                                                                 horizon=20))
+    found, _ = demo._shipped(ROOT / "policies", "paper-uniform", cfg)
+    best = demo._best_student(found)
+    students = [s for s in found if s["name"].startswith("mlp_dagger-paper-uniform-")]
+    assert best is not None and best["name"] == max(
+        students, key=lambda s: s["card"]["coverage"]["mean"])["name"]
+    assert demo._best_student([s for s in found if s not in students]) is None
+    assert demo._rollout_note("paper-uniform", [], None, True) == \
+        "- No rollout row (`--no-rollout`)."
+    assert "no shipped MLP student" in demo._rollout_note("paper-uniform", [], None, False)
