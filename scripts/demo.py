@@ -11,9 +11,10 @@ bound is ``uavsb3.coverage_upper_bound`` of each field. The rollout row, beside 
 a complete-information planner like EPG (it reads and copies the simulator: a teacher, not a
 decentralised policy): ``uavsb3.schedulers.rollout.RolloutScheduler`` over the best shipped
 MLP student of the preset (by its card's coverage), with the settings of the figures' rollout
-row (``uavsb3.experiments.figures.ROLLOUT``); it is the slowest row (about 10 s per 1000-slot
-episode on one core at U = 12, more per episode with few seeds), its cost is in the summary,
-and ``--no-rollout`` leaves it out. Writes ``<out>/summary.md`` and
+row (``uavsb3.experiments.figures.ROLLOUT``); it is the slowest row (about 20 s per 1000-slot
+episode on one core at U = 12 with a few seeds, so a minute per preset at the default 3
+seeds, run beside the training), its cost is in the summary, and ``--no-rollout`` leaves it
+out. Writes ``<out>/summary.md`` and
 ``summary.csv`` (one row per preset and method), ``<out>/model.zip`` (this run's policy,
 loadable with ``uavsb3.A2CLSTM.load``), ``<out>/episode.gif`` (one episode of the best shipped
 policy, by its card's coverage, on the first seed) with its last frame as
@@ -86,7 +87,7 @@ def main(argv: list[str] | None = None) -> Path:
     p.add_argument("--no-rollout", action="store_true",
                    help="leave out the rollout rows (a complete-information planner over the "
                         "best shipped MLP student of each preset, beside EPG; the slowest "
-                        "rows: about 10 s per 1000-slot episode on one core at U = 12)")
+                        "rows: about 20 s per 1000-slot episode on one core at U = 12)")
     args = p.parse_args(argv)
     if args.timesteps < 1 or args.gif_every < 1 or args.workers < 0:
         p.error("--timesteps and --gif-every must be >= 1, --workers >= 0")

@@ -69,9 +69,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--rollout-uavs", type=positive_int, nargs="+", metavar="U",
                    help="U values (of --uavs) at which the rollout row runs (default: U ≤ "
                         f"{ROLLOUT_MAX_U}). It is a complete-information planner over the "
-                        "cell's MLP student and costs far more than the other rows: about "
-                        "10 s per 1000-slot episode on one core at U = 12 with 5 seeds, "
-                        "growing about linearly with U")
+                        "cell's MLP student and costs far more than the other rows: with 5 "
+                        "seeds about 9 s per 1000-slot episode at U = 4 and 20 s at U = 12 "
+                        "on one core of a busy 2-core machine (about 3 s + 1.5 s x U), "
+                        "i.e. 50 s and 105 s a cell")
     p.add_argument("--rollout-rates", type=float, nargs="+", metavar="K",
                    help="k values (of --rates) at which the rollout row runs (default: all)")
     p.add_argument("--backend", choices=("local", "ray"), default="local")
