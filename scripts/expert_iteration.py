@@ -34,7 +34,7 @@ from uavsb3.training.expert_iteration import ExpertIterationSettings, expert_ite
 from uavsb3.training.imitation import student_config
 from uavsb3.training.run import parse_set
 
-COLUMNS = ["run", "preset", "student", "iteration", "student_coverage", "expert_coverage",
+COLUMNS = ["run", "preset", "student", "iteration", "start", "student_coverage", "expert_coverage",
            "epg_coverage", "student_vs_epg", "expert_vs_epg", "kept", "battery_value",
            "samples", "labels_per_s", "rollout_share", "label_s", "iteration_s", "accuracy"]
 
@@ -110,21 +110,30 @@ def table(prefix: Path, runs: list[Path]) -> None:
     for folder in runs:
         record = yaml.safe_load((folder / "config.yml").read_text())
         with (folder / "iterations.csv").open() as f:
-            for r in csv.DictReader(f):
-                def num(key: str, digits: int = 4, r: dict = r) -> float | str:
-                    return round(float(r[key]), digits) if r.get(key) not in (None, "") else ""
-                epg = float(r["epg"])
-                out_rows.append({
-                    "run": folder.name, "preset": record["preset"],
-                    "student": record["student"], "iteration": int(r["iteration"]),
-                    "student_coverage": num("student"), "expert_coverage": num("expert"),
-                    "epg_coverage": round(epg, 4),
-                    "student_vs_epg": round(float(r["student"]) / epg, 3),
-                    "expert_vs_epg": round(float(r["expert"]) / epg, 3),
-                    "kept": r.get("kept", ""), "battery_value": num("battery_value", 2),
-                    "samples": r.get("samples", ""), "labels_per_s": num("labels_per_s", 0),
-                    "rollout_share": num("rollout_share"), "label_s": num("label_s", 0),
-                    "iteration_s": num("iteration_s", 0), "accuracy": num("accuracy")})
+            rows = list(csv.DictReader(f))
+        ratchet = (record.get("expert_iteration") or {}).get("ratchet", True)
+        for r in rows:
+            if r.get("start") in (None, "") and int(r["iteration"]) > 0:
+                # Runs before the column: what the ratchet did (the best student so far).
+                earlier = [q for q in rows if int(q["iteration"]) < int(r["iteration"])]
+                r["start"] = (max(earlier, key=lambda q: float(q["student"]))["iteration"]
+                              if ratchet else int(r["iteration"]) - 1)
+        for r in rows:
+            def num(key: str, digits: int = 4, r: dict = r) -> float | str:
+                return round(float(r[key]), digits) if r.get(key) not in (None, "") else ""
+            epg = float(r["epg"])
+            out_rows.append({
+                "run": folder.name, "preset": record["preset"],
+                "student": record["student"], "iteration": int(r["iteration"]),
+                "start": r.get("start", ""),
+                "student_coverage": num("student"), "expert_coverage": num("expert"),
+                "epg_coverage": round(epg, 4),
+                "student_vs_epg": round(float(r["student"]) / epg, 3),
+                "expert_vs_epg": round(float(r["expert"]) / epg, 3),
+                "kept": r.get("kept", ""), "battery_value": num("battery_value", 2),
+                "samples": r.get("samples", ""), "labels_per_s": num("labels_per_s", 0),
+                "rollout_share": num("rollout_share"), "label_s": num("label_s", 0),
+                "iteration_s": num("iteration_s", 0), "accuracy": num("accuracy")})
     prefix.parent.mkdir(parents=True, exist_ok=True)
     with prefix.with_suffix(".csv").open("w", newline="") as f:
         w = csv.DictWriter(f, COLUMNS)
@@ -135,12 +144,14 @@ def table(prefix: Path, runs: list[Path]) -> None:
           "`iterations.csv`. Closed-loop coverage on the monitor seeds (500-507, never the "
           "card seeds 9000-9039): the student (decentralised, sampled), its expert (the "
           "rollout planner over it: complete information) and EPG (complete information). "
-          "Iteration 0 is the starting student. `kept`: the student the run ends with.", "",
-          "| run | iteration | student | expert | EPG | student / EPG | expert / EPG | kept | "
-          "samples | labels / s | by rollout | label s | iteration s |",
-          "|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
+          "Iteration 0 is the starting student; `from`: the student an iteration started from "
+          "(the best one so far: the ratchet); `kept`: the student the run ends with; `by "
+          "rollout`: share of the labels a rollout decided (the UAV was uncertain).", "",
+          "| run | iteration | from | student | expert | EPG | student / EPG | expert / EPG | "
+          "kept | samples | labels / s | by rollout | label s | iteration s |",
+          "|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
     for r in out_rows:
-        md.append(f"| {r['run']} | {r['iteration']} | {r['student_coverage']} | "
+        md.append(f"| {r['run']} | {r['iteration']} | {r['start']} | {r['student_coverage']} | "
                   f"{r['expert_coverage']} | {r['epg_coverage']} | {r['student_vs_epg']} | "
                   f"{r['expert_vs_epg']} | {r['kept']} | {r['samples']} | {r['labels_per_s']} | "
                   f"{r['rollout_share']} | {r['label_s']} | {r['iteration_s']} |")

@@ -173,8 +173,10 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
     best = (row["student"], 0, copy.deepcopy(policy.state_dict()))
     parts: list[TeacherData] = []
     for i in range(1, settings.iterations + 1):
+        start = i - 1
         if settings.ratchet and best[1] != i - 1:
             policy.load_state_dict(best[2])
+            start = best[1]
             if not fixed:
                 expert = make_expert(policy, config, settings)
         t0 = time.perf_counter()
@@ -197,7 +199,8 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
             expert_cov = _coverage(expert, config, monitor_seeds)
         else:  # the same expert as iteration 0
             expert_cov = rows[0]["expert"]
-        row = {"iteration": i, "student": student, "expert": expert_cov, "epg": epg,
+        row = {"iteration": i, "start": start, "student": student, "expert": expert_cov,
+               "epg": epg,
                "battery_value": expert.battery_value, "label_fields_coverage": label_cov,
                "samples": int(sum(p.labels.size for p in parts)),
                "labels_per_s": cost["decisions"] / max(cost["seconds"], 1e-9),
