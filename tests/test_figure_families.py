@@ -2,11 +2,14 @@
 family's algo and file-name prefix, mixed-U cards first, never ``policies/compared/``), the
 claims tables of figures.md (symbols, counts, ratios to EPG, claim (c) on coverage / bound),
 the rollout row (a complete-information method over the cell's MLP student, only in the cells
-asked for, never among the learned families' claims) and the U = 12 against mixed-U tables of
-scripts/policy_table.py, on tiny synthetic cards and records."""
+asked for, never among the learned families' claims), the expert-iteration families
+(``mlp_exit``, ``dual_exit``: learned, found by prefix, ``dual_exit`` counted for claim (b)
+like every family of the paper's dual CNN-LSTM, other cells' cache keys unchanged) and the
+U = 12 against mixed-U tables of scripts/policy_table.py, on tiny synthetic cards and records."""
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import json
 import math
@@ -17,10 +20,13 @@ import pytest
 
 from uavsb3 import ScenarioConfig, evaluate, load_policy
 from uavsb3.experiments.figures import (
+    _STYLE,
+    CACHE_VERSION,
     COMPLETE_INFO,
     FAMILIES,
     LEARNED,
     METHODS,
+    PAPER_POLICY,
     ROLLOUT,
     Cell,
     _claims_ab,
@@ -28,6 +34,7 @@ from uavsb3.experiments.figures import (
     _table,
     figures_markdown,
     make_cells,
+    plot_figure,
     rollout_runs,
     run_cell,
     summarise,
@@ -39,6 +46,18 @@ from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
 ROOT = Path(__file__).resolve().parents[1]
 POLICIES = ROOT / "policies"
 MIXED = list(range(4, 41, 4))
+#: The learned families before the expert-iteration ones.
+OLD_LEARNED = ("mlp_dagger", "dual_dagger", "a2c_lstm", "drqn")
+#: An expert-iteration card's warm start (scripts/expert_iteration.py's words).
+EXIT_WARM = ("expert iteration from policies/mlp_dagger-paper-uniform-U12-k1.zip: 5 iterations "
+             "of the rollout planner over the current student (H 20, top 4 below 0.97), "
+             "iteration 4 kept on seeds 500-507")
+#: The shipped card each learned family's synthetic cards are copied from (its algo's).
+SOURCE = {"mlp_dagger": "mlp_dagger-paper-uniform-U12-k1",
+          "mlp_exit": "mlp_dagger-paper-uniform-U12-k1",
+          "dual_dagger": "dual_dagger-paper-uniform-U12-k1",
+          "dual_exit": "dual_dagger-paper-uniform-U12-k1",
+          "a2c_lstm": "a2c_lstm-paper-uniform-U12-k1", "drqn": "drqn-paper-uniform-U12-k1"}
 
 
 def _script(name: str):
@@ -50,10 +69,13 @@ def _script(name: str):
 
 def card_like(folder: Path, name: str, source: str = "mlp_dagger-paper-uniform-U12-k1", *,
               charge_kj: float | None = None, n_uavs: int | None = None,
-              train_n_uavs: list[int] | None = None, sizes: list[dict] | None = None) -> Path:
+              train_n_uavs: list[int] | None = None, sizes: list[dict] | None = None,
+              warm_start: str | None = None, weights: bool = False) -> Path:
     """A synthetic shipped policy: a copy of a shipped card (changed as asked) beside an
-    empty zip (the lookup reads only the card)."""
+    empty zip (the lookup reads only the card), or with ``weights`` a copy of its zip."""
     card = json.loads((POLICIES / f"{source}.json").read_text())
+    if warm_start is not None:
+        card["warm_start"] = warm_start
     scen = card["scenario"]
     if charge_kj is not None:
         scen["charge_kj"] = scen["config"]["charge_kj"] = charge_kj
@@ -65,7 +87,8 @@ def card_like(folder: Path, name: str, source: str = "mlp_dagger-paper-uniform-U
         card["coverage_by_n_uavs"] = sizes
     folder.mkdir(parents=True, exist_ok=True)
     write_card(folder / f"{name}.json", card)
-    (folder / f"{name}.zip").write_bytes(b"")
+    (folder / f"{name}.zip").write_bytes((POLICIES / f"{source}.zip").read_bytes() if weights
+                                         else b"")
     return folder / f"{name}.zip"
 
 
@@ -75,10 +98,18 @@ def _cfg(u: int, k: float = 1.0, preset: str = "paper-uniform") -> ScenarioConfi
 
 # ------------------------------------------------------------------------------- families
 def test_families_and_methods():
-    assert LEARNED == ("mlp_dagger", "dual_dagger", "a2c_lstm", "drqn")
-    assert FAMILIES["mlp_dagger"].algo == "maskable_ppo"
-    assert FAMILIES["dual_dagger"].algo == "a2c_lstm"  # the dual clone's model class
+    assert LEARNED == ("mlp_dagger", "mlp_exit", "dual_dagger", "dual_exit", "a2c_lstm", "drqn")
+    assert FAMILIES["mlp_dagger"].algo == FAMILIES["mlp_exit"].algo == "maskable_ppo"
+    # the dual clones' model class
+    assert FAMILIES["dual_dagger"].algo == FAMILIES["dual_exit"].algo == "a2c_lstm"
     assert not policy_name_fits("dual_dagger-paper-uniform-U12-k1", "a2c_lstm", "paper-uniform")
+    for a, b in (("mlp_exit", "mlp_dagger"), ("dual_exit", "dual_dagger"),
+                 ("dual_exit", "a2c_lstm")):  # one family's file is never another's
+        assert not policy_name_fits(f"{a}-paper-uniform-U12-k1", b, "paper-uniform")
+        assert not policy_name_fits(f"{b}-paper-uniform-U12-k1", a, "paper-uniform")
+    assert policy_name_fits("mlp_exit-paper-clustered-U4-40-k1", "mlp_exit", "paper-clustered")
+    assert METHODS["mlp_exit"] == "MLP student (expert iteration)"
+    assert METHODS["dual_exit"] == "dual CNN-LSTM (expert iteration)"
     assert {m: FAMILIES[m].prefix for m in LEARNED} == {m: m for m in LEARNED}
     assert all(m in METHODS for m in LEARNED)
     assert policy_name_fits("a2c_lstm-paper-uniform-U12-k1", "a2c_lstm", "paper-uniform")
@@ -124,16 +155,23 @@ def test_scratch_policy_is_never_the_a2c_lstm_row(tmp_path):
     assert "a2c_lstm-paper-uniform-" in rec["note"] and "k = 1" in rec["note"]
 
 
-def test_card_rule_mixed_u_then_u12_then_name(tmp_path):
-    fam = FAMILIES["mlp_dagger"]
-    u12 = card_like(tmp_path, "mlp_dagger-paper-uniform-U12-k1")
-    u8 = card_like(tmp_path, "mlp_dagger-paper-uniform-U8-k1", n_uavs=8)
-    narrow = card_like(tmp_path, "mlp_dagger-paper-uniform-U16-24-k1", train_n_uavs=[24, 16, 20])
+@pytest.mark.parametrize("method", ["mlp_dagger", "mlp_exit", "dual_exit"])
+def test_card_rule_mixed_u_then_u12_then_name(tmp_path, method):
+    """The same rule for every family (the expert-iteration ones as for ``mlp_dagger``); no
+    other family's card is ever a candidate, though its algo is the same."""
+    fam, src = FAMILIES[method], SOURCE[method]
+    u12 = card_like(tmp_path, f"{method}-paper-uniform-U12-k1", src)
+    u8 = card_like(tmp_path, f"{method}-paper-uniform-U8-k1", src, n_uavs=8)
+    narrow = card_like(tmp_path, f"{method}-paper-uniform-U16-24-k1", src,
+                       train_n_uavs=[24, 16, 20])
     # Not candidates: another k, another family's name, a compared-away policy.
-    card_like(tmp_path, "mlp_dagger-paper-uniform-U4-40-k0.5", charge_kj=0.5,
+    card_like(tmp_path, f"{method}-paper-uniform-U4-40-k0.5", src, charge_kj=0.5,
               train_n_uavs=MIXED)
-    card_like(tmp_path, "a2c_lstm-paper-uniform-U4-40-k1", train_n_uavs=MIXED)
-    card_like(tmp_path / "compared", "mlp_dagger-paper-uniform-U4-40-k1", train_n_uavs=MIXED)
+    for other in LEARNED:
+        if other != method:
+            card_like(tmp_path, f"{other}-paper-uniform-U4-40-k1", src, train_n_uavs=MIXED)
+    card_like(tmp_path / "compared", f"{method}-paper-uniform-U4-40-k1", src,
+              train_n_uavs=MIXED)
     assert card_train_uavs(json.loads(narrow.with_suffix(".json").read_text())) == (16, 20, 24)
 
     def pick(u: int, k: float = 1.0) -> str | None:
@@ -141,12 +179,12 @@ def test_card_rule_mixed_u_then_u12_then_name(tmp_path):
         return None if path is None else path.name
 
     assert pick(20) == narrow.name  # the mixed-U card covers 20 (16 … 24)
-    assert Cell(2, "mlp_dagger", 1.0, 20, 10, (0,), str(tmp_path)).policy() == narrow
+    assert Cell(2, method, 1.0, 20, 10, (0,), str(tmp_path)).policy() == narrow
     assert pick(18) == narrow.name  # its range covers 18, though it was not a training U
     assert pick(8) == u12.name  # outside its range: U = 12 before any other (U = 8)
     assert pick(40) == u12.name
-    assert pick(4, k=0.5) == "mlp_dagger-paper-uniform-U4-40-k0.5.zip"
-    wide = card_like(tmp_path, "mlp_dagger-paper-uniform-U4-40-k1", train_n_uavs=MIXED)
+    assert pick(4, k=0.5) == f"{method}-paper-uniform-U4-40-k0.5.zip"
+    wide = card_like(tmp_path, f"{method}-paper-uniform-U4-40-k1", src, train_n_uavs=MIXED)
     assert pick(8) == pick(40) == wide.name
     assert pick(20) == narrow.name  # both cover 20: by name
     u12.unlink()
@@ -208,7 +246,7 @@ def _claims_rows() -> list[dict]:
                                      20: (0.70, 0.80, 0.85, 0.60)}.items():  # a2c < drqn
         rows += [_row("mlp_dagger", 1, u, mlp), _row("a2c_lstm", 1, u, a2c),
                  _row("drqn", 1, u, drqn), _row("epg", 1, u, epg)]
-    rows += [_row(m, 0.5, 12, None) for m in LEARNED] + [_row("epg", 0.5, 12, 0.3)]
+    rows += [_row(m, 0.5, 12, None) for m in OLD_LEARNED] + [_row("epg", 0.5, 12, 0.3)]
     return rows
 
 
@@ -218,9 +256,9 @@ def test_claims_ab_cell_by_cell():
     assert "| 1 | 12 | > | ≈ | 1.000 | – | – | ≈ | 1.010 | < | 0.200 |" in md
     assert "| 1 | 20 | < | > | 1.167 | – | – | > | 1.333 | > | 1.417 |" in md
     assert "| 0.5 | 12 | – | – | – | – | – | – | – | – | – |" in md
-    assert '(a) "A2C-LSTM beats DRQN everywhere": holds in 2 of 3 cells (`<` in 1, ' \
-        "3 skipped)" in md
-    assert "U ≥ 12: holds in 2 of 2 cells." in md  # (b): U = 12 ≈, U = 20 >
+    assert '(a) "A2C-LSTM beats DRQN everywhere" (A2CLSTM against DRQN): holds in 2 of 3 ' \
+        "cells (`<` in 1, 3 skipped)" in md
+    assert "for A2CLSTM, in the cells with k ≥ 1 and U ≥ 12: holds in 2 of 2 cells." in md  # (b)
     assert "- A2CLSTM matches or beats EPG (`>` or `≈`): holds in 2 of 3 cells (`<` in 1, " \
         "3 skipped)" in md
     assert "- MLP student (DAgger): k = 1, U = 4 (0.750) (1 of 3 cells)" in md
@@ -245,7 +283,8 @@ def test_figures_markdown_claim_c_on_coverage_over_bound():
         "in 1 of 1 cells." in md
     assert "- (c) for MLP student (DAgger) (EPG degrades and MLP student (DAgger) does not, " \
         "on coverage / bound): holds in 0 of 1 cells." in md
-    assert "Not run: dual CNN-LSTM (DAgger), DRQN." in md
+    assert "Not run: MLP student (expert iteration), dual CNN-LSTM (DAgger), dual CNN-LSTM " \
+        "(expert iteration), DRQN." in md
     assert "- A2CLSTM, k = 1: `policies/a2c_lstm-x.zip` (U = 12)" in md
 
 
@@ -262,6 +301,178 @@ def test_summarise_coverage_over_the_bound_per_seed():
     assert epg["coverage_of_bound_ci_low"] < 0.75 < epg["coverage_of_bound_ci_high"]
     assert math.isnan(rows[0]["coverage_of_bound_mean"])
     assert math.isnan(summarise([rec("epg", [0.2, 0.3])])[0]["coverage_of_bound_mean"])
+
+
+# -------------------------------------------------------------- expert-iteration families
+def test_exit_families_are_learned_not_complete_information():
+    for m in ("mlp_exit", "dual_exit"):
+        assert m in LEARNED and m in FAMILIES and m in METHODS
+        assert m not in COMPLETE_INFO and "complete info" not in METHODS[m]
+        assert FAMILIES[m].prefix == m
+    # Claim (b) is about the paper's dual CNN-LSTM: every family of that network counts, the
+    # A2C-trained one first; the MLP students are another network.
+    assert PAPER_POLICY == ("a2c_lstm", "dual_dagger", "dual_exit")
+    assert "mlp_exit" not in PAPER_POLICY and "mlp_dagger" not in PAPER_POLICY
+    assert ROLLOUT["base"] == "mlp_dagger"  # the rollout row still plans over the DAgger student
+
+
+def test_exit_cells_found_by_prefix_run_and_else_say_no_shipped_policy(tmp_path):
+    """Real weights under the expert-iteration names: each family finds its own card (never
+    the DAgger one beside it, nor the other way round), evaluates it, and a cell without a
+    card is skipped as "no shipped policy"."""
+    for method in ("mlp_dagger", "mlp_exit", "dual_dagger", "dual_exit", "a2c_lstm"):
+        card_like(tmp_path, f"{method}-paper-uniform-U12-k1", SOURCE[method],
+                  warm_start=EXIT_WARM if method.endswith("_exit") else None, weights=True)
+    cfg = _cfg(4)
+    for method in ("mlp_dagger", "mlp_exit", "dual_dagger", "dual_exit", "a2c_lstm"):
+        assert FAMILIES[method].find(cfg, tmp_path, "paper-uniform") == \
+            tmp_path / f"{method}-paper-uniform-U12-k1.zip"
+    records = []
+    for method in ("mlp_exit", "dual_exit"):
+        rec = run_cell(Cell(2, method, 1.0, 4, 6, (0,), str(tmp_path)))
+        assert rec["status"] == "ok", rec["note"]
+        assert rec["source"] == str(tmp_path / f"{method}-paper-uniform-U12-k1.zip")
+        assert len(rec["episodes"]) == 1 and 0 <= rec["episodes"][0]["coverage_ratio"] <= 1
+        label = FAMILIES[method].label
+        assert summarise([rec])[0]["label"] == label
+        for fig, k in ((2, 0.5), (3, 1.0)):  # no card at this k, or for this preset
+            skipped = run_cell(Cell(fig, method, k, 4, 6, (0,), str(tmp_path)))
+            assert skipped["status"] == "skipped" and skipped["source"] == ""
+            preset = "paper-uniform" if fig == 2 else "paper-clustered"
+            assert skipped["note"].startswith(
+                f"no shipped policy: no {label} card (algo {FAMILIES[method].algo}, "
+                f"{method}-{preset}-…)")
+            records.append(skipped)
+        records.append(rec)
+    rows = summarise([r for r in records if r["figure"] == 2])
+    md = figures_markdown({2: rows}, "pytest")
+    assert "- MLP student (expert iteration), k = 0.5: **no shipped policy** (rows skipped)" in md
+    assert "- dual CNN-LSTM (expert iteration), k = 1: " \
+        f"`{tmp_path}/dual_exit-paper-uniform-U12-k1.zip` (U = 4)" in md
+    cov = md.split("### k = 0.5 kJ/slot: coverage ratio")[1].split("### ")[0]
+    assert "| 4 | no shipped policy | no shipped policy |" in cov
+
+
+def _old_cells(policies: Path) -> list[Cell]:
+    old = (*OLD_LEARNED, "epg", "epg-simultaneous", "rollout", "greedy", "serve", "bound")
+    return [c for fig in (2, 3) for c in make_cells(
+        fig, rates=(0.5, 1.0), uavs=(4, 12, 40), methods=old, seeds=(0, 1), horizon=10,
+        policies_dir=str(policies))]
+
+
+def test_exit_families_leave_other_cells_keys_and_fingerprints_unchanged(tmp_path):
+    for method in OLD_LEARNED:
+        card_like(tmp_path, f"{method}-paper-uniform-U12-k1", SOURCE[method])
+    card_like(tmp_path, "mlp_dagger-paper-uniform-U4-40-k1", train_n_uavs=MIXED)
+    card_like(tmp_path, "dual_dagger-paper-clustered-U12-k1", "dual_dagger-paper-clustered-U12-k1")
+    before = {(c.figure, c.key()): (c.fingerprint(), c.policy()) for c in _old_cells(tmp_path)}
+    assert len(before) == len(_old_cells(tmp_path))  # one key per cell (a cache per figure)
+    # The expert-iteration cards arrive, a mixed-U one and one the old families' algo's too.
+    card_like(tmp_path, "mlp_exit-paper-uniform-U12-k1", warm_start=EXIT_WARM)
+    card_like(tmp_path, "mlp_exit-paper-uniform-U4-40-k1", warm_start=EXIT_WARM,
+              train_n_uavs=MIXED)
+    card_like(tmp_path, "dual_exit-paper-uniform-U12-k1", SOURCE["dual_exit"],
+              warm_start=EXIT_WARM)
+    card_like(tmp_path, "dual_exit-paper-uniform-U4-40-k1", SOURCE["dual_exit"],
+              warm_start=EXIT_WARM, train_n_uavs=MIXED)
+    card_like(tmp_path, "dual_exit-paper-clustered-U12-k1", "dual_dagger-paper-clustered-U12-k1",
+              warm_start=EXIT_WARM)
+    after = {(c.figure, c.key()): (c.fingerprint(), c.policy()) for c in _old_cells(tmp_path)}
+    assert after == before
+    # Every old cell is among the cells of all the methods, with the same key.
+    every = {(fig, c.key()) for fig in (2, 3) for c in make_cells(
+        fig, rates=(0.5, 1.0), uavs=(4, 12, 40), seeds=(0, 1), horizon=10,
+        policies_dir=str(tmp_path))}
+    assert set(before) < every
+    assert {k.split("_k")[0] for _, k in every - set(before)} == {"mlp_exit", "dual_exit"}
+    # The key and fingerprint formats themselves are as before (cached sweeps stay valid).
+    cell = Cell(2, "mlp_dagger", 1.0, 12, 10, (0, 1), str(tmp_path))
+    assert CACHE_VERSION == 1
+    assert cell.key() == "mlp_dagger_k1_U12_T10_n2-" + hashlib.sha1(b"0,1").hexdigest()[:8]
+    assert set(cell.fingerprint()) == {"version", "figure", "method", "charge_kj", "n_uavs",
+                                       "horizon", "seeds", "policy_sha256", "card_sha256"}
+    assert cell.policy() == tmp_path / "mlp_dagger-paper-uniform-U4-40-k1.zip"
+
+
+def _exit_rows(figure: int = 2) -> list[dict]:
+    """Every learned family at k = 1, U in {4, 12, 20}: the expert-iteration ones ahead."""
+    rows = []
+    for u, (mlp, mexit, dual, dexit, a2c, drqn, epg) in {
+            4: (0.30, 0.35, 0.25, 0.38, 0.20, 0.10, 0.40),
+            12: (0.50, 0.56, 0.45, 0.55, 0.505, 0.10, 0.50),
+            20: (0.70, 0.75, 0.55, 0.62, 0.80, 0.85, 0.60)}.items():
+        for m, v in (("mlp_dagger", mlp), ("mlp_exit", mexit), ("dual_dagger", dual),
+                     ("dual_exit", dexit), ("a2c_lstm", a2c), ("drqn", drqn), ("epg", epg)):
+            rows.append(_row(m, 1, u, v, figure=figure, of_bound=v))
+        rows.append(_row("bound", 1, u, 0.99, 0.0, figure=figure))
+    rows += [_row(m, 0.5, 12, None, figure=figure) for m in LEARNED]
+    rows.append(_row("epg", 0.5, 12, 0.3, figure=figure))
+    return rows
+
+
+def test_claims_use_dual_exit_where_they_use_the_dual():
+    md = "\n".join(_claims_ab(_table(_exit_rows()), [0.5, 1.0], [4, 12, 20]))
+    # The table: (a) from A2CLSTM and DRQN, then every family against EPG, in LEARNED order.
+    head = next(ln for ln in md.splitlines() if ln.startswith("| k | U |"))
+    assert head.startswith("| k | U | (a) A2CLSTM vs DRQN | MLP student (DAgger) vs EPG | ")
+    assert [c.strip() for c in head.split("|")][4:-1:2] == [f"{METHODS[m]} vs EPG"
+                                                          for m in LEARNED]
+    # U = 12: mlp_exit 0.56 >, dual_exit 0.55 > EPG 0.50 (± 0.01); the DAgger dual < EPG.
+    assert "| 1 | 12 | > | ≈ | 1.000 | > | 1.120 | < | 0.900 | > | 1.100 | ≈ | 1.010 | < | " \
+        "0.200 |" in md
+    # Which family each claim row uses, in the text.
+    assert "the A2CLSTM (`a2c_lstm-…`) row against the DRQN (`drqn-…`) row" in md
+    assert "A2CLSTM (`a2c_lstm-…`), dual CNN-LSTM (DAgger) (`dual_dagger-…`), dual CNN-LSTM " \
+        "(expert iteration) (`dual_exit-…`) (A2CLSTM trained by A2C as in the paper, the others " \
+        "by imitation)" in md
+    assert "the other families (MLP student (DAgger) (`mlp_dagger-…`), MLP student (expert " \
+        "iteration) (`mlp_exit-…`), DRQN (`drqn-…`))" in md
+    # (a): A2CLSTM against DRQN only (U = 4, 12: >; U = 20: <).
+    assert '- (a) "A2C-LSTM beats DRQN everywhere" (A2CLSTM against DRQN): holds in 2 of 3 ' \
+        "cells (`<` in 1, 3 skipped)." in md
+    # (b): one line per family of the paper's dual CNN-LSTM, never for an MLP student.
+    b = "- (b) \"A2C-LSTM matches or beats EPG from U = 12 when k ≥ 1\" for "
+    assert f"{b}A2CLSTM, in the cells with k ≥ 1 and U ≥ 12: holds in 2 of 2 cells." in md
+    assert f"{b}dual CNN-LSTM (DAgger), in the cells with k ≥ 1 and U ≥ 12: holds in 0 of 2 " \
+        "cells (`<` in 2)." in md
+    assert f"{b}dual CNN-LSTM (expert iteration), in the cells with k ≥ 1 and U ≥ 12: holds " \
+        "in 2 of 2 cells." in md
+    assert f"{b}MLP student" not in md and f"{b}DRQN" not in md
+    assert [ln.split('" for ')[1].split(",")[0] for ln in md.splitlines()
+            if ln.startswith(b)] == [METHODS[m] for m in PAPER_POLICY]
+    # Every learned family's own line against EPG, the expert-iteration ones included.
+    assert "- MLP student (expert iteration) matches or beats EPG (`>` or `≈`): holds in 2 of 3 " \
+        "cells (`<` in 1, 3 skipped); in (b)'s cells (k ≥ 1, U ≥ 12): holds in 2 of 2 cells; " \
+        "beats EPG (`>`): holds in 2 of 3 cells" in md
+    assert "- dual CNN-LSTM (expert iteration): none (0 of 3 cells)" in md  # 0.95 is not below
+    assert "- dual CNN-LSTM (expert iteration), k = 0.5: no shipped policy" in md
+
+
+def test_figures_markdown_with_the_exit_families(tmp_path):
+    rows2 = _exit_rows()
+    png = plot_figure(rows2, tmp_path / "fig2.png", 2)  # their own styles in the plot
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert {"mlp_exit", "dual_dagger", "dual_exit"} <= set(_STYLE)
+    rows3 = [{**r, "preset": "paper-clustered"} for r in _exit_rows(3)]
+    md = figures_markdown({2: rows2, 3: rows3}, "python scripts/reproduce.py --figure 3")
+    assert "MLP student (expert iteration) (cards with algo `maskable_ppo`, files " \
+        "`mlp_exit-<preset>-…`)" in md
+    assert "dual CNN-LSTM (expert iteration) (cards with algo `a2c_lstm`, files " \
+        "`dual_exit-<preset>-…`)" in md
+    complete = md.split("Complete-information methods (they read")[1].split("\n")[0]
+    assert "expert iteration" not in complete  # learned, not complete information
+    assert "Not run:" not in md
+    # A learned family: the best of the learned and EPG may be an expert-iteration one.
+    cov = md.split("## Fig. 2")[1].split("### k = 1 kJ/slot: coverage ratio")[1].split("### ")[0]
+    lines = {ln.split("|")[1].strip(): ln for ln in cov.splitlines() if ln.startswith("| ")}
+    assert lines["12"].endswith("| MLP student (expert iteration) | 0.430 |")
+    # Claim (c): every learned family, the expert-iteration ones included.
+    claim_c = md.split("## Claim (c)")[1]
+    for m in ("mlp_exit", "dual_exit"):
+        assert f"- (c) for {METHODS[m]} (EPG degrades and {METHODS[m]} does not" in claim_c
+    # The other claims name the family they use.
+    assert "A2C and DRQN in these claims are the A2CLSTM (`a2c_lstm-…`) and DRQN (`drqn-…`) " \
+        "rows" in md
 
 
 # ---------------------------------------------------------------------------- rollout row
@@ -427,3 +638,27 @@ def test_policy_table_without_size_rows_and_differing_epg(tmp_path):
     assert "| 8 | 0.2000 | 0.3000 | 0.4000 / 0.5000 | 0.500 | 0.600 |" in md
     assert "| 16 | – | 0.5000 | 0.6000 | – | 0.833 |" in md
     shutil.rmtree(pol)
+
+
+def test_policy_table_lists_the_exit_families_with_their_own_words(tmp_path):
+    pol = tmp_path / "policies"
+    card_like(pol, "mlp_exit-paper-uniform-U12-k1", warm_start=EXIT_WARM,
+              sizes=_sizes({4: (0.2, 0.25), 12: (0.45, 0.42)}))
+    card_like(pol, "mlp_exit-paper-uniform-U4-40-k1", warm_start=EXIT_WARM, train_n_uavs=MIXED,
+              sizes=_sizes({4: (0.24, 0.25), 12: (0.44, 0.42)}))
+    card_like(pol, "dual_exit-paper-uniform-U12-k1", SOURCE["dual_exit"], warm_start=EXIT_WARM)
+    # A mixed-U card of another family pairs with no expert-iteration card.
+    card_like(pol, "mlp_dagger-paper-uniform-U4-40-k1", train_n_uavs=MIXED,
+              sizes=_sizes({4: (0.1, 0.25)}))
+    card_like(pol, "dual_dagger-paper-uniform-U4-40-k1", SOURCE["dual_dagger"],
+              train_n_uavs=MIXED)
+    out = tmp_path / "policies.md"
+    assert _script("policy_table").main(["--policies", str(pol), "--out", str(out)]) == 0
+    md = out.read_text()
+    main = md.split("## Trained at U = 12")[0]
+    assert f"| `mlp_exit-paper-uniform-U12-k1` | maskable_ppo | {EXIT_WARM} |" in main
+    assert f"| `dual_exit-paper-uniform-U12-k1` | a2c_lstm | {EXIT_WARM} |" in main
+    assert md.count("### ") == 1
+    assert "### MLP student (expert iteration), paper-uniform, k = 1: " \
+        "`mlp_exit-paper-uniform-U12-k1` against `mlp_exit-paper-uniform-U4-40-k1`" in md
+    assert "| 4 | 0.2000 | 0.2400 | 0.2500 | 0.800 | 0.960 |" in md

@@ -58,7 +58,7 @@ def test_quick_figure_end_to_end(tmp_path, capsys):
         assert (out / name).is_file(), name
     assert not (out / "fig2.csv").exists()  # --quick never writes over the full sweep
     rows = _rows(out / "fig2_quick.csv")
-    assert len(rows) == 2 * 10  # U in {4, 8} x 10 methods (4 learned families), k = 1
+    assert len(rows) == 2 * 12  # U in {4, 8} x 12 methods (6 learned families), k = 1
     by = {(r["method"], int(r["n_uavs"])): r for r in rows}
 
     # Every number is evaluate's (or the bound's) on the same seeds.
@@ -72,7 +72,8 @@ def test_quick_figure_end_to_end(tmp_path, capsys):
             res.values("residual_energy_ratio").mean(), rel=1e-5)
     assert float(by["bound", 8]["coverage_ratio_mean"]) == pytest.approx(
         np.mean([coverage_upper_bound(cfg, seed=s).value for s in seeds]), rel=1e-5)
-    for method in ("mlp_dagger", "dual_dagger", "a2c_lstm", "drqn", "rollout"):
+    for method in ("mlp_dagger", "mlp_exit", "dual_dagger", "dual_exit", "a2c_lstm", "drqn",
+                   "rollout"):
         assert by[method, 4]["status"] == "skipped"
         assert by[method, 4]["coverage_ratio_mean"] == ""
         assert "no shipped policy" in by[method, 4]["note"]
@@ -84,7 +85,7 @@ def test_quick_figure_end_to_end(tmp_path, capsys):
     import matplotlib.image
 
     assert matplotlib.image.imread(out / "fig2_quick.png").shape[0] > 300
-    assert "20 cells (20 run now" in capsys.readouterr().out
+    assert "24 cells (24 run now" in capsys.readouterr().out
 
 
 def test_rollout_row_only_where_asked_and_other_cells_from_the_cache(tmp_path, capsys):

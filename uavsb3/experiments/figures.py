@@ -10,9 +10,15 @@ cache file so that a crashed sweep resumes where it stopped. :func:`summarise`,
 ``results/fig2.png`` and ``results/figures.md`` (``scripts/reproduce.py``).
 
 Learned methods are *families* (:data:`FAMILIES`): ``mlp_dagger`` (the MLP student cloned
-from EPG by DAgger, cards with ``"algo": "maskable_ppo"``), ``dual_dagger`` (the paper's dual
-CNN-LSTM distilled from that student, no RL; its cards say ``"algo": "a2c_lstm"``, the model
-that holds it), ``a2c_lstm`` and ``drqn``. A family
+from EPG by DAgger, cards with ``"algo": "maskable_ppo"``), ``mlp_exit`` (that student improved
+by expert iteration, the rollout planner over the student as its teacher; same algo and policy
+class, its card's ``warm_start`` says ``expert iteration from …``), ``dual_dagger`` (the
+paper's dual CNN-LSTM distilled from that student, no RL; its cards say ``"algo":
+"a2c_lstm"``, the model that holds it), ``dual_exit`` (the dual CNN-LSTM trained by DAgger
+rounds from the rollout planner over the ``mlp_exit`` student; ``"algo": "a2c_lstm"`` too),
+``a2c_lstm`` and ``drqn``. All are decentralised (each UAV acts on its own observation), so
+all count for the paper's claims about learned policies; claim (b), about the paper's policy,
+is counted for every family of the dual CNN-LSTM (:data:`PAPER_POLICY`). A family
 is a card ``algo`` plus a file-name prefix; its policy for a cell is a *shipped* one, found by
 :func:`~uavsb3.schedulers.card.find_policy` under this rule:
 
@@ -66,9 +72,9 @@ from uavsb3.schedulers.base import observed_config
 from uavsb3.schedulers.card import find_policy, load_policy, load_shipped, policy_name_fits
 from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
 
-__all__ = ["Cell", "Family", "FAMILIES", "METHODS", "FIGURES", "RATES", "UAVS", "make_cells",
-           "run_cell", "run_cells", "COMPLETE_INFO", "ROLLOUT", "ROLLOUT_MAX_U", "make_rollout",
-           "summarise", "write_csv", "plot_figure", "figures_markdown"]
+__all__ = ["Cell", "Family", "FAMILIES", "PAPER_POLICY", "METHODS", "FIGURES", "RATES", "UAVS",
+           "make_cells", "run_cell", "run_cells", "COMPLETE_INFO", "ROLLOUT", "ROLLOUT_MAX_U",
+           "make_rollout", "summarise", "write_csv", "plot_figure", "figures_markdown"]
 
 #: Figure number -> scenario preset.
 FIGURES: dict[int, str] = {2: "paper-uniform", 3: "paper-clustered"}
@@ -108,12 +114,20 @@ class Family:
 #: Learned method -> its family (the order of the table columns).
 FAMILIES: dict[str, Family] = {f.method: f for f in (
     Family("mlp_dagger", "MLP student (DAgger)", "maskable_ppo", "mlp_dagger"),
+    # the MLP student improved by expert iteration (the rollout planner over it as teacher)
+    Family("mlp_exit", "MLP student (expert iteration)", "maskable_ppo", "mlp_exit"),
     # the paper's dual CNN-LSTM distilled from the MLP student, no RL (algo: its A2CLSTM model)
     Family("dual_dagger", "dual CNN-LSTM (DAgger)", "a2c_lstm", "dual_dagger"),
+    # the dual CNN-LSTM by DAgger from the rollout planner over the mlp_exit student, no RL
+    Family("dual_exit", "dual CNN-LSTM (expert iteration)", "a2c_lstm", "dual_exit"),
     Family("a2c_lstm", "A2CLSTM", "a2c_lstm", "a2c_lstm"),
     Family("drqn", "DRQN", "drqn", "drqn"),
 )}
 LEARNED = tuple(FAMILIES)
+#: The learned families whose policy is the paper's dual CNN-LSTM (``DualEnergyCnnLstmPolicy``),
+#: trained as in the paper (``a2c_lstm``, first: claim (b)'s headline line) or by imitation;
+#: claim (b), about the paper's policy, is counted for each of them.
+PAPER_POLICY: tuple[str, ...] = ("a2c_lstm", "dual_dagger", "dual_exit")
 #: Method name -> label in tables and plots.
 METHODS: dict[str, str] = {
     **{m: f.label for m, f in FAMILIES.items()}, "epg": "EPG",
@@ -537,6 +551,9 @@ def episode_rows(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
 # ---------------------------------------------------------------------------------- plots
 _STYLE = {
     "mlp_dagger": dict(color="tab:orange", marker="P"),
+    "mlp_exit": dict(color="darkgoldenrod", marker="X", linestyle="--"),
+    "dual_dagger": dict(color="tab:pink", marker="h"),
+    "dual_exit": dict(color="darkmagenta", marker="p", linestyle="--"),
     "a2c_lstm": dict(color="tab:red", marker="o"),
     "drqn": dict(color="tab:blue", marker="s"),
     "epg": dict(color="tab:green", marker="^"),
@@ -721,7 +738,8 @@ def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str,
           "`uavsb3.coverage_upper_bound` (per seed's field, proven). Values are means over "
           "the seeds ± the half-width of the 95 % t-interval. A comparison `>`/`<` means the "
           "two intervals do not overlap; `≈` that they do; `–` that a cell is missing.", "",
-          "Learned families: " + ", ".join(
+          "Learned families (decentralised: each UAV acts on its own observation only): "
+          + ", ".join(
               f"{f.label} (cards with algo `{f.algo}`, files `{f.prefix}-<preset>-…`)"
               for f in FAMILIES.values()) + "; each cell uses the shipped policy named in "
           "the list under its figure (uavsb3.experiments.figures: the rule for which card).",
@@ -779,6 +797,8 @@ def _figure_section(figure: int, rows: Sequence[dict[str, Any]], wall: float | N
         md += _complete_info(t, rates, uavs)
     energy = _energy_claims(figure, t, rates, uavs)
     md += ["### The paper's other claims: summary", "",
+           f"A2C and DRQN in these claims are the {_fam('a2c_lstm')} and {_fam('drqn')} rows "
+           "(the paper's own training of its policy, and its DQN baseline).", "",
            "| claim | statement | holds | does not hold | not shown (CIs overlap) "
            "| cannot check |", "|---|---|---|---|---|---|",
            *_claim_summary([*checks, *energy]), "",
@@ -901,18 +921,32 @@ def _why_missing(t: dict, methods: Sequence[str], rates: Sequence[float],
     return out
 
 
+def _fam(method: str) -> str:
+    """A family as figures.md names it: its label and its cards' file-name prefix."""
+    return f"{METHODS[method]} (`{FAMILIES[method].prefix}-…`)"
+
+
 def _claims_ab(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str]:
     """Claims (a) and (b) and every learned family against EPG: one row per (k, U), a
-    symbol per comparison, the family's coverage over EPG's, count lines, the cells below
-    :data:`EPG_SHARE` × EPG and why a cell is skipped."""
+    symbol per comparison, the family's coverage over EPG's, count lines ((a): A2CLSTM
+    against DRQN; (b): one line per family of the paper's dual CNN-LSTM,
+    :data:`PAPER_POLICY`, that ran, A2CLSTM's always), the cells below :data:`EPG_SHARE` ×
+    EPG and why a cell is skipped."""
     fams = [m for m in LEARNED if any(key[0] == m for key in t)]
     head = ["k", "U", "(a) A2CLSTM vs DRQN"]
     for m in fams:
         head += [f"{METHODS[m]} vs EPG", f"{METHODS[m]} / EPG"]
     md = ["### The paper's claims (a) and (b), cell by cell for every learned family", "",
-          f"(a) \"{CLAIM_A}\" (§VII): A2CLSTM against DRQN in every cell. (b) \"{CLAIM_B}\" "
-          "(§VI): A2CLSTM against EPG in the cells with k ≥ 1 and U ≥ 12. Every learned "
-          "family is compared with EPG in every cell, with its mean coverage over EPG's "
+          f"(a) \"{CLAIM_A}\" (§VII): the {_fam('a2c_lstm')} row against the "
+          f"{_fam('drqn')} row in every cell. (b) \"{CLAIM_B}\" (§VI) speaks of the paper's "
+          "policy, the dual CNN-LSTM, so it is counted against EPG in the cells with k ≥ 1 and "
+          "U ≥ 12 for every learned family of that network, each on its own (b) line: "
+          + ", ".join(_fam(m) for m in PAPER_POLICY)
+          + f" ({METHODS[PAPER_POLICY[0]]} trained by A2C as in the paper, the others by "
+          "imitation); the other families ("
+          + ", ".join(_fam(m) for m in LEARNED if m not in PAPER_POLICY)
+          + ") are other networks: here they have only their own lines against EPG. Every "
+          "learned family is compared with EPG in every cell, with its mean coverage over EPG's "
           "(`F / EPG`). `>` / `<`: the first method's 95 % interval lies above / below the "
           "second's; `≈`: they overlap; `–`: a cell is missing (why: below).", "",
           "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
@@ -932,10 +966,14 @@ def _claims_ab(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str
                 sym[m].append((k, u, s, q))
                 cells += [s, "–" if q is None else f"{q:.3f}"]
             md.append(f"| {k:g} | {u} | " + " | ".join(cells) + " |")
-    b_cells = [s for k, u, s, _ in sym.get("a2c_lstm", []) if _in_b(k, u)]  # may not be run
-    md += ["", f"- (a) \"{CLAIM_A}\": {_count(sym_a, '>')}.",
-           f"- (b) \"{CLAIM_B}\", in the cells with k ≥ 1 and U ≥ 12: "
-           f"{_count(b_cells, '>≈')}."]
+    md += ["", f"- (a) \"{CLAIM_A}\" ({METHODS['a2c_lstm']} against {METHODS['drqn']}): "
+           f"{_count(sym_a, '>')}."]
+    for m in PAPER_POLICY:  # the A2C-trained dual's line even when not run; the others if run
+        if m != PAPER_POLICY[0] and m not in fams:
+            continue
+        b_cells = [s for k, u, s, _ in sym.get(m, []) if _in_b(k, u)]
+        md.append(f"- (b) \"{CLAIM_B}\" for {METHODS[m]}, in the cells with k ≥ 1 and "
+                  f"U ≥ 12: {_count(b_cells, '>≈')}.")
     for m in fams:
         all_s = [s for _, _, s, _ in sym[m]]
         in_b = [s for k, u, s, _ in sym[m] if _in_b(k, u)]
