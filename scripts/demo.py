@@ -163,9 +163,7 @@ def main(argv: list[str] | None = None) -> Path:
                              f"{args.timesteps:,} UAV-steps, {train_s:.0f} s", this_run))
         for s in shipped[name][0]:
             card = s["card"]
-            rows.append(_row(name, s["name"], f"shipped {card['algo']}, "
-                             + (f"warm start: {card['warm_start']}" if card["warm_start"]
-                                else "from scratch"),
+            rows.append(_row(name, s["name"], f"shipped {card['algo']}, " + _origin(card),
                              _budget(card), results[(name, s["name"])]))
         for label in BASELINES:
             rows.append(_row(name, label, "baseline", "-", results[(name, label)]))
@@ -292,11 +290,27 @@ def _job(kind: str, config: ScenarioConfig, *rest: Any) -> dict[str, Any]:
 
 #: A teacher as the demo names it (a card's ``warm_start`` says ``dagger from epg (...)``).
 TEACHERS = {"epg": "EPG"}
+#: How an expert-iteration card's ``warm_start`` starts (``scripts/expert_iteration.py``:
+#: ``expert iteration from <base>: <what it did>``); it is no DAgger warm start.
+EXPERT_ITERATION = "expert iteration from "
+
+
+def _origin(card: dict[str, Any]) -> str:
+    """What a shipped policy started from, for the table's "what" column: ``warm start:
+    <warm_start>``, the expert iteration's base (``expert iteration from <base>``), or
+    ``from scratch``."""
+    warm = card.get("warm_start")
+    if not warm:
+        return "from scratch"
+    if warm.startswith(EXPERT_ITERATION):
+        return warm.split(": ", 1)[0]
+    return f"warm start: {warm}"
 
 
 def _budget(card: dict[str, Any]) -> str:
     """What a shipped policy trained on, from its card, and its wall time: the UAV-steps of
-    RL, or for a clone without RL (``uav_steps`` 0) the DAgger run that made it."""
+    RL, or for a policy without RL (``uav_steps`` 0) the DAgger or expert-iteration run that
+    made it."""
     wall = card.get("wall_time_s")
     steps, warm = card.get("uav_steps") or 0, card.get("warm_start")
     text = f"{steps:,} UAV-steps" if steps or not warm else _imitation(warm)
@@ -305,7 +319,10 @@ def _budget(card: dict[str, Any]) -> str:
 
 def _imitation(warm_start: str) -> str:
     """``dagger from epg (5 rounds, 43200 trajectory chunks)`` as ``trained by DAgger from
-    EPG: 5 rounds, 43,200 trajectory chunks``."""
+    EPG: 5 rounds, 43,200 trajectory chunks``; ``expert iteration from <base>: <detail>`` as
+    ``trained by expert iteration from <base>: <detail>``."""
+    if warm_start.startswith(EXPERT_ITERATION):
+        return f"trained by {warm_start}"
     match = re.fullmatch(r"dagger from (\S+) \((.*)\)", warm_start)
     if match is None:
         return f"trained by imitation ({warm_start})"

@@ -44,15 +44,18 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
         assert (out / name).is_file(), name
     rows = list(csv.DictReader((out / "summary.csv").open()))
     by = {(r["preset"], r["method"]) for r in rows}
-    cards = {p.stem: read_card(p) for p in SHIPPED}
+    every = {p.stem: read_card(p) for p in SHIPPED}
     summary = (out / "summary.md").read_text()
-    for stem, card in cards.items():  # each shipped policy on the preset it was trained on
+    for stem, card in every.items():  # each shipped policy on the preset it was trained on
         if card["scenario"]["preset"] not in ("paper-uniform", "paper-clustered"):
             continue
-        if card["scenario"]["charge_kj"] == 1.0:  # the demo's k
-            assert (card["scenario"]["preset"], stem) in by
-        else:  # named, with the reason it is not in the table
+        if card["scenario"]["charge_kj"] != 1.0:  # named, with the reason it is not in the table
             assert f"`{stem}`: trained at k = {card['scenario']['charge_kj']:g}" in summary
+        elif card.get("coverage") is None:  # a card still being measured (shipping) is named
+            assert f"`{stem}`: its card has no coverage" in summary
+        else:  # the demo's k
+            assert (card["scenario"]["preset"], stem) in by
+    cards = {s: c for s, c in every.items() if c.get("coverage") is not None}
     for preset in ("paper-uniform", "paper-clustered"):
         for method in ("EPG (complete information)", "always-SERVE", "certified upper bound"):
             assert (preset, method) in by
@@ -83,8 +86,10 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     card = cards[best]
     if card["uav_steps"]:
         assert f"{card['uav_steps']:,} UAV-steps" in last
-    else:  # a clone without RL says what it was trained on, never "0 UAV-steps"
-        assert card["warm_start"].startswith("dagger from ") and "trained by DAgger from" in last
+    else:  # a policy without RL says what it was trained on, never "0 UAV-steps"
+        assert card["warm_start"].startswith(("dagger from ", "expert iteration from "))
+        assert ("trained by DAgger from" in last if card["warm_start"].startswith("dagger")
+                else "trained by expert iteration from" in last)
         assert "0 UAV-steps" not in last
 
 
@@ -97,6 +102,25 @@ def test_budget_of_an_rl_card_and_of_a_clone():
              "warm_start": "dagger from epg (5 rounds, 43200 trajectory chunks)"}
     assert demo._budget(clone) == ("trained by DAgger from EPG: 5 rounds, 43,200 trajectory "
                                    "chunks, 666 s")
+    assert demo._origin(clone) == "warm start: dagger from epg (5 rounds, 43200 trajectory " \
+        "chunks)"
+    assert demo._origin({"warm_start": None}) == "from scratch"
+
+
+def test_budget_of_an_expert_iteration_card():
+    """An expert-iteration card (``mlp_exit-…``, ``dual_exit-…``) is described as what it is,
+    never as a DAgger clone or "trained by imitation"."""
+    demo = _demo()
+    warm = ("expert iteration from policies/mlp_dagger-paper-clustered-U12-k1.zip: 5 iterations "
+            "of the rollout planner over the current student (H 20, top 4 below 0.97), "
+            "iteration 4 kept on seeds 500-507")
+    card = {"uav_steps": 0, "wall_time_s": 2045.3, "warm_start": warm, "algo": "maskable_ppo"}
+    assert demo._budget(card) == f"trained by {warm}, 2,045 s"
+    assert "500-507" in demo._budget(card)  # seeds are no counts: no thousands separator
+    assert demo._origin(card) == ("expert iteration from "
+                                  "policies/mlp_dagger-paper-clustered-U12-k1.zip")
+    for text in (demo._budget(card), demo._origin(card)):
+        assert "DAgger" not in text and "dagger from" not in text and "imitation" not in text
 
 
 @pytest.mark.skipif(not SHIPPED, reason="no shipped policy in policies/")
