@@ -31,8 +31,11 @@ test-slow: $(BIN)/.installed-ray
 	@$(BIN)/python -c "import ray" || { echo "make test-slow: Ray does not import; the Ray tests need it (pip install -e '.[ray]')" >&2; exit 1; }
 	UAVSB3_REQUIRE_RAY=1 $(BIN)/pytest -q -m slow
 
+# The hypothesis properties at 2,000 examples each, then the learning tests too long for
+# test-slow (the MLP student cloned from EPG, ladder rung b).
 test-long: install
 	$(BIN)/pytest -q --hypothesis-profile=long
+	$(BIN)/pytest -q -m long
 
 lint: install
 	$(BIN)/ruff check uavsb3 scripts tests

@@ -2,7 +2,8 @@
 student (:class:`~uavsb3.policies.MaskableLocalMlpPolicy`, sampling) reaches EPG's level on
 ``paper-uniform`` U = 12, k = 1, measured on evaluation seeds no round trained or monitored on.
 
-About 8 minutes on one core; run with ``make test-slow`` (docs/a2c_lstm.md has the full table).
+About 12-19 minutes on one core, so it is marked ``long`` and runs in ``make test-long``, not in
+``make test-slow`` (docs/a2c_lstm.md has the full table).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from uavsb3.training.warm_start import DaggerSettings
 EVAL_SEEDS = list(range(9_000, 9_010))
 
 
-@pytest.mark.slow
+@pytest.mark.long
 def test_mlp_student_cloned_from_epg_reaches_0_38(tmp_path):
     config = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)
     run = imitate("mlp", config, tmp_path / "run", teacher="epg",

@@ -1,6 +1,6 @@
 """The learning ladder (uavsb3.training.ladder, docs/a2c_lstm.md "What it learns"): each rung trains
 A2CLSTM (masks on) on its scenario and checks its bar through ``uavsb3.evaluate`` on seeds
-it never trained on. Slow: ``make test-slow``.
+it never trained on. Slow: ``make test-slow`` (rung b, the longest, in ``make test-long``).
 
 A rung whose bar the recipe does not reach yet is marked ``xfail`` with the measured gap, so
 the suite says so every time it runs (and reports XPASS the day it is reached).
@@ -59,7 +59,7 @@ def test_rung_a_low_battery_station_in_view_it_flies_there_and_charges():
     assert charged >= 0.8 and share >= 0.5
 
 
-@pytest.mark.slow
+@pytest.mark.long  # 400k UAV-steps, ~12 min: make test-long
 @pytest.mark.xfail(strict=False, reason="measured: the recipe from scratch does not reach "
                    "greedy on rung b yet (docs/a2c_lstm.md, 'The ladder')")
 def test_rung_b_small_field_it_beats_greedy():

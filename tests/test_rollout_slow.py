@@ -1,0 +1,56 @@
+"""Floors of the policy-improvement line (docs/rollout.md), on the card seeds' first fields.
+
+The rollout planner over the shipped MLP student beats EPG on seeds 9000-9007 on both presets
+(measured on 9000-9039: +0.027 a field on each, paired, 33 and 35 of 40 fields above EPG);
+the students improved by expert iteration cover at least 0.95 x EPG on 9000-9009 (their
+cards: 0.969 x and 1.000 x on 9000-9039). Slow (``make test-slow``): about 3 minutes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uavsb3 import ScenarioConfig, evaluate, load_policy
+from uavsb3.schedulers import EPGScheduler
+from uavsb3.schedulers.base import observed_config
+from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
+
+POLICIES = Path(__file__).resolve().parents[1] / "policies"
+PRESETS = ("paper-uniform", "paper-clustered")
+
+
+def _config(preset: str) -> ScenarioConfig:
+    return ScenarioConfig.preset(preset, n_uavs=12, charge_kj=1.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("preset", PRESETS)
+def test_the_rollout_planner_beats_epg_paired(preset):
+    config = _config(preset)
+    base = load_policy(POLICIES / f"mlp_dagger-{preset}-U12-k1.zip", config,
+                       deterministic=False)
+    c = battery_value_of(base, observed_config(base, config), [700, 701, 702, 703])
+    seeds = list(range(9_000, 9_008))
+    planner = evaluate(RolloutScheduler(base, battery_value=c), config, seeds)
+    epg = evaluate(EPGScheduler(), config, seeds)
+    diff = planner.values("coverage_ratio") - epg.values("coverage_ratio")
+    print(f"{preset}: rollout - EPG {diff.mean():+.4f} ({(diff > 0).sum()}/8 above)")
+    assert diff.mean() > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("preset", PRESETS)
+def test_expert_iteration_students_reach_0_95_epg(preset):
+    path = POLICIES / f"mlp_exit-{preset}-U12-k1.zip"
+    if not path.exists():
+        pytest.skip(f"{path.name} not shipped")
+    config = _config(preset)
+    seeds = list(range(9_000, 9_010))
+    ours = float(np.mean(evaluate(load_policy(path, config), config, seeds)
+                         .values("coverage_ratio")))
+    epg = float(np.mean(evaluate(EPGScheduler(), config, seeds).values("coverage_ratio")))
+    print(f"{path.stem}: {ours:.4f} vs EPG {epg:.4f}")
+    assert ours >= 0.95 * epg
