@@ -1,7 +1,8 @@
 """Reproduce the paper's Fig. 2 (paper-uniform) or Fig. 3 (paper-clustered) in one command.
 
-Cells k ∈ {0.5, 1, 2} × U ∈ {4, 8, …, 40} for the learned families (the MLP DAgger student,
-A2CLSTM, DRQN: a shipped policy of ``policies/`` for the figure's preset and k, chosen by the
+Cells k ∈ {0.5, 1, 2} × U ∈ {4, 8, …, 40} for the learned families (the MLP student by DAgger
+and by expert iteration, the dual CNN-LSTM by DAgger and by expert iteration, A2CLSTM, DRQN:
+a shipped policy of ``policies/`` for the figure's preset and k, chosen by the
 rule of :mod:`uavsb3.experiments.figures`, a mixed-U card covering the cell's U before one
 trained at U = 12; skipped with a note when absent), EPG, greedy, always-SERVE, EPG with
 simultaneous best responses, the rollout scheduler over the cell's MLP student (a
