@@ -26,6 +26,7 @@ import numpy as np
 import torch as th
 
 from uavsb3 import ScenarioConfig, load_policy
+from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.core.sim import UAVSim
 from uavsb3.evaluation import parse_seeds
 from uavsb3.schedulers.base import observed_config
@@ -91,10 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     old = list(csv.DictReader(csv_path.open())) if csv_path.exists() else []
     old = [r for r in old if not (r["preset"] == args.preset
                                   and r["expert_base"] == args.expert_base.stem)]
-    with csv_path.open("w", newline="") as f:
-        w = csv.DictWriter(f, FIELDS)
-        w.writeheader()
-        w.writerows([*old, *rows])
+    atomic_write_csv(csv_path, [*old, *rows], FIELDS)
     lines = ["# How much of the rollout expert's corrections a student takes in", "",
              "Written by `scripts/expert_agreement.py` from `expert_agreement.csv`. The expert "
              "(rollout over `expert_base`, complete information) plays held-out fields; on the "
@@ -111,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
                      f"{r['seeds']} | {r['corrections']} | {r['correction_share']} | "
                      f"{r['argmax_agree_corrected']} | {r['prob_expert_action_corrected']} | "
                      f"{r['argmax_agree_kept']} | {r['prob_expert_action_kept']} |")
-    args.out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    atomic_write_text(args.out.with_suffix(".md"), "\n".join(lines) + "\n")
     for r in rows:
         print(r)
     return 0

@@ -27,7 +27,13 @@ import yaml
 
 from uavsb3.algorithms.registry import algo_class
 from uavsb3.core.config import ScenarioConfig
-from uavsb3.core.io import atomic_save_model, atomic_write_yaml
+from uavsb3.core.io import (
+    atomic_save_model,
+    atomic_savefig,
+    atomic_write_csv,
+    atomic_write_text,
+    atomic_write_yaml,
+)
 from uavsb3.evaluation import parse_seeds
 from uavsb3.schedulers.card import read_card
 from uavsb3.training.expert_iteration import ExpertIterationSettings, expert_iteration
@@ -98,11 +104,7 @@ def run(args: argparse.Namespace, argv: list[str]) -> Path:
 
 
 def write_rows(path: Path, rows: list[dict]) -> None:
-    keys = list(dict.fromkeys(k for r in rows for k in r))
-    with path.open("w", newline="") as f:
-        w = csv.DictWriter(f, keys)
-        w.writeheader()
-        w.writerows(rows)
+    atomic_write_csv(path, rows, list(dict.fromkeys(k for r in rows for k in r)))
 
 
 def table(prefix: Path, runs: list[Path]) -> None:
@@ -135,10 +137,7 @@ def table(prefix: Path, runs: list[Path]) -> None:
                 "rollout_share": num("rollout_share"), "label_s": num("label_s", 0),
                 "iteration_s": num("iteration_s", 0), "accuracy": num("accuracy")})
     prefix.parent.mkdir(parents=True, exist_ok=True)
-    with prefix.with_suffix(".csv").open("w", newline="") as f:
-        w = csv.DictWriter(f, COLUMNS)
-        w.writeheader()
-        w.writerows(out_rows)
+    atomic_write_csv(prefix.with_suffix(".csv"), out_rows, COLUMNS)
     md = ["# Expert iteration: the rollout planner over the current student, into the student",
           "", "Written by `scripts/expert_iteration.py --table` from the run folders' "
           "`iterations.csv`. Closed-loop coverage on the monitor seeds (500-507, never the "
@@ -155,7 +154,7 @@ def table(prefix: Path, runs: list[Path]) -> None:
                   f"{r['expert_coverage']} | {r['epg_coverage']} | {r['student_vs_epg']} | "
                   f"{r['expert_vs_epg']} | {r['kept']} | {r['samples']} | {r['labels_per_s']} | "
                   f"{r['rollout_share']} | {r['label_s']} | {r['iteration_s']} |")
-    prefix.with_suffix(".md").write_text("\n".join(md) + "\n")
+    atomic_write_text(prefix.with_suffix(".md"), "\n".join(md) + "\n")
     plot(prefix.with_suffix(".png"), out_rows)
 
 
@@ -180,7 +179,7 @@ def plot(path: Path, rows: list[dict]) -> None:
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    atomic_savefig(fig, path, dpi=120)
 
 
 def main(argv: list[str] | None = None) -> int:

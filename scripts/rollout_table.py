@@ -25,6 +25,7 @@ import torch as th
 from scipy.stats import wilcoxon
 
 from uavsb3 import ScenarioConfig, evaluate, load_policy
+from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.evaluation import mean_ci, parse_seeds
 from uavsb3.schedulers import EPGScheduler
 from uavsb3.schedulers.base import observed_config
@@ -98,10 +99,7 @@ def append_row(csv_path: Path, row: dict[str, object]) -> None:
             old = list(csv.DictReader(f))
     for r in old:
         r.setdefault("terminal", "battery")
-    with csv_path.open("w", newline="") as f:
-        w = csv.DictWriter(f, FIELDS, extrasaction="ignore")
-        w.writeheader()
-        w.writerows([*old, row])
+    atomic_write_csv(csv_path, [*old, row], FIELDS)
 
 
 def write_markdown(csv_path: Path, md_path: Path) -> None:
@@ -127,7 +125,7 @@ def write_markdown(csv_path: Path, md_path: Path) -> None:
             f"[{r['epg_ci_lo']}, {r['epg_ci_hi']}] | {r['diff_vs_epg']} [{r['diff_ci_lo']}, "
             f"{r['diff_ci_hi']}] | {r['wilcoxon_p']} | {r['seeds_above_epg']} | "
             f"{r['ratio_vs_epg']} | {r['s_per_episode']} | {r['rollouts_per_episode']} |")
-    md_path.write_text("\n".join(lines) + "\n")
+    atomic_write_text(md_path, "\n".join(lines) + "\n")
 
 
 def main(argv: list[str] | None = None) -> int:
