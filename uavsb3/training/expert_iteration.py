@@ -36,6 +36,7 @@ from uavsb3.evaluation import evaluate
 from uavsb3.schedulers.epg import EPGScheduler
 from uavsb3.schedulers.policy import PolicyScheduler
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
+from uavsb3.training.imitation import clone_coverage
 from uavsb3.training.warm_start import DaggerSettings, TeacherData, collect, train_bc
 
 __all__ = ["ExpertIterationSettings", "expert_iteration", "make_expert"]
@@ -165,7 +166,7 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
     epg = _coverage(EPGScheduler(), config, monitor_seeds)
     fixed = expert_base is not None
     expert = make_expert(expert_base if fixed else policy, config, settings)
-    row = {"iteration": 0, "student": _coverage(PolicyScheduler(policy), config, monitor_seeds),
+    row = {"iteration": 0, "student": clone_coverage(policy, config, monitor_seeds),
            "expert": _coverage(expert, config, monitor_seeds), "epg": epg,
            "battery_value": expert.battery_value}
     log(f"iteration 0: student {row['student']:.4f} expert {row['expert']:.4f} epg {epg:.4f}")
@@ -193,7 +194,7 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
         parts = [*parts, *new] if settings.aggregate else new
         stats = train_bc(policy, TeacherData.concat(parts), settings.epochs, train, generator,
                          log)
-        student = _coverage(PolicyScheduler(policy), config, monitor_seeds)
+        student = clone_coverage(policy, config, monitor_seeds)
         if not fixed:
             expert = make_expert(policy, config, settings)
             expert_cov = _coverage(expert, config, monitor_seeds)
