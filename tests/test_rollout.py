@@ -108,6 +108,26 @@ def test_one_uav_serves_when_a_kj_is_worth_less_than_the_cells_it_covers():
     assert ro.act(sim.observe(), sim).tolist() == [[REST]]
 
 
+def test_rollout_advantages_by_hand():
+    # The lone centre UAV of a 7x7 field with d = 1: SERVE scores 21 cells + c (b - 1 kJ),
+    # REST c b; with c = 1 SERVE's advantage over REST is 20, every candidate's is its score
+    # minus the candidates' mean (they sum to 0), and nothing else is a candidate.
+    sim = hand_sim([(3, 3)], {(r, c): 1 for r in range(7) for c in range(7)})
+    ro = planner(UNIFORM, battery_value=1.0)
+    ro.reset(1, seeds=[0])
+    ro.act(sim.observe(), sim)
+    adv, cand = ro.last_advantages[0], ro.last_candidates[0]
+    assert np.array_equal(cand, sim.action_masks()[0, 0])
+    assert adv[SERVE] - adv[REST] == pytest.approx(20.0)
+    assert adv[cand].sum() == pytest.approx(0.0, abs=1e-4)
+    assert adv.argmax() == SERVE and not adv[~cand].any()
+    # A sure UAV (no rollout) has no candidates.
+    ro = planner(rest_or_serve(0.999), p_sure=0.99, battery_value=1.0)
+    ro.reset(1, seeds=[0])
+    ro.act(sim.observe(), sim)
+    assert not ro.last_candidates.any() and not ro.last_advantages.any()
+
+
 def test_a_uav_on_a_free_station_charges_when_its_battery_is_dear():
     sim = hand_sim([(0, 0)], {(3, 3): 1}, battery=0.5)  # station (0, 0) with 2 slots
     ro = planner(UNIFORM, battery_value=1.0)

@@ -24,8 +24,10 @@ it is a complete-information method like EPG, labelled as such in every table, a
 for the decentralised students (:func:`uavsb3.training.expert_iteration.expert_iteration`).
 After each :meth:`RolloutScheduler.act` it leaves :attr:`~RolloutScheduler.last_logits`
 (the log of its target distribution: the base distribution where no rollout ran, the chosen
-action sharpened where one did) for a student to learn from, and per-slot counts in
-:attr:`~RolloutScheduler.stats`.
+action sharpened where one did) for a student to learn from, the rollout advantage of every
+candidate (:attr:`~RolloutScheduler.last_advantages`: its score minus the mean score of its
+UAV's candidates, for an actor update, :mod:`uavsb3.training.rollout_advantage`), and
+per-slot counts in :attr:`~RolloutScheduler.stats`.
 """
 
 from __future__ import annotations
@@ -181,6 +183,11 @@ class RolloutScheduler:
         self.last_logits: np.ndarray | None = None
         #: ``(E, U)`` bool: which UAVs a rollout decided in the last :meth:`act`.
         self.last_improved: np.ndarray | None = None
+        #: ``(E*U, 11)`` each candidate's score minus the mean score of its UAV's candidates
+        #: in the last :meth:`act` (the rollout advantage); 0 for every other action.
+        self.last_advantages: np.ndarray | None = None
+        #: ``(E*U, 11)`` bool: which actions were candidates in the last :meth:`act`.
+        self.last_candidates: np.ndarray | None = None
 
     # ------------------------------------------------------------------ Scheduler
     def observation_options(self) -> dict[str, Any]:
@@ -211,6 +218,7 @@ class RolloutScheduler:
         crn = self._rng.random((E, max(steps - 1, 0), U))
         envs, uavs, acts = self._candidates(p)
         improved = np.zeros((E, U), dtype=bool)
+        scores = np.zeros(envs.size)
         if envs.size:
             if self.mode == "independent":
                 groups = [np.arange(envs.size)]
@@ -220,9 +228,12 @@ class RolloutScheduler:
                 score = self._score(sim, actions, envs[group], uavs[group], acts[group], crn,
                                     steps)
                 self._choose(actions, envs[group], uavs[group], acts[group], score)
+                scores[group] = score
             improved[envs, uavs] = True
         self._tally(E * U, improved, actions != base_actions, envs.size, steps)
         self.last_improved = improved
+        self.last_advantages, self.last_candidates = self._advantages(
+            E * U, envs * U + uavs, acts, scores)
         self.last_logits = self._target_logits(p, actions, improved)
         return actions.astype(np.int64)
 
@@ -285,6 +296,19 @@ class RolloutScheduler:
         first[1:] = pair[order][1:] != pair[order][:-1]
         best = order[first]
         actions[envs[best], uavs[best]] = acts[best]
+
+    @staticmethod
+    def _advantages(n: int, pair: np.ndarray, acts: np.ndarray, scores: np.ndarray,
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(n, 11)`` score minus the mean over the UAV's candidates (0 off the candidates),
+        and the candidate mask."""
+        total = np.bincount(pair, weights=scores, minlength=n)
+        count = np.bincount(pair, minlength=n)
+        adv = np.zeros((n, N_ACTIONS), dtype=np.float32)
+        adv[pair, acts] = scores - total[pair] / np.maximum(count[pair], 1)
+        candidates = np.zeros((n, N_ACTIONS), dtype=bool)
+        candidates[pair, acts] = True
+        return adv, candidates
 
     def _target_logits(self, p: np.ndarray, actions: np.ndarray,
                        improved: np.ndarray) -> np.ndarray:

@@ -10,7 +10,10 @@ Each iteration ``i``:
    distribution: the student's own where no rollout ran (the UAV was sure), the chosen action
    sharpened where one did (:attr:`RolloutScheduler.last_logits`);
 3. the student (decentralised: its own observation only) trains on the targets of this
-   iteration, and of all earlier ones when ``aggregate``;
+   iteration, and of all earlier ones when ``aggregate``: by imitation (``update=
+   "imitation"``, cross-entropy to the targets) or by A2C's actor update with the rollout
+   advantages of the candidates in place of the TD error (``update="advantage"``,
+   :mod:`uavsb3.training.rollout_advantage`: no pull toward the targets where no rollout ran);
 4. the student and its expert are measured closed-loop on the monitor seeds; with ``ratchet``
    the next iteration starts from the best student so far (the iteration is not monotone:
    a round that loses is undone, its data kept).
@@ -37,9 +40,13 @@ from uavsb3.schedulers.epg import EPGScheduler
 from uavsb3.schedulers.policy import PolicyScheduler
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
 from uavsb3.training.imitation import clone_coverage
+from uavsb3.training.rollout_advantage import train_advantage
 from uavsb3.training.warm_start import DaggerSettings, TeacherData, collect, train_bc
 
-__all__ = ["ExpertIterationSettings", "expert_iteration", "make_expert"]
+__all__ = ["ExpertIterationSettings", "UPDATES", "expert_iteration", "make_expert"]
+
+#: How a student learns from its expert (:attr:`ExpertIterationSettings.update`).
+UPDATES = ("imitation", "advantage")
 
 
 @dataclass(frozen=True)
@@ -59,6 +66,8 @@ class ExpertIterationSettings:
     :param battery_value: the expert's terminal value per kJ; None: measured on the current
         student every iteration (:func:`battery_value_of` on ``calib_seeds``).
     :param calib_seeds: episodes ``battery_value`` is measured on.
+    :param update: ``"imitation"`` (cross-entropy to the expert's targets) or
+        ``"advantage"`` (the all-action actor update on the rollout advantages).
     :param seed: training fields are ``seed * 100_000 + 1_000 * i + e`` (iteration ``i`` from
         1; the student's fields from ``+ 500``): keep evaluation seeds out of that range.
     """
@@ -80,6 +89,7 @@ class ExpertIterationSettings:
     sharpen: float = 0.05
     battery_value: float | None = None
     calib_seeds: tuple[int, ...] = (700, 701)
+    update: str = "imitation"
     seed: int = 3
 
     def __post_init__(self) -> None:
@@ -99,6 +109,8 @@ class ExpertIterationSettings:
             raise ValueError("teacher_fields, student_fields: an iteration needs a field")
         if not self.learning_rate > 0:
             raise ValueError(f"learning_rate: expected a number > 0, got {self.learning_rate!r}")
+        if self.update not in UPDATES:
+            raise ValueError(f"update: expected one of {UPDATES}, got {self.update!r}")
         if self.mode not in ROLLOUT_MODES:
             raise ValueError(f"mode: expected one of {ROLLOUT_MODES}, got {self.mode!r}")
         object.__setattr__(self, "calib_seeds", tuple(int(s) for s in self.calib_seeds))
@@ -192,8 +204,8 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
                 cost[key] += part_cost[key]
         label_cov = float(np.mean([c for part in new for c in part.coverage]))
         parts = [*parts, *new] if settings.aggregate else new
-        stats = train_bc(policy, TeacherData.concat(parts), settings.epochs, train, generator,
-                         log)
+        learn = train_advantage if settings.update == "advantage" else train_bc
+        stats = learn(policy, TeacherData.concat(parts), settings.epochs, train, generator, log)
         student = clone_coverage(policy, config, monitor_seeds)
         if not fixed:
             expert = make_expert(policy, config, settings)
@@ -207,7 +219,8 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
                "labels_per_s": cost["decisions"] / max(cost["seconds"], 1e-9),
                "rollout_share": cost["rollout_labels"] / max(cost["decisions"], 1),
                "label_s": cost["seconds"], "loss": stats.get("loss"),
-               "accuracy": stats.get("accuracy"), "iteration_s": time.perf_counter() - t0}
+               "accuracy": stats.get("accuracy"), "best_share": stats.get("best_share"),
+               "iteration_s": time.perf_counter() - t0}
         log(f"iteration {i}: student {student:.4f} expert {row['expert']:.4f} (labels "
             f"{row['labels_per_s']:.0f}/s, {row['rollout_share']:.3f} by rollout, "
             f"{row['iteration_s']:.0f} s)")

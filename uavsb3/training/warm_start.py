@@ -164,6 +164,9 @@ class TeacherData:
     :ivar probs: ``(K, chunk, 11)`` float16 action probabilities of a *policy* teacher (its
         masked distribution; the label is a draw from it), None for a rule teacher. With
         them the student is trained on the whole distribution (policy distillation).
+    :ivar advantages: ``(K, chunk, 11)`` float32 rollout advantages of a rollout teacher
+        (:attr:`~uavsb3.schedulers.rollout.RolloutScheduler.last_advantages`), NaN off its
+        candidates; None for any other teacher.
     """
 
     obs: np.ndarray
@@ -174,6 +177,7 @@ class TeacherData:
     coverage: list[float] = field(default_factory=list)
     n_seq: int = 0
     probs: np.ndarray | None = None
+    advantages: np.ndarray | None = None
 
     def __len__(self) -> int:
         return self.labels.shape[0]
@@ -190,7 +194,17 @@ class TeacherData:
                            np.concatenate([p.prev for p in parts]),
                            np.concatenate([p.states for p in parts], axis=2),
                            [c for p in parts for c in p.coverage],
-                           probs=np.concatenate([p.probs for p in parts]) if all(soft) else None)
+                           probs=np.concatenate([p.probs for p in parts]) if all(soft) else None,
+                           advantages=_concat_optional([p.advantages for p in parts]))
+
+
+def _concat_optional(parts: list[np.ndarray | None]) -> np.ndarray | None:
+    """Concatenated when every part has the array, None when none has it."""
+    present = [p is not None for p in parts]
+    if any(present) and not all(present):
+        raise ValueError("parts: cannot pool a rollout teacher's data (advantages) with "
+                         "another teacher's")
+    return np.concatenate(parts) if parts and all(present) else None
 
 
 def tell_teacher(teacher: object, executed: np.ndarray) -> None:
@@ -252,6 +266,8 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
     label_buf = np.empty((T, N), dtype=np.int64)
     prev_buf = np.zeros((T, N), dtype=np.int64)
     prob_buf = np.empty((T, N, N_ACTIONS), dtype=np.float16) if soft else None
+    planner = isinstance(teacher, RolloutScheduler)
+    adv_buf = np.full((T, N, N_ACTIONS), np.nan, dtype=np.float32) if planner else None
     # A feed-forward student has no state: one placeholder unit keeps the layout.
     n_layers, _, H = policy.lstm_hidden_state_shape if student.recurrent else (1, 0, 1)
     state_buf = np.zeros((2, n_layers, T // chunk, N, H), dtype=np.float32)
@@ -265,6 +281,8 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
         a_teacher = teacher.act(obs, sim)
         if soft:  # the masked distribution the teacher's label was drawn from
             prob_buf[t] = th.softmax(th.as_tensor(teacher.last_logits), dim=-1).numpy()
+        if adv_buf is not None:
+            adv_buf[t] = np.where(teacher.last_candidates, teacher.last_advantages, np.nan)
         a_student = student.act(obs, sim)
         executed = np.where(rng.random((E, U)) < beta, a_teacher, a_student)
         obs_buf[t] = obs.reshape(N, *obs_shape)
@@ -283,7 +301,8 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
     states = state_buf.reshape(2, n_layers, K * N, H)
     return TeacherData(chunks(obs_buf), chunks(mask_buf), chunks(label_buf), chunks(prev_buf),
                        states, coverage, n_seq=N,
-                       probs=None if prob_buf is None else chunks(prob_buf))
+                       probs=None if prob_buf is None else chunks(prob_buf),
+                       advantages=None if adv_buf is None else chunks(adv_buf))
 
 
 def refresh_states(policy: RecurrentActorCriticPolicy, data: TeacherData,
