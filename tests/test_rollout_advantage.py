@@ -81,3 +81,23 @@ def test_expert_iteration_with_the_advantage_update():
     assert rows[1]["accuracy"] is None and 0 <= rows[1]["best_share"] <= 1
     with pytest.raises(ValueError, match="update"):
         ExpertIterationSettings(update="ppo")
+
+
+def test_the_trust_region_keeps_the_student_near_its_start():
+    def moved(kl_coef: float) -> float:
+        policy = build_student("mlp", TINY, seed=0).policy
+        data = collect(policy, "epg", TINY, [11], beta=1.0, chunk=50)
+        flat = data.masks.reshape(-1, N_ACTIONS)
+        rows = np.flatnonzero(flat[:, SERVE] & flat[:, REST])[:64]
+        adv = np.full(flat.shape, np.nan, dtype=np.float32)
+        adv[rows, SERVE], adv[rows, REST] = 1.0, -1.0
+        data.advantages = adv.reshape(data.masks.shape)
+        start = [p.detach().clone() for p in policy.parameters()]
+        train_advantage(policy, data, 10, DaggerSettings(learning_rate=3e-3, batch_samples=32,
+                        memory=False), np.random.default_rng(0), log=lambda _: None,
+                        kl_coef=kl_coef)
+        return sum(float((p - q).norm()) for p, q in zip(policy.parameters(), start))
+
+    assert moved(30.0) < moved(0.0)
+    with pytest.raises(ValueError, match="kl_coef"):
+        ExpertIterationSettings(kl_coef=-1.0)

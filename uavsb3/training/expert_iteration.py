@@ -68,6 +68,8 @@ class ExpertIterationSettings:
     :param calib_seeds: episodes ``battery_value`` is measured on.
     :param update: ``"imitation"`` (cross-entropy to the expert's targets) or
         ``"advantage"`` (the all-action actor update on the rollout advantages).
+    :param kl_coef: with ``update="advantage"``, the weight of its trust region
+        ``KL(π_start ‖ π)`` (:func:`~uavsb3.training.rollout_advantage.train_advantage`).
     :param seed: training fields are ``seed * 100_000 + 1_000 * i + e`` (iteration ``i`` from
         1; the student's fields from ``+ 500``): keep evaluation seeds out of that range.
     """
@@ -90,6 +92,7 @@ class ExpertIterationSettings:
     battery_value: float | None = None
     calib_seeds: tuple[int, ...] = (700, 701)
     update: str = "imitation"
+    kl_coef: float = 0.0
     seed: int = 3
 
     def __post_init__(self) -> None:
@@ -109,6 +112,8 @@ class ExpertIterationSettings:
             raise ValueError("teacher_fields, student_fields: an iteration needs a field")
         if not self.learning_rate > 0:
             raise ValueError(f"learning_rate: expected a number > 0, got {self.learning_rate!r}")
+        if not self.kl_coef >= 0:
+            raise ValueError(f"kl_coef: expected a number >= 0, got {self.kl_coef!r}")
         if self.update not in UPDATES:
             raise ValueError(f"update: expected one of {UPDATES}, got {self.update!r}")
         if self.mode not in ROLLOUT_MODES:
@@ -204,8 +209,12 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
                 cost[key] += part_cost[key]
         label_cov = float(np.mean([c for part in new for c in part.coverage]))
         parts = [*parts, *new] if settings.aggregate else new
-        learn = train_advantage if settings.update == "advantage" else train_bc
-        stats = learn(policy, TeacherData.concat(parts), settings.epochs, train, generator, log)
+        pooled = TeacherData.concat(parts)
+        if settings.update == "advantage":
+            stats = train_advantage(policy, pooled, settings.epochs, train, generator, log,
+                                    kl_coef=settings.kl_coef)
+        else:
+            stats = train_bc(policy, pooled, settings.epochs, train, generator, log)
         student = clone_coverage(policy, config, monitor_seeds)
         if not fixed:
             expert = make_expert(policy, config, settings)
@@ -220,6 +229,7 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
                "rollout_share": cost["rollout_labels"] / max(cost["decisions"], 1),
                "label_s": cost["seconds"], "loss": stats.get("loss"),
                "accuracy": stats.get("accuracy"), "best_share": stats.get("best_share"),
+               "kl": stats.get("kl"),
                "iteration_s": time.perf_counter() - t0}
         log(f"iteration {i}: student {student:.4f} expert {row['expert']:.4f} (labels "
             f"{row['labels_per_s']:.0f}/s, {row['rollout_share']:.3f} by rollout, "

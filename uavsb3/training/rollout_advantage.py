@@ -17,12 +17,19 @@ zero for a UAV with no candidate (a sure one), so unlike the imitation of
 :mod:`~uavsb3.training.expert_iteration` it never pulls the student toward the planner's base
 where the planner did not look. The critic is not trained (it does not act).
 
+That is also its weakness: the candidates are a few per cent of the UAV-slots, and a step on
+them moves the shared network on all the others unchecked. ``kl_coef`` adds the trust region
+of PPO's KL-penalty variant (Schulman et al. 2017, eq. 8): ``kl_coef × KL(π_start ‖ π)``
+on as many UAV-slots drawn from all of the data, ``π_start`` the student as the update
+found it.
+
 :func:`train_advantage` is the drop-in for :func:`~uavsb3.training.warm_start.train_bc` that
 :func:`~uavsb3.training.expert_iteration.expert_iteration` calls with ``update="advantage"``.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from collections.abc import Callable
@@ -56,19 +63,33 @@ def advantage_loss(logits: th.Tensor, advantages: th.Tensor, candidates: th.Tens
     return -(expected[rows] / scale).mean(), expected
 
 
+def _masked_logits(policy: Any, obs: np.ndarray, masks: np.ndarray) -> th.Tensor:
+    return mask_logits(_sample_logits(policy, th.as_tensor(obs.astype(np.float32))), masks)
+
+
+def _kl(old_logits: th.Tensor, logits: th.Tensor) -> th.Tensor:
+    """Mean ``KL(old ‖ new)`` of masked logits (masked actions have probability 0 in both)."""
+    p_old = th.softmax(old_logits, -1)
+    return (p_old * (th.log_softmax(old_logits, -1) - th.log_softmax(logits, -1))).sum(-1).mean()
+
+
 def train_advantage(policy: Any, data: TeacherData, epochs: int, settings: DaggerSettings,
                     generator: np.random.Generator,
-                    log: Callable[[str], None] = print) -> dict[str, float]:
+                    log: Callable[[str], None] = print, kl_coef: float = 0.0,
+                    ) -> dict[str, float]:
     """``epochs`` passes of the actor update over ``data``'s UAV-slots with candidates.
 
     :param policy: a memoryless student (feed-forward, or recurrent with its memory off).
     :param data: a rollout teacher's data (:attr:`TeacherData.advantages` set, NaN off the
         candidates).
     :param settings: its ``learning_rate``, ``batch_samples`` and ``epoch_samples`` are used.
+    :param kl_coef: weight of the trust region ``KL(π_start ‖ π)`` (0: none).
     :return: the last epoch's loss, the expected advantage ``Σ π A`` before the epoch's steps
         (``expected_advantage``), and how often the student's top action is the candidate
         with the best score (``best_share``).
     """
+    if not kl_coef >= 0:
+        raise ValueError(f"kl_coef: expected a number >= 0, got {kl_coef!r}")
     if data.advantages is None:
         raise ValueError("data: the advantage update needs a rollout teacher's data "
                          "(TeacherData.advantages is None)")
@@ -79,19 +100,26 @@ def train_advantage(policy: Any, data: TeacherData, epochs: int, settings: Dagge
     masks = data.masks.reshape(-1, N_ACTIONS)
     B = settings.batch_samples
     n_batches = max(1, math.ceil(min(rows.size, settings.epoch_samples or rows.size) / B))
+    start = copy.deepcopy(policy).requires_grad_(False) if kl_coef else None
     opt, sched = _optimizer(policy, settings, epochs * n_batches)
     stats: dict[str, float] = {}
     for epoch in range(epochs):
         t0, perm = time.time(), rows[generator.permutation(rows.size)]
-        total = {"loss": 0.0, "expected_advantage": 0.0, "best": 0.0, "n": 0}
+        total = {"loss": 0.0, "expected_advantage": 0.0, "best": 0.0, "kl": 0.0, "n": 0}
         for i in range(n_batches):
             idx = np.sort(perm[i * B:(i + 1) * B])
             if idx.size == 0:
                 break
-            logits = mask_logits(_sample_logits(policy, th.as_tensor(obs[idx].astype(np.float32))),
-                                 masks[idx])
+            logits = _masked_logits(policy, obs[idx], masks[idx])
             a, c = th.as_tensor(adv[idx]), th.as_tensor(cand_all[idx])
             loss, expected = advantage_loss(logits, a, c)
+            if start is not None:  # the trust region, on UAV-slots drawn from all the data
+                anchor = np.sort(generator.choice(len(masks), size=idx.size, replace=False))
+                with th.no_grad():
+                    old = _masked_logits(start, obs[anchor], masks[anchor])
+                kl = _kl(old, _masked_logits(policy, obs[anchor], masks[anchor]))
+                loss = loss + kl_coef * kl
+                total["kl"] += kl.item() * idx.size
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -103,9 +131,10 @@ def train_advantage(policy: Any, data: TeacherData, epochs: int, settings: Dagge
             total["n"] += idx.size
         n = max(total["n"], 1)
         stats = {"loss": total["loss"] / n, "expected_advantage": total["expected_advantage"] / n,
-                 "best_share": total["best"] / n, "rows": float(rows.size)}
+                 "best_share": total["best"] / n, "kl": total["kl"] / n,
+                 "rows": float(rows.size)}
         log(f"  epoch {epoch}: loss {stats['loss']:.4f} E_pi[A] {stats['expected_advantage']:.4f} "
-            f"top = best candidate {stats['best_share']:.3f} over {rows.size} UAV-slots "
-            f"({time.time() - t0:.1f} s)")
+            f"top = best candidate {stats['best_share']:.3f} over {rows.size} UAV-slots, "
+            f"KL to the start {stats['kl']:.4f} ({time.time() - t0:.1f} s)")
     policy.set_training_mode(False)
     return stats
