@@ -96,7 +96,7 @@ def test_the_trust_region_keeps_the_student_near_its_start():
         train_advantage(policy, data, 10, DaggerSettings(learning_rate=3e-3, batch_samples=32,
                         memory=False), np.random.default_rng(0), log=lambda _: None,
                         kl_coef=kl_coef)
-        return sum(float((p - q).norm()) for p, q in zip(policy.parameters(), start))
+        return sum(float((p.detach() - q).norm()) for p, q in zip(policy.parameters(), start))
 
     assert moved(30.0) < moved(0.0)
     with pytest.raises(ValueError, match="kl_coef"):
