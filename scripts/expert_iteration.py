@@ -40,9 +40,10 @@ from uavsb3.training.expert_iteration import ExpertIterationSettings, expert_ite
 from uavsb3.training.imitation import student_config
 from uavsb3.training.run import parse_set
 
-COLUMNS = ["run", "preset", "student", "iteration", "start", "student_coverage", "expert_coverage",
-           "epg_coverage", "student_vs_epg", "expert_vs_epg", "kept", "battery_value",
-           "samples", "labels_per_s", "rollout_share", "label_s", "iteration_s", "accuracy"]
+COLUMNS = ["run", "preset", "student", "update", "iteration", "start", "student_coverage",
+           "expert_coverage", "epg_coverage", "student_vs_epg", "expert_vs_epg", "kept",
+           "battery_value", "samples", "labels_per_s", "rollout_share", "label_s",
+           "iteration_s", "accuracy"]
 
 
 def run(args: argparse.Namespace, argv: list[str]) -> Path:
@@ -113,7 +114,11 @@ def table(prefix: Path, runs: list[Path]) -> None:
         record = yaml.safe_load((folder / "config.yml").read_text())
         with (folder / "iterations.csv").open() as f:
             rows = list(csv.DictReader(f))
-        ratchet = (record.get("expert_iteration") or {}).get("ratchet", True)
+        settings = record.get("expert_iteration") or {}
+        ratchet = settings.get("ratchet", True)
+        update = settings.get("update", "imitation")
+        if update == "advantage" and settings.get("kl_coef"):
+            update = f"advantage, KL {settings['kl_coef']:g}"
         for r in rows:
             if r.get("start") in (None, "") and int(r["iteration"]) > 0:
                 # Runs before the column: what the ratchet did (the best student so far).
@@ -126,7 +131,8 @@ def table(prefix: Path, runs: list[Path]) -> None:
             epg = float(r["epg"])
             out_rows.append({
                 "run": folder.name, "preset": record["preset"],
-                "student": record["student"], "iteration": int(r["iteration"]),
+                "student": record["student"], "update": update,
+                "iteration": int(r["iteration"]),
                 "start": r.get("start", ""),
                 "student_coverage": num("student"), "expert_coverage": num("expert"),
                 "epg_coverage": round(epg, 4),
@@ -145,13 +151,16 @@ def table(prefix: Path, runs: list[Path]) -> None:
           "rollout planner over it: complete information) and EPG (complete information). "
           "Iteration 0 is the starting student; `from`: the student an iteration started from "
           "(the best one so far: the ratchet); `kept`: the student the run ends with; `by "
-          "rollout`: share of the labels a rollout decided (the UAV was uncertain).", "",
-          "| run | iteration | from | student | expert | EPG | student / EPG | expert / EPG | "
-          "kept | samples | labels / s | by rollout | label s | iteration s |",
-          "|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
+          "rollout`: share of the labels a rollout decided (the UAV was uncertain); `update`: "
+          "imitation (cross-entropy to the expert's targets) or advantage (A2C's actor update "
+          "on the rollout advantages, with its KL trust region's weight).", "",
+          "| run | update | iteration | from | student | expert | EPG | student / EPG | "
+          "expert / EPG | kept | samples | labels / s | by rollout | label s | iteration s |",
+          "|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
     for r in out_rows:
-        md.append(f"| {r['run']} | {r['iteration']} | {r['start']} | {r['student_coverage']} | "
-                  f"{r['expert_coverage']} | {r['epg_coverage']} | {r['student_vs_epg']} | "
+        md.append(f"| {r['run']} | {r['update']} | {r['iteration']} | {r['start']} | "
+                  f"{r['student_coverage']} | {r['expert_coverage']} | {r['epg_coverage']} | "
+                  f"{r['student_vs_epg']} | "
                   f"{r['expert_vs_epg']} | {r['kept']} | {r['samples']} | {r['labels_per_s']} | "
                   f"{r['rollout_share']} | {r['label_s']} | {r['iteration_s']} |")
     atomic_write_text(prefix.with_suffix(".md"), "\n".join(md) + "\n")
