@@ -44,7 +44,9 @@ def _serve_over_rest(policy, obs: np.ndarray) -> float:
     return float((p[:, SERVE] / (p[:, SERVE] + p[:, REST])).mean())
 
 
-def test_the_update_moves_mass_to_the_better_candidate_and_only_on_candidate_rows():
+def _serve_beats_rest() -> tuple:
+    """A fresh MLP student and one EPG field in which 64 UAV-slots with both SERVE and REST
+    allowed have the candidates SERVE (advantage +1) and REST (-1)."""
     policy = build_student("mlp", TINY, seed=0).policy
     data = collect(policy, "epg", TINY, [11], beta=1.0, chunk=50)
     flat = data.masks.reshape(-1, N_ACTIONS)
@@ -52,6 +54,11 @@ def test_the_update_moves_mass_to_the_better_candidate_and_only_on_candidate_row
     adv = np.full(flat.shape, np.nan, dtype=np.float32)
     adv[rows, SERVE], adv[rows, REST] = 1.0, -1.0
     data.advantages = adv.reshape(data.masks.shape)
+    return policy, data, rows
+
+
+def test_the_update_moves_mass_to_the_better_candidate_and_only_on_candidate_rows():
+    policy, data, rows = _serve_beats_rest()
     obs = data.obs.reshape(-1, *data.obs.shape[2:])[rows]
     before = _serve_over_rest(policy, obs)
     stats = train_advantage(policy, data, 20, DaggerSettings(learning_rate=3e-3,
@@ -85,13 +92,7 @@ def test_expert_iteration_with_the_advantage_update():
 
 def test_the_trust_region_keeps_the_student_near_its_start():
     def moved(kl_coef: float) -> float:
-        policy = build_student("mlp", TINY, seed=0).policy
-        data = collect(policy, "epg", TINY, [11], beta=1.0, chunk=50)
-        flat = data.masks.reshape(-1, N_ACTIONS)
-        rows = np.flatnonzero(flat[:, SERVE] & flat[:, REST])[:64]
-        adv = np.full(flat.shape, np.nan, dtype=np.float32)
-        adv[rows, SERVE], adv[rows, REST] = 1.0, -1.0
-        data.advantages = adv.reshape(data.masks.shape)
+        policy, data, _ = _serve_beats_rest()
         start = [p.detach().clone() for p in policy.parameters()]
         train_advantage(policy, data, 10, DaggerSettings(learning_rate=3e-3, batch_samples=32,
                         memory=False), np.random.default_rng(0), log=lambda _: None,
