@@ -47,3 +47,61 @@ paper-uniform:
   <<: *drqn_recipe
 paper-clustered:
   <<: *drqn_recipe
+# DRQN from EPG demonstrations (DQfD, Hester et al. 2018; issue 21, docs/drqn.md): drive it with
+#   scripts/train.py --algo drqn --warm-start epg --hyperparams uavsb3/hyperparams/drqn_recipe.yml
+#       --hyperparams-entry dqfd ...   (or scripts/ship_policies.py --algo drqn --recipe dqfd)
+# EPG plays 16 training fields (seeds 100000-100015); DRQN pre-trains on them alone with the
+# n-step TD loss plus the large-margin loss (margin 0.8 over the valid actions, each sample
+# weighted by freq(a_E)^-0.5: EPG's flights to a station are 1.4 % of its slots) plus L2 1e-5,
+# the greedy policy measured on monitor seeds 500-507 every 250 gradient steps, the best
+# measurement's weights kept. The network also reads its last action and the log-scaled
+# battery (the dual students' self features): EPG leaves for a station at 10 kJ, inside one
+# thermometer bin. Shorter, fewer segments than the RL recipe: 0.06 s a gradient step on one
+# core instead of 0.25. The RL phase after it (a quarter of each batch from the
+# demonstrations, epsilon 0.05 -> 0.01) is measured to lose the charging within 250k UAV-steps
+# (docs/drqn.md), so n_timesteps is one slot of the 16 x 12 sub-envs, before learning_starts:
+# the shipped model is the pre-trained one.
+dqfd:
+  <<: *drqn_recipe
+  n_timesteps: 192
+  learning_rate: 1.0e-3
+  batch_size: 32
+  segment_length: 20
+  burn_in: 5
+  exploration_fraction: 0.1
+  exploration_initial_eps: 0.05
+  exploration_final_eps: 0.01
+  demo_margin: 0.8
+  demo_weight: 1.0
+  demo_l2: 1.0e-5
+  demo_fraction: 0.25
+  demo_class_power: 0.5
+  policy_kwargs:
+    lstm_hidden_size: 32
+    branch_features_dim: 32
+    conv_channels: [8, 16]
+    features_extractor_kwargs:
+      branch_inputs: all
+      battery_encoding: thermometer
+      last_action_channel: 7   # obs_own_action (channels 4-6) then obs_last_action (7)
+      battery_kj: 200.0
+  scenario:
+    obs_own_action: true
+    obs_last_action: true
+    rewards:
+      serve_scale: 0.02
+      fly: 0.001
+      off_grid: -0.02
+      no_energy: -0.02
+      charge: 0.02
+      charge_fail: -0.01
+      energy_potential: 10.0
+      shaping_gamma: 0.999
+  warm_start:
+    n_envs: 16
+    seed: 1
+    pretrain_steps: 3000
+    eval_every: 250
+    eval_seeds: "500-507"
+    keep_best: true
+    finetune_eval_freq: 0

@@ -35,6 +35,7 @@ from uavsb3.schedulers.base import SB3Scheduler
 from uavsb3.schedulers.heuristics import AlwaysServeScheduler, RandomScheduler
 from uavsb3.schedulers.policy import PolicyScheduler
 from uavsb3.training.callbacks import BaselineEvalCallback, CoverageCallback
+from uavsb3.training.dqfd import DemoSettings, MonitorCallback, pretrain_from_demonstrations
 from uavsb3.training.resume import ResumableCheckpointCallback
 from uavsb3.training.warm_start import DaggerSettings, critic_only, dagger
 
@@ -375,12 +376,27 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
             verbose=verbose))
     t0 = time.perf_counter()
     reset = True
-    if warm_start is not None:
+    dqfd_record = None
+    if warm_start is not None and algo == "drqn":
+        dqfd_record = _dqfd_warm_start(model, config, warm_start, ws_settings, run,
+                                       critic_warmup, callbacks)
+    elif warm_start is not None:
         _warm_start(model, config, warm_start, ws_settings, run, critic_warmup, learn_kwargs,
                     eval_seeds=list(eval_seeds) or list(range(10_000, 10_005)))
         reset = False
     model.learn(timesteps, callback=callbacks, progress_bar=progress_bar,
                 tb_log_name=algo, reset_num_timesteps=reset, **learn_kwargs)
+    if dqfd_record is not None:
+        dqfd_record["learn_timesteps"] = int(timesteps)
+        rl_updates = int(model._n_updates) - dqfd_record["pretrain_updates"]
+        dqfd_record["learn_updates"] = rl_updates
+        if rl_updates > 0:
+            dqfd_record["description"] = (
+                dqfd_record["description"][:-1] + f"; then {timesteps} UAV-steps of RL, "
+                f"{rl_updates} gradient steps with {model.demo_fraction:g} of each batch from "
+                f"the demonstrations)")
+        dqfd_record["wall_s"] = round(time.perf_counter() - t0, 1)
+        atomic_write_yaml(run / "warm_start.yml", dqfd_record)
     wall = time.perf_counter() - t0
     atomic_save(model, run / "model.zip")
     summary = {"wall_s": round(wall, 1), "num_timesteps": int(model.num_timesteps),
@@ -404,6 +420,41 @@ def _flatten(mapping: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]
         else:
             out.append((f"{prefix}{key}", value))
     return out
+
+
+def _dqfd_warm_start(model: Any, config: ScenarioConfig, teacher: str,
+                     settings: dict[str, Any], run: Path, critic_warmup: int,
+                     callbacks: list[Any]) -> dict[str, Any]:
+    """DRQN from demonstrations (DQfD, Hester et al. 2018): the teacher's episodes into the
+    model's demonstration replay, pre-training on them (:mod:`uavsb3.training.dqfd`), then
+    the run's ``learn`` mixes them into its batches; with ``finetune_eval_freq`` a
+    :class:`~uavsb3.training.dqfd.MonitorCallback` measures the greedy policy during
+    ``learn`` (its best model: ``best_monitor_model.zip``). Returns the record that goes to
+    ``run/warm_start.yml`` (written now and again after ``learn``)."""
+    if int(critic_warmup) > 0:
+        raise ValueError("critic_warmup: an actor-critic option; DRQN has no critic to warm up")
+    demo = DemoSettings(**{"teacher": teacher, **settings})
+    lines: list[str] = []
+
+    def log(line: str) -> None:
+        lines.append(line)
+        print(line, flush=True)
+
+    record = pretrain_from_demonstrations(model, config, demo, log=log)
+    kept = record["kept_gradient_steps"]
+    record["description"] = (
+        f"DQfD from {demo.teacher} demonstrations ({demo.n_envs} fields, seeds "
+        f"{record['demo_fields']}; the weights after {kept} of {demo.pretrain_steps} "
+        f"pre-training gradient steps, best on seeds {record['monitor_seeds']}; margin "
+        f"{model.demo_margin:g})")
+    record["pretrain_updates"] = int(model._n_updates)
+    record["log"] = lines
+    if demo.finetune_eval_freq:
+        callbacks.append(MonitorCallback(config, demo.eval_seeds, demo.finetune_eval_freq,
+                                         record["curve"], best_path=run / "best_monitor_model.zip",
+                                         log=log))
+    atomic_write_yaml(run / "warm_start.yml", record)
+    return record
 
 
 def _warm_start(model: Any, config: ScenarioConfig, teacher: str, settings: dict[str, Any],

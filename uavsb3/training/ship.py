@@ -30,7 +30,7 @@ import tempfile
 import time
 import traceback
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -339,10 +339,22 @@ def _imitate_recipe(job: ShipJob, run_dir: Path) -> Path:
                    log=lambda line: print(f"[{job.policy_name}] {line}", flush=True))
 
 
+def _dqfd_recipe(job: ShipJob, run_dir: Path) -> Path:
+    """DRQN from EPG demonstrations (DQfD, Hester et al. 2018; :mod:`uavsb3.training.dqfd`):
+    the ``"rl"`` recipe with ``--warm-start epg --hyperparams-entry dqfd`` of
+    ``uavsb3/hyperparams/drqn_recipe.yml``; ``job.options`` may override either."""
+    if job.algo != "drqn":
+        raise ValueError(f"algo: the dqfd recipe trains drqn, got {job.algo!r}")
+    options = {"warm_start": "epg", "hyperparams_entry": "dqfd", **dict(job.options)}
+    return _rl_recipe(replace(job, options=options), run_dir)
+
+
 #: Recipes by name: ``"rl"`` = :func:`uavsb3.training.run.train` with the recipe hyperparameters,
-#: ``"imitate"`` = DAgger from EPG into the algorithm's student (a2c_lstm: the dual CNN-LSTM).
+#: ``"imitate"`` = DAgger from EPG into the algorithm's student (a2c_lstm: the dual CNN-LSTM),
+#: ``"dqfd"`` = DRQN pre-trained on EPG's demonstrations by DQfD, then RL with them.
 #: A new recipe goes here (imported from its module) to be a ``--recipe`` choice of the CLI.
-RECIPES: dict[str, Recipe] = {"rl": _rl_recipe, "imitate": _imitate_recipe}
+RECIPES: dict[str, Recipe] = {"rl": _rl_recipe, "imitate": _imitate_recipe,
+                              "dqfd": _dqfd_recipe}
 
 
 def register_recipe(name: str, recipe: Recipe) -> Recipe:

@@ -34,10 +34,23 @@ module holds the Q-learning parts:
   with masks the greedy action is the best valid one and the random one is uniform over the
   valid ones. The LSTM state advances on random actions too (the network runs every step).
 
+- **Demonstrations (DQfD, Hester et al. 2018, "Deep Q-learning from Demonstrations")**: with
+  a demonstration replay (:meth:`DRQN.set_demonstrations`, a second
+  :class:`~uavsb3.algorithms.recurrent.TrajectoryReplayBuffer` of a teacher's trajectories with
+  their rewards), :meth:`DRQN.pretrain` minimises on demonstration segments only
+  ``J(Q) = J_TD(Q) + λ_E J_E(Q) + λ_2 ||θ||²`` (DQfD eq. 5, our n-step TD in place of its
+  1-step + n-step pair), where ``J_E = max_{a valid} [Q(o, a) + l(a_E, a)] − Q(o, a_E)`` is the
+  large-margin supervised loss (DQfD eq. 2; ``l(a_E, a) = demo_margin`` for ``a ≠ a_E``, 0
+  for ``a_E``; actions masked at ``o`` never count in the max: :func:`large_margin_loss`).
+  :meth:`learn` afterwards keeps training on batches of which ``demo_fraction`` of the
+  segments are demonstration segments (TD and ``J_E`` on those) and the rest self-generated
+  (TD only), DQfD's mixed replay with a fixed demonstration share instead of prioritisation.
+
 TensorBoard tags (fixed): those of the base (``rollout/ep_rew_mean``, ``rollout/ep_len_mean``,
 ``rollout/ep_coverage_mean``, ``rollout/ep_residual_energy_mean``, ``rollout/ep_share_*_mean``,
 ``rollout/buffer_transitions``, ``time/fps``) plus ``rollout/exploration_rate``,
-``train/loss``, ``train/q_mean``, ``train/learning_rate``, ``train/n_updates``.
+``train/loss``, ``train/q_mean``, ``train/learning_rate``, ``train/n_updates`` and, with
+demonstrations, ``train/td_loss``, ``train/margin_loss``.
 """
 
 from __future__ import annotations
@@ -56,8 +69,9 @@ from torch.nn import functional as F
 from uavsb3.algorithms.drqn.policies import DualEnergyQPolicy
 from uavsb3.algorithms.recurrent.base import RecurrentOffPolicyAlgorithm
 from uavsb3.algorithms.recurrent.buffers import SegmentBatch as ReplayBatch
+from uavsb3.algorithms.recurrent.buffers import TrajectoryReplayBuffer
 
-__all__ = ["DRQN", "SegmentBatch"]
+__all__ = ["DRQN", "SegmentBatch", "concat_batches", "large_margin_loss"]
 
 
 @dataclass
@@ -106,6 +120,50 @@ def epsilon_greedy(q: np.ndarray, eps: float, rng: np.random.Generator,
     return actions
 
 
+def large_margin_loss(q: th.Tensor, expert_actions: th.Tensor, margin: float,
+                      action_masks: th.Tensor | None = None) -> th.Tensor:
+    """The large-margin supervised loss of DQfD (Hester et al. 2018, eq. 2), per sample:
+    ``J_E = max_a [Q(o, a) + l(a_E, a)] − Q(o, a_E)`` with ``l(a_E, a) = margin`` for
+    ``a ≠ a_E`` and 0 for ``a = a_E``; the max runs over the valid actions of ``o`` only (a
+    masked action never counts), and always includes ``a_E`` itself, so ``J_E >= 0`` and it is
+    0 exactly when ``Q(o, a_E)`` beats every other valid action by at least ``margin``.
+
+    :param q: ``(..., A)`` Q-values.
+    :param expert_actions: ``(...)`` int64 demonstrated actions ``a_E``.
+    :param margin: ``l`` for the non-demonstrated actions (DQfD: 0.8), >= 0.
+    :param action_masks: ``(..., A)`` bool, True = valid; ``None``: every action counts.
+    :return: ``(...)`` the loss of each sample.
+    """
+    if not margin >= 0:
+        raise ValueError(f"margin: expected a number >= 0, got {margin!r}")
+    expert = th.nn.functional.one_hot(expert_actions, q.shape[-1]).to(th.bool)
+    scores = q + margin * (~expert).to(q.dtype)
+    if action_masks is not None:
+        scores = th.where(action_masks | expert, scores,
+                          th.tensor(-th.inf, dtype=q.dtype, device=q.device))
+    q_expert = q.gather(-1, expert_actions[..., None])[..., 0]
+    return scores.max(dim=-1).values - q_expert
+
+
+def concat_batches(a: ReplayBatch, b: ReplayBatch) -> ReplayBatch:
+    """Two replay batches of segments of the same length as one (``a``'s segments first)."""
+    masks = (None if a.action_masks is None or b.action_masks is None
+             else np.concatenate([a.action_masks, b.action_masks]))
+    if (a.action_masks is None) != (b.action_masks is None):
+        raise ValueError("batches: one holds action masks and the other none")
+    return ReplayBatch(
+        observations=np.concatenate([a.observations, b.observations]),
+        actions=np.concatenate([a.actions, b.actions]),
+        rewards=np.concatenate([a.rewards, b.rewards]),
+        terminated=np.concatenate([a.terminated, b.terminated]),
+        states=tuple(np.concatenate([x, y], axis=1) for x, y in zip(a.states, b.states,
+                                                                     strict=True)),
+        action_masks=masks,
+        slots=np.concatenate([a.slots, b.slots]),
+        starts=np.concatenate([a.starts, b.starts]),
+    )
+
+
 class DRQN(RecurrentOffPolicyAlgorithm):
     """Deep Recurrent Q-Network with stored state and burn-in (paper ref. [3], §VI).
 
@@ -143,6 +201,20 @@ class DRQN(RecurrentOffPolicyAlgorithm):
         the ε-random one are drawn among the valid actions only, and the TD target's max runs
         over the valid next actions. ``None`` (default): whenever the env offers masks;
         ``False`` runs the unmasked (penalty) form.
+    :param demo_margin: ``l(a_E, a)`` of the large-margin loss on demonstration samples
+        (:func:`large_margin_loss`; DQfD: 0.8), in the units of the (scaled) Q-values.
+    :param demo_weight: ``λ_E``, weight of the large-margin loss (DQfD: 1).
+    :param demo_l2: ``λ_2``, weight of the L2 penalty ``||θ||²`` of the online network while
+        demonstrations are used (DQfD: 1e-5); 0: none.
+    :param demo_class_power: each demonstration sample's large-margin loss is weighted by
+        ``freq(a_E) ** -demo_class_power`` (the demonstrated action's frequency in the
+        demonstration replay; weights normalised to mean 1 over it); 0 (default) is DQfD's
+        unweighted loss. EPG flies toward a station in ~1.4 % of its slots and those few
+        switches decide whether a UAV ever recharges, so an unweighted loss that is 98.6 %
+        right can still leave every UAV serving until it is empty.
+    :param demo_fraction: share of each :meth:`learn` batch's segments drawn from the
+        demonstration replay once one is set (:meth:`set_demonstrations`); 0: self-generated
+        data only (the demonstrations are then used by :meth:`pretrain` alone).
     :param stats_window_size: episodes averaged in the ``rollout/`` logs.
     :param tensorboard_log: TensorBoard log folder (None: off).
     :param policy_kwargs: extra policy arguments (``low_energy_threshold``, ``lstm_hidden_size``,
@@ -183,6 +255,11 @@ class DRQN(RecurrentOffPolicyAlgorithm):
         max_grad_norm: float = 10.0,
         trajectory_length: int | None = None,
         use_masks: bool | None = None,
+        demo_margin: float = 0.8,
+        demo_weight: float = 1.0,
+        demo_l2: float = 0.0,
+        demo_fraction: float = 0.25,
+        demo_class_power: float = 0.0,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -219,6 +296,13 @@ class DRQN(RecurrentOffPolicyAlgorithm):
             raise ValueError("exploration_fraction must be in (0, 1], got 0")
         if not isinstance(max_grad_norm, int | float) or max_grad_norm <= 0:
             raise ValueError(f"max_grad_norm must be > 0, got {max_grad_norm!r}")
+        for name, val in (("demo_margin", demo_margin), ("demo_weight", demo_weight),
+                          ("demo_l2", demo_l2), ("demo_class_power", demo_class_power)):
+            if isinstance(val, bool) or not isinstance(val, int | float) or not val >= 0:
+                raise ValueError(f"{name} must be a number >= 0, got {val!r}")
+        if (isinstance(demo_fraction, bool) or not isinstance(demo_fraction, int | float)
+                or not 0 <= demo_fraction <= 1):
+            raise ValueError(f"demo_fraction must be a number in [0, 1], got {demo_fraction!r}")
         super().__init__(
             policy,
             env,
@@ -252,6 +336,15 @@ class DRQN(RecurrentOffPolicyAlgorithm):
         self.max_grad_norm = float(max_grad_norm)
         self.exploration_rate = self.exploration_initial_eps
         self._n_grad_steps_since_target = 0
+        self.demo_margin = float(demo_margin)
+        self.demo_weight = float(demo_weight)
+        self.demo_l2 = float(demo_l2)
+        self.demo_fraction = float(demo_fraction)
+        self.demo_class_power = float(demo_class_power)
+        #: ``(n_actions,)`` weight of the large-margin loss by demonstrated action
+        self._demo_action_weights: th.Tensor | None = None
+        #: the demonstration replay (:meth:`set_demonstrations`); not saved with the model
+        self.demo_buffer: TrajectoryReplayBuffer | None = None
         if _init_setup_model:
             self._setup_model()
 
@@ -283,7 +376,8 @@ class DRQN(RecurrentOffPolicyAlgorithm):
         return slots
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_rng"]
+        return [*super()._excluded_save_params(), "_rng", "demo_buffer",
+                "_demo_action_weights"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer"], []
@@ -379,10 +473,11 @@ class DRQN(RecurrentOffPolicyAlgorithm):
                                                                    neg_inf)
         return masked.max(dim=-1).values
 
-    def segment_loss(self, batch: SegmentBatch) -> tuple[th.Tensor, th.Tensor]:
-        """TD loss of a batch of segments (trained steps ``burn_in .. P-1`` only).
+    def segment_q(self, batch: SegmentBatch) -> tuple[th.Tensor, th.Tensor]:
+        """Online Q-values and TD targets of the trained steps ``burn_in .. P-1``.
 
-        :return: the Huber loss and the online Q-values of the taken actions, ``(P - P', B)``.
+        :return: ``(P - P', B, A)`` online Q-values (with gradient) and the ``(P - P', B)``
+            n-step targets (without).
         """
         p, pb = self.segment_length, self.burn_in
         q_net, q_target = self.policy.q_net, self.policy.q_net_target
@@ -393,13 +488,57 @@ class DRQN(RecurrentOffPolicyAlgorithm):
             # The target net sees the whole segment from the same stored state.
             q_next_target = q_target(batch.observations, state0)[0][pb + 1:]  # (P - P', B, A)
         q_online = q_net(batch.observations[pb:], state)[0]  # (P - P' + 1, B, A)
-        q_sa = q_online[:-1].gather(2, batch.actions[pb:, :, None])[..., 0]
         with th.no_grad():
             next_masks = None if batch.action_masks is None else batch.action_masks[pb + 1:]
             q_next = self.target_q(q_next_target, q_online[1:] if self.double_q else None,
                                    next_masks)
             target = self.n_step_target(batch.rewards[pb:p], batch.bootstrap[pb:p], q_next)
+        return q_online[:-1], target
+
+    def segment_loss(self, batch: SegmentBatch) -> tuple[th.Tensor, th.Tensor]:
+        """TD loss of a batch of segments (trained steps ``burn_in .. P-1`` only).
+
+        :return: the Huber loss and the online Q-values of the taken actions, ``(P - P', B)``.
+        """
+        q, target = self.segment_q(batch)
+        q_sa = q.gather(2, batch.actions[self.burn_in:, :, None])[..., 0]
         return F.smooth_l1_loss(q_sa, target), q_sa
+
+    def dqfd_loss(self, batch: SegmentBatch, demo: th.Tensor
+                  ) -> tuple[th.Tensor, dict[str, th.Tensor], th.Tensor]:
+        """DQfD's loss ``J_TD + λ_E J_E + λ_2 ||θ||²`` (Hester et al. 2018, eq. 5) of a batch
+        of segments, of which those flagged in ``demo`` are demonstrations.
+
+        The n-step TD (Huber) loss runs over every segment's trained steps; the large-margin
+        loss :func:`large_margin_loss` (margin ``demo_margin``, over the valid actions of each
+        observation) over the trained steps of the demonstration segments only, whose stored
+        actions are the teacher's ``a_E``; the L2 penalty over the online network's weights.
+
+        :param batch: the segments.
+        :param demo: ``(B,)`` bool, True for a demonstration segment.
+        :return: the total loss, its parts (``td``, ``margin``, ``l2``, detached), and the
+            online Q-values of the taken actions ``(P - P', B)``.
+        """
+        pb = self.burn_in
+        q, target = self.segment_q(batch)
+        actions = batch.actions[pb:]
+        q_sa = q.gather(2, actions[..., None])[..., 0]
+        td = F.smooth_l1_loss(q_sa, target)
+        zero = th.zeros((), device=q.device)
+        margin = zero
+        if bool(demo.any()):
+            masks = (None if batch.action_masks is None
+                     else batch.action_masks[pb:self.segment_length][:, demo])
+            a_e = actions[:, demo]
+            per_sample = large_margin_loss(q[:, demo], a_e, self.demo_margin, masks)
+            weights = self._demo_action_weights
+            margin = (per_sample if weights is None else weights[a_e] * per_sample).mean()
+        l2 = zero
+        if self.demo_l2 > 0:
+            l2 = sum(w.pow(2).sum() for w in self.policy.q_net.parameters())
+        total = td + self.demo_weight * margin + self.demo_l2 * l2
+        parts = {"td": td.detach(), "margin": margin.detach(), "l2": l2.detach()}
+        return total, parts, q_sa
 
     def n_step_target(self, rewards: th.Tensor, bootstrap: th.Tensor, q_next: th.Tensor
                       ) -> th.Tensor:
@@ -428,28 +567,158 @@ class DRQN(RecurrentOffPolicyAlgorithm):
         discount = (self.gamma ** (m - k).to(rewards.dtype))[:, None]
         return ret + alive * discount * q_next[m - 1]
 
+    # ------------------------------------------------------------------ demonstrations
+    def set_demonstrations(self, buffer: TrajectoryReplayBuffer | None) -> None:
+        """Use ``buffer`` (a teacher's trajectories: its actions, the env's rewards times
+        ``reward_scale``, the masks and the LSTM states of this model's network) as the
+        demonstration replay of :meth:`pretrain` and of :meth:`learn` (``demo_fraction``);
+        ``None`` drops it. Not saved with the model.
+
+        :raises ValueError: a buffer whose observations, stored states or masks do not fit.
+        """
+        if buffer is None:
+            self.demo_buffer = None
+            self._demo_action_weights = None
+            return
+        if not isinstance(buffer, TrajectoryReplayBuffer):
+            raise ValueError(f"buffer: expected a TrajectoryReplayBuffer, got "
+                             f"{type(buffer).__name__}")
+        if buffer.obs_shape != tuple(self.observation_space.shape):
+            raise ValueError(f"buffer: observations of shape {buffer.obs_shape}, the model's "
+                             f"are {tuple(self.observation_space.shape)}")
+        if [tuple(s) for s in buffer.state_shapes] != [tuple(s) for s in self._state_shapes()]:
+            raise ValueError(f"buffer: stored states {buffer.state_shapes}, the model's are "
+                             f"{self._state_shapes()}")
+        if (buffer.action_masks is not None) != bool(self.use_masks):
+            raise ValueError(f"buffer: {'with' if buffer.action_masks is not None else 'without'}"
+                             f" action masks, the model has use_masks={self.use_masks}")
+        if buffer.n_segments(self.segment_length) == 0:
+            raise ValueError(f"buffer: no trajectory of segment_length={self.segment_length} "
+                             f"transitions")
+        self.demo_buffer = buffer
+        self._demo_action_weights = self.demo_action_weights(buffer)
+
+    def demo_action_weights(self, buffer: TrajectoryReplayBuffer) -> th.Tensor | None:
+        """``(n_actions,)`` weights ``freq(a) ** -demo_class_power`` of the demonstrated
+        actions in ``buffer``, normalised so that the mean weight over its transitions is 1
+        (0 for an action it never shows); None when ``demo_class_power`` is 0."""
+        if self.demo_class_power == 0:
+            return None
+        n = int(self.action_space.n)
+        taken = np.concatenate([buffer.actions[s, :length].ravel()
+                                for s, length in enumerate(buffer.lengths) if length > 0])
+        freq = np.bincount(taken, minlength=n) / len(taken)
+        w = np.where(freq > 0, np.power(np.maximum(freq, 1e-12), -self.demo_class_power), 0.0)
+        w = w / float((freq * w).sum())
+        return th.as_tensor(w, dtype=th.float32, device=self.device)
+
+    def _require_demonstrations(self) -> TrajectoryReplayBuffer:
+        if self.demo_buffer is None:
+            raise ValueError("demonstrations: none set (call set_demonstrations first)")
+        return self.demo_buffer
+
+    def refresh_demonstration_states(self, batch: int = 256) -> None:
+        """Recompute the LSTM state stored at every step of the demonstration replay with
+        the current online network, unrolled along each stored trajectory from the state
+        stored at its first step (zero at an episode start). Stored states go stale as the
+        network trains, and a segment starts from its stored state."""
+        buf = self._require_demonstrations()
+        slots = np.flatnonzero(buf.lengths > 0)
+        q_net = self.policy.q_net
+        self.policy.set_training_mode(False)
+        with th.no_grad():
+            for lo in range(0, len(slots), batch):
+                idx = slots[lo:lo + batch]
+                h = th.as_tensor(np.swapaxes(buf.states[0][idx, 0], 0, 1), device=self.device)
+                c = th.as_tensor(np.swapaxes(buf.states[1][idx, 0], 0, 1), device=self.device)
+                for t in range(int(buf.lengths[idx].max())):
+                    buf.states[0][idx, t] = np.swapaxes(h.cpu().numpy(), 0, 1)
+                    buf.states[1][idx, t] = np.swapaxes(c.cpu().numpy(), 0, 1)
+                    obs = th.as_tensor(buf.observations[idx, t][None], dtype=th.float32,
+                                       device=self.device)
+                    _, (h, c) = q_net(obs, (h, c))
+
+    def _gradient_step(self, batch: SegmentBatch, demo: th.Tensor | None
+                       ) -> tuple[th.Tensor, th.Tensor, dict[str, th.Tensor] | None]:
+        if demo is None:
+            loss, q_sa = self.segment_loss(batch)
+            parts = None
+        else:
+            loss, parts, q_sa = self.dqfd_loss(batch, demo)
+        self.policy.optimizer.zero_grad()
+        loss.backward()
+        th.nn.utils.clip_grad_norm_(self.policy.q_net.parameters(), self.max_grad_norm)
+        self.policy.optimizer.step()
+        self._n_updates += 1
+        self._n_grad_steps_since_target += 1
+        if self._n_grad_steps_since_target >= self.target_update_interval:
+            self.update_target()
+        return loss.detach(), q_sa.detach().mean(), parts
+
+    def pretrain(self, gradient_steps: int, batch_size: int | None = None) -> dict[str, float]:
+        """DQfD's pre-training phase (Hester et al. 2018, §3): ``gradient_steps`` updates of
+        :meth:`dqfd_loss` on segments of the demonstration replay only (every segment a
+        demonstration: TD, large margin and L2), with the usual target updates; no env step.
+
+        :param gradient_steps: updates to make (>= 1).
+        :param batch_size: segments per update (default ``batch_size``).
+        :return: the mean ``loss``, ``td``, ``margin`` and ``q_mean`` over the updates.
+        """
+        _check_int("gradient_steps", gradient_steps, 1)
+        buf = self._require_demonstrations()
+        n = batch_size or self.batch_size
+        demo = th.ones(n, dtype=th.bool, device=self.device)
+        self.policy.set_training_mode(True)
+        sums = {"loss": 0.0, "td": 0.0, "margin": 0.0, "q_mean": 0.0}
+        for _ in range(gradient_steps):
+            batch = self.batch_to_tensors(buf.sample(n, self.segment_length, self._segment_rng))
+            loss, q_mean, parts = self._gradient_step(batch, demo)
+            sums["loss"] += float(loss)
+            sums["q_mean"] += float(q_mean)
+            sums["td"] += float(parts["td"])
+            sums["margin"] += float(parts["margin"])
+        self.policy.set_training_mode(False)
+        return {k: v / gradient_steps for k, v in sums.items()}
+
+    def _n_demo_segments(self, batch_size: int) -> int:
+        if self.demo_buffer is None or self.demo_fraction == 0:
+            return 0
+        return min(batch_size, max(1, round(self.demo_fraction * batch_size)))
+
     def train(self, gradient_steps: int, batch_size: int | None = None) -> None:
-        """Run ``gradient_steps`` updates on random segments, then the target updates."""
+        """Run ``gradient_steps`` updates on random segments, then the target updates. With a
+        demonstration replay (and ``demo_fraction > 0``) each batch mixes demonstration
+        segments (TD + large margin) with self-generated ones (TD), :meth:`dqfd_loss`."""
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
-        losses, q_means = [], []
+        n = batch_size or self.batch_size
+        n_demo = self._n_demo_segments(n)
+        demo = None
+        if n_demo:
+            demo = th.zeros(n, dtype=th.bool, device=self.device)
+            demo[n - n_demo:] = True
+        losses, q_means, tds, margins = [], [], [], []
         for _ in range(gradient_steps):
-            batch = self.batch_to_tensors(self.sample_segments(batch_size))
-            loss, q_sa = self.segment_loss(batch)
-            self.policy.optimizer.zero_grad()
-            loss.backward()
-            th.nn.utils.clip_grad_norm_(self.policy.q_net.parameters(), self.max_grad_norm)
-            self.policy.optimizer.step()
-            self._n_updates += 1
-            losses.append(loss.detach())
-            q_means.append(q_sa.detach().mean())
-            self._n_grad_steps_since_target += 1
-            if self._n_grad_steps_since_target >= self.target_update_interval:
-                self.update_target()
+            if n_demo:
+                demo_part = self.demo_buffer.sample(n_demo, self.segment_length,
+                                                    self._segment_rng)
+                raw = (demo_part if n_demo == n else
+                       concat_batches(self.sample_segments(n - n_demo), demo_part))
+            else:
+                raw = self.sample_segments(n)
+            loss, q_mean, parts = self._gradient_step(self.batch_to_tensors(raw), demo)
+            losses.append(loss)
+            q_means.append(q_mean)
+            if parts is not None:
+                tds.append(parts["td"])
+                margins.append(parts["margin"])
         if losses:
             self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
             self.logger.record("train/loss", float(th.stack(losses).mean()))
             self.logger.record("train/q_mean", float(th.stack(q_means).mean()))
+        if tds:
+            self.logger.record("train/td_loss", float(th.stack(tds).mean()))
+            self.logger.record("train/margin_loss", float(th.stack(margins).mean()))
 
     def update_target(self) -> None:
         """``θ' ← τ θ + (1 - τ) θ'`` over the parameters (a hard copy when τ = 1)."""

@@ -143,11 +143,12 @@ class DualEnergyQPolicy(BasePolicy):
         self.net_arch = list(net_arch or [])
         self.activation_fn = activation_fn
         fe = dict(features_extractor_kwargs or {})
-        unknown = set(fe) - {"branch_inputs", "battery_encoding"}
+        allowed = ("branch_inputs", "battery_encoding", "last_action_channel", "battery_kj")
+        unknown = set(fe) - set(allowed)
         if unknown:
             raise ValueError(f"features_extractor_kwargs: unknown key(s) {sorted(unknown)}; "
-                             "allowed: branch_inputs, battery_encoding (the other trunk "
-                             "settings are policy arguments)")
+                             f"allowed: {', '.join(allowed)} (the other trunk settings are "
+                             "policy arguments)")
         self.features_extractor_kwargs = fe
         #: ``(L, 1, 2H)``: the state of one sample, as in sb3-contrib.
         self.lstm_hidden_state_shape = (n_lstm_layers, 1, 2 * lstm_hidden_size)
