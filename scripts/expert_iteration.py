@@ -110,7 +110,11 @@ def write_rows(path: Path, rows: list[dict]) -> None:
 
 def table(prefix: Path, runs: list[Path]) -> None:
     out_rows = []
-    for folder in runs:
+    skipped = [f for f in runs if not (f / "iterations.csv").is_file()]
+    if skipped:  # e.g. a distillation run or a log file beside the runs of a glob
+        print("expert_iteration.py --table: no iterations.csv, left out: "
+              + " ".join(map(str, skipped)), file=sys.stderr)
+    for folder in (f for f in runs if f not in skipped):
         record = yaml.safe_load((folder / "config.yml").read_text())
         with (folder / "iterations.csv").open() as f:
             rows = list(csv.DictReader(f))
@@ -174,14 +178,18 @@ def plot(path: Path, rows: list[dict]) -> None:
     import matplotlib.pyplot as plt
 
     names = list(dict.fromkeys(r["run"] for r in rows))
-    fig, axes = plt.subplots(1, len(names), figsize=(5 * len(names), 3.6), squeeze=False)
-    for ax, name in zip(axes[0], names):
+    ncols = min(3, len(names))
+    nrows = -(-len(names) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(5 * ncols, 3.6 * nrows), squeeze=False)
+    for ax in axes.flat[len(names):]:
+        ax.set_visible(False)
+    for ax, name in zip(axes.flat, names):
         mine = [r for r in rows if r["run"] == name]
         it = [r["iteration"] for r in mine]
         ax.plot(it, [r["student_coverage"] for r in mine], "o-", label="student (decentralised)")
         ax.plot(it, [r["expert_coverage"] for r in mine], "s--", label="its rollout expert")
         ax.axhline(mine[0]["epg_coverage"], color="k", lw=1, label="EPG")
-        ax.set_title(name, fontsize=9)
+        ax.set_title(f"{name} ({mine[0]['update']})", fontsize=9)
         ax.set_xlabel("iteration")
         ax.set_ylabel("coverage ratio (seeds 500-507)")
         ax.set_xticks(it)

@@ -90,7 +90,7 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch):
     assert script.main(["--table", str(tmp_path / "table"), str(out)]) == 0
     rows = list(csv.DictReader((tmp_path / "table.csv").open()))
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
-    assert (tmp_path / "table.md").read_text().count("| run | iteration |") == 1
+    assert (tmp_path / "table.md").read_text().count("| run | update | iteration |") == 1
     assert (tmp_path / "table.png").stat().st_size > 0
 
 
