@@ -8,7 +8,14 @@ from scipy import stats
 
 from uavsb3 import ScenarioConfig
 from uavsb3.core.sim import SERVE, UAVSim
-from uavsb3.evaluation import METRICS, EvaluationResult, evaluate, mean_ci, parse_seeds
+from uavsb3.evaluation import (
+    METRICS,
+    EvaluationResult,
+    evaluate,
+    mean_ci,
+    paired_difference,
+    parse_seeds,
+)
 from uavsb3.schedulers import (
     AlwaysServeScheduler,
     EPGScheduler,
@@ -241,3 +248,17 @@ def test_baseline_table_script(tmp_path):
     assert "python scripts/baseline_table.py" in md and "| paper-clustered | 3 |" in md
     rows = (tmp_path / "baselines.csv").read_text().splitlines()
     assert len(rows) == 1 + 2 * 4  # header + 2 presets x 4 schedulers
+
+
+def test_paired_difference_by_hand():
+    # Differences 0.1, 0.2, 0.3, 0.4 (a above b on all 4): mean 0.25 with mean_ci's interval;
+    # Wilcoxon exact p for 4 positive ranks is 2 / 2**4 = 0.125.
+    a, b = [0.5, 0.7, 0.9, 1.1], [0.4, 0.5, 0.6, 0.7]
+    got = paired_difference(a, b)
+    mean, lo, hi = mean_ci([0.1, 0.2, 0.3, 0.4])
+    assert got["mean"] == pytest.approx(mean) and got["ci_lo"] == pytest.approx(lo)
+    assert got["ci_hi"] == pytest.approx(hi)
+    assert got["wilcoxon_p"] == pytest.approx(0.125) and (got["above"], got["n"]) == (4, 4)
+    assert paired_difference([1.0, 2.0], [1.0, 2.0])["wilcoxon_p"] == 1.0
+    with pytest.raises(ValueError, match="equally long"):
+        paired_difference([1.0, 2.0], [1.0])

@@ -8,8 +8,9 @@ from uavsb3.evaluation.runner import (
     EvaluationResult,
     evaluate,
     mean_ci,
+    paired_difference,
     parse_seeds,
 )
 
-__all__ = ["evaluate", "EvaluationResult", "EpisodeRecord", "mean_ci", "METRICS",
-           "parse_seeds", "Bound", "coverage_upper_bound", "max_satisfied_demand"]
+__all__ = ["evaluate", "EvaluationResult", "EpisodeRecord", "mean_ci", "paired_difference",
+           "METRICS", "parse_seeds", "Bound", "coverage_upper_bound", "max_satisfied_demand"]

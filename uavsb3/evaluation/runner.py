@@ -52,6 +52,23 @@ def mean_ci(values: Iterable[float], confidence: float = 0.95) -> tuple[float, f
     return mean, mean - half, mean + half
 
 
+def paired_difference(a: Iterable[float], b: Iterable[float]) -> dict[str, float | int]:
+    """``a − b`` on the same fields: mean with its 95 % t-interval, the Wilcoxon signed-rank
+    p-value (1.0 when every difference is 0) and on how many fields ``a`` is above ``b``.
+
+    :param a, b: per-field values of two methods, field ``i`` the same for both.
+    """
+    x, y = np.asarray(list(a), dtype=np.float64), np.asarray(list(b), dtype=np.float64)
+    if x.shape != y.shape or x.ndim != 1 or x.size < 2:
+        raise ValueError(f"a, b: expected two equally long sequences of at least 2 values, "
+                         f"got shapes {x.shape} and {y.shape}")
+    diff = x - y
+    mean, lo, hi = mean_ci(diff)
+    p = float(stats.wilcoxon(diff).pvalue) if np.any(diff) else 1.0
+    return {"mean": mean, "ci_lo": lo, "ci_hi": hi, "wilcoxon_p": p,
+            "above": int((diff > 0).sum()), "n": int(diff.size)}
+
+
 @dataclass
 class EpisodeRecord:
     """One evaluated episode.
