@@ -75,6 +75,8 @@ def main(argv: list[str] | None = None) -> int:
         for (name, style) in (("serve", ":"), ("epg", "--"), ("greedy", "-.")):
             ax.axhline(base[name]["coverage_ratio"], linestyle=style, color=line.get_color(),
                        alpha=0.5, linewidth=0.8)
+        ax.axhline(1.25 * base["serve"]["coverage_ratio"], color="red", alpha=0.4,
+                   linewidth=0.8, linestyle=":")
         for pt in curve:
             rows.append({"run": label, "phase": pt.get("phase", "pretrain"),
                          "gradient_steps": pt["gradient_steps"], "uav_steps": pt["uav_steps"],
@@ -103,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
         lines.append("")
     ax.set_xlabel("gradient steps (pre-training, then RL)")
     ax.set_ylabel("coverage ratio (monitor seeds)")
-    ax.set_title("greedy Q policy; dotted: always-SERVE, dashed: EPG, dash-dot: greedy",
+    ax.set_title("greedy Q policy; dotted: always-SERVE (red: 1.25 x, the bar), dashed: EPG, "
+                 "dash-dot: greedy",
                  fontsize=8)
     ax_e.set_xlabel("gradient steps")
     ax_e.set_ylabel("residual energy ratio")

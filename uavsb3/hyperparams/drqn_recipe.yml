@@ -53,8 +53,11 @@ paper-clustered:
 # EPG plays 16 training fields (seeds 100000-100015); DRQN pre-trains on them alone with the
 # n-step TD loss plus the large-margin loss (margin 0.8 over the valid actions, each sample
 # weighted by freq(a_E)^-0.5: EPG's flights to a station are 1.4 % of its slots) plus L2 1e-5,
-# the greedy policy measured on monitor seeds 500-507 every 250 gradient steps, the best
-# measurement's weights kept. The network also reads its last action and the log-scaled
+# the greedy policy measured on monitor seeds 500-507 every 500 gradient steps, the best
+# measurement's weights kept. Rewards x 0.1 (reward_scale): at the env's scale Q grew from 2
+# to 18 in 3000 steps of TD on the demonstrations alone and the greedy policy collapsed
+# (coverage < 0.04) at 6 of 12 measurements; at 0.1 Q stays near 1.4 and none of 4 did
+# (docs/drqn.md). The network also reads its last action and the log-scaled
 # battery (the dual students' self features): EPG leaves for a station at 10 kJ, inside one
 # thermometer bin. Shorter, fewer segments than the RL recipe: 0.06 s a gradient step on one
 # core instead of 0.25. The RL phase after it (a quarter of each batch from the
@@ -65,6 +68,7 @@ dqfd:
   <<: *drqn_recipe
   n_timesteps: 192
   learning_rate: 1.0e-3
+  reward_scale: 0.1           # Q in tenths: the margin 0.8 stays large beside Q (see above)
   batch_size: 32
   segment_length: 20
   burn_in: 5
@@ -101,7 +105,7 @@ dqfd:
     n_envs: 16
     seed: 1
     pretrain_steps: 3000
-    eval_every: 250
+    eval_every: 500
     eval_seeds: "500-507"
     keep_best: true
     finetune_eval_freq: 0
