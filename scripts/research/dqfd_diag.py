@@ -53,6 +53,7 @@ def main() -> None:
     th.set_num_threads(1)
     hp = load_hyperparams("drqn", "dqfd", "uavsb3/hyperparams/drqn_recipe.yml", fallback=False)
     hp.pop("warm_start")
+    hp["n_timesteps"] = 1
     config = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)
     sc = config.to_dict()
     apply_sets(hp, sc, {f"scenario.{k}": v for k, v in _flatten(hp.pop("scenario"))})
