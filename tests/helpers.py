@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 
 from uavsb3 import RewardConfig, ScenarioConfig
@@ -42,3 +45,12 @@ def assert_same_rollout(model, loaded, venv, steps: int = 5):
         obs, _, start, _ = venv.step(a1)
         state = s1
     return state
+
+
+def load_script(name: str):
+    """``scripts/<name>.py`` imported as a module (the scripts are not a package)."""
+    path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"{name}_script", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

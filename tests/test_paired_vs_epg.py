@@ -3,21 +3,17 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
 from pathlib import Path
 
 import pytest
+from helpers import load_script
 
 ROOT = Path(__file__).resolve().parents[1]
 CARD = ROOT / "policies" / "mlp_exit-paper-uniform-U12-k1.zip"
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("paired_vs_epg",
-                                                  ROOT / "scripts" / "paired_vs_epg.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("paired_vs_epg")
 
 
 def test_the_table_pairs_the_policy_with_epg_on_the_same_seeds(tmp_path):

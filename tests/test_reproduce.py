@@ -5,12 +5,12 @@ backend, and the simultaneous EPG variant."""
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import load_script
 
 from uavsb3 import A2CLSTM, ScenarioConfig, evaluate, make_vec_env
 from uavsb3.core.io import atomic_save_model
@@ -25,11 +25,7 @@ SMALL = dict(lstm_hidden_size=8, branch_features_dim=8, conv_channels=(4, 4))
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("reproduce_cli",
-                                                  ROOT / "scripts" / "reproduce.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("reproduce")
 
 
 def ship_a2c(folder: Path, preset: str = "paper-uniform", charge_kj: float = 1.0,
