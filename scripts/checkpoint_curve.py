@@ -2,11 +2,12 @@
 """A run's learning curve from its kept checkpoints, evaluated after the fact.
 
 ``scripts/train.py`` keeps ``checkpoints/model_<n>_steps.zip`` at every checkpoint; a run
-resumed with ``--resume`` logs no ``eval/*`` (the evaluation callback is not re-created), so
-this script measures each kept model on fixed seeds through ``uavsb3.evaluate`` (greedy
-actions, the run's own scenario from ``config.yml``) beside EPG, greedy and always-SERVE on
-the same seeds, and writes ``<out>.csv``, ``<out>.png`` and ``<out>.md``. The checkpoints are
-the run's own files: they are loaded the SB3 way (trusted pickles of this machine's run).
+whose ``eval/*`` are missing (resumed before ``--resume`` re-created the evaluation callback)
+or too sparse gets its curve here: this script measures each kept model on fixed seeds
+through ``uavsb3.evaluate`` (greedy actions, the run's own scenario from ``config.yml``)
+beside EPG, greedy and always-SERVE on the same seeds, and writes ``<out>.csv``,
+``<out>.png`` and ``<out>.md``. The checkpoints are the run's own files: they are loaded the
+SB3 way (trusted pickles of this machine's run).
 
     python scripts/checkpoint_curve.py --run runs/a2c_long-uniform \\
         --label "A2C-LSTM from reward" --seeds 10000-10007 --out results/a2c_long_curve

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import torch as th
+import yaml
 
 from uavsb3 import ScenarioConfig
 from uavsb3.algorithms.registry import algo_class
@@ -220,3 +221,43 @@ def test_warm_started_run_resumes_after_its_critic_warmup(tmp_path, monkeypatch)
     a, b = (algo_class("a2c_lstm").load(r / "model.zip") for r in (whole, tmp_path / "killed"))
     assert a.num_timesteps == b.num_timesteps == 180
     assert_same(a.policy.state_dict(), b.policy.state_dict())
+
+
+def test_resumed_run_evaluates_again_and_keeps_its_best(tmp_path, monkeypatch, a2c_whole):
+    """A run trained with ``eval_freq`` records it in config.yml; resumed, it evaluates on
+    (every FREQ from the checkpoint, and at the end), ``best_model.zip`` is replaced only by
+    a better model, and the evaluations leave the parameters those of an unbroken run."""
+    from uavsb3.training.callbacks import BaselineEvalCallback
+
+    seen: list[tuple[int, float]] = []
+    original = BaselineEvalCallback._evaluate
+
+    def recording(self):
+        original(self)
+        seen.append((self.evaluations[-1]["timestep"], self.evaluations[-1]["coverage_ratio"]))
+
+    monkeypatch.setattr(BaselineEvalCallback, "_evaluate", recording)
+    dying_from = ResumableCheckpointCallback._on_step
+
+    def dying(self):
+        if self.model.num_timesteps >= 150:
+            raise Killed
+        return dying_from(self)
+
+    monkeypatch.setattr(ResumableCheckpointCallback, "_on_step", dying)
+    killed = tmp_path / "killed"
+    with pytest.raises(Killed):
+        train("a2c_lstm", CONFIG, STEPS, seed=3, n_envs=1, run_dir=killed, checkpoint_freq=FREQ,
+              sets=dict(SETS["a2c_lstm"]), eval_freq=FREQ, eval_seeds=[11])
+    monkeypatch.setattr(ResumableCheckpointCallback, "_on_step", dying_from)
+    record = yaml.safe_load((killed / "config.yml").read_text())
+    assert record["eval"] == {"eval_freq": FREQ, "seeds": [11], "policies_dir": "policies"}
+    before = list(seen)
+    assert [t for t, _ in before] == [60, 120]
+    resume_run(killed)
+    after = [t for t, _ in seen[len(before):]]
+    assert after == [180, 240]  # from the checkpoint at 120: every FREQ, then the end
+    best = json.loads((killed / "best_model_eval.json").read_text())
+    assert best["coverage_ratio"] == max(c for _, c in seen)
+    assert_same(params("a2c_lstm", a2c_whole / "model.zip"),
+                params("a2c_lstm", killed / "model.zip"))

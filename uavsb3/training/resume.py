@@ -28,6 +28,11 @@ parameters as an uninterrupted run with the same seed (tested for A2CLSTM, DRQN 
 RecurrentPPO). It does not hold for: wall-clock fields (``summary.yml``'s ``wall_s``, fps
 logs), TensorBoard event files (a resumed run starts a new one), multi-threaded or GPU torch
 kernels that are themselves nondeterministic, and a different torch/numpy build.
+
+Evaluation: a run trained with ``eval_freq`` records it in ``config.yml`` (``eval``), and
+:func:`resume_run` re-creates its :class:`~uavsb3.training.callbacks.BaselineEvalCallback`:
+the next evaluation ``eval_freq`` after the checkpoint, ``best_model.zip`` replaced only by a
+model better than ``best_model_eval.json``'s.
 """
 
 from __future__ import annotations
@@ -43,6 +48,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from uavsb3.algorithms.registry import algo_class
+from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import (
     atomic_path,
     atomic_save_model,
@@ -52,7 +58,7 @@ from uavsb3.core.io import (
     file_sha256,
 )
 from uavsb3.core.io import atomic_save_model as atomic_save
-from uavsb3.training.callbacks import CoverageCallback
+from uavsb3.training.callbacks import BaselineEvalCallback, CoverageCallback
 
 __all__ = ["ResumableCheckpointCallback", "latest_checkpoint", "checkpoint_files",
            "save_checkpoint", "restore_checkpoint", "resume_run", "RESUME_VERSION"]
@@ -303,10 +309,13 @@ def resume_run(run_dir: str | Path, progress_bar: bool = False, torch_threads: i
     done = int(model.num_timesteps)
     freq = int(record.get("checkpoint_freq") or max(target // 10, model.n_envs))
 
-    # The run's logging callback again; the evaluation callback (best_model.zip) is not
-    # re-created (it reads nothing the learner's state depends on).
+    # The run's logging and evaluation callbacks again (the evaluation reads nothing the
+    # learner's state depends on, so the resumed parameters stay those of an unbroken run).
     callback = [ResumableCheckpointCallback(freq, run / "checkpoints"),
                 CoverageCallback(n_uavs=int(record["scenario"]["n_uavs"]))]
+    evaluation = _evaluation_callback(run, record, verbose)
+    if evaluation is not None:
+        callback.append(evaluation)
     t0 = time.perf_counter()
     if done < target:
         learn_kwargs = {}
@@ -323,3 +332,26 @@ def resume_run(run_dir: str | Path, progress_bar: bool = False, torch_threads: i
                "finished": _dt.datetime.now().isoformat(timespec="seconds")}
     atomic_write_yaml(run / "summary.yml", summary)
     return run
+
+
+def _evaluation_callback(run: Path, record: dict, verbose: int) -> BaseCallback | None:
+    """The run's :class:`BaselineEvalCallback` from ``config.yml``'s ``eval`` (None: off, or
+    a record from before uavsb3 wrote it), its best coverage read back from
+    ``best_model_eval.json`` so that a resumed stretch replaces ``best_model.zip`` only
+    with a better model."""
+    spec = record.get("eval")
+    if not spec:
+        return None
+    try:
+        config = ScenarioConfig.from_dict(record["scenario"])
+        callback = BaselineEvalCallback(
+            config, seeds=[int(s) for s in spec["seeds"]], eval_freq=int(spec["eval_freq"]),
+            best_model_dir=run, policies_dir=spec.get("policies_dir", "policies"),
+            verbose=verbose)
+    except (KeyError, TypeError, ValueError) as err:
+        raise ValueError(f"--resume: {run / 'config.yml'}: eval is not an evaluation record "
+                         f"({err})") from None
+    best = run / "best_model_eval.json"
+    if best.is_file():
+        callback.best_coverage = float(json.loads(best.read_text())["coverage_ratio"])
+    return callback

@@ -350,6 +350,16 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     if checkpoint_freq < 1:
         raise ValueError(f"checkpoint_freq: expected an integer >= 1, got {checkpoint_freq}")
     record["checkpoint_freq"] = checkpoint_freq
+    if eval_freq == "auto":
+        eval_freq = max(timesteps // 10, config.horizon * venv.num_envs)
+    if eval_freq:
+        eval_freq = _to_int("eval_freq", eval_freq)
+        if eval_freq < 1:
+            raise ValueError(f"eval_freq: expected an integer >= 0, got {eval_freq}")
+    eval_on = list(eval_seeds) or list(range(10_000, 10_005))
+    # What --resume needs to re-create the evaluation callback.
+    record["eval"] = ({"eval_freq": int(eval_freq), "seeds": eval_on,
+                       "policies_dir": str(policies_dir)} if eval_freq else None)
     # Resumable checkpoints (model, replay, RNG and env state) at round boundaries:
     # scripts/train.py --resume RUN_DIR continues from the newest complete one.
     checkpoints = ResumableCheckpointCallback(checkpoint_freq, run / "checkpoints",
@@ -364,16 +374,10 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     atomic_write_yaml(run / "config.yml", record)
 
     callbacks: list[Any] = [checkpoints, CoverageCallback(n_uavs=config.n_uavs)]
-    if eval_freq == "auto":
-        eval_freq = max(timesteps // 10, config.horizon * venv.num_envs)
     if eval_freq:
-        eval_freq = _to_int("eval_freq", eval_freq)
-        if eval_freq < 1:
-            raise ValueError(f"eval_freq: expected an integer >= 0, got {eval_freq}")
         callbacks.append(BaselineEvalCallback(
-            config, seeds=list(eval_seeds) or list(range(10_000, 10_005)),
-            eval_freq=eval_freq, best_model_dir=run, policies_dir=policies_dir,
-            verbose=verbose))
+            config, seeds=eval_on, eval_freq=eval_freq, best_model_dir=run,
+            policies_dir=policies_dir, verbose=verbose))
     t0 = time.perf_counter()
     reset = True
     dqfd_record = None
@@ -382,7 +386,7 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
                                        critic_warmup, callbacks)
     elif warm_start is not None:
         _warm_start(model, config, warm_start, ws_settings, run, critic_warmup, learn_kwargs,
-                    eval_seeds=list(eval_seeds) or list(range(10_000, 10_005)))
+                    eval_seeds=eval_on)
         reset = False
     model.learn(timesteps, callback=callbacks, progress_bar=progress_bar,
                 tb_log_name=algo, reset_num_timesteps=reset, **learn_kwargs)
