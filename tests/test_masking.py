@@ -195,3 +195,31 @@ def test_cnn_variant_masks():
     for _ in range(10):
         actions, _ = policy.predict(obs, action_masks=masks)
         assert masks[np.arange(6), actions].all()
+
+
+@pytest.mark.parametrize("name", sorted(POLICIES))
+def test_copy_policy_after_a_forward_with_gradients(name):
+    """A forward pass with gradients on leaves autograd history in ``action_dist``, which
+    ``copy.deepcopy`` refuses; ``copy_policy`` copies the weights and leaves the cache."""
+    import copy
+
+    from uavsb3.schedulers.policy import copy_policy
+
+    policy = POLICIES[name]()
+    n = 4
+    obs, masks = random_obs(n), random_masks(n)
+    policy.evaluate_actions(obs, th.zeros(n, dtype=th.long), zero_states(policy, n),
+                            th.zeros(n), action_masks=th.as_tensor(masks))
+    with pytest.raises(RuntimeError, match="graph leaves"):
+        copy.deepcopy(policy)
+    clone = copy_policy(policy)
+    assert policy.action_dist.distribution is not None  # the original keeps its cache
+    for (k, a), b in zip(policy.state_dict().items(), clone.state_dict().values(), strict=True):
+        assert th.equal(a, b) and a.data_ptr() != b.data_ptr(), k
+    states = zero_states(clone, n)
+    with th.no_grad():
+        a_out = policy.evaluate_actions(obs, th.zeros(n, dtype=th.long), states, th.zeros(n),
+                                        action_masks=th.as_tensor(masks))
+        b_out = clone.evaluate_actions(obs, th.zeros(n, dtype=th.long), states, th.zeros(n),
+                                       action_masks=th.as_tensor(masks))
+    assert all(th.equal(x, y) for x, y in zip(a_out, b_out, strict=True))

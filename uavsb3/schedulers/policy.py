@@ -8,6 +8,7 @@ SB3 models.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from typing import Any
 
@@ -20,7 +21,26 @@ from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers.base import check_obs
 
-__all__ = ["PolicyScheduler", "is_q_policy", "is_recurrent", "sample_actions"]
+__all__ = ["PolicyScheduler", "copy_policy", "is_q_policy", "is_recurrent", "sample_actions"]
+
+
+def copy_policy(policy: Any) -> Any:
+    """A deep copy of ``policy`` without its distribution cache.
+
+    SB3's ``action_dist`` keeps the torch distribution of the last forward pass; after a
+    forward with gradients on, its logits carry autograd history, which ``copy.deepcopy``
+    refuses ("Only Tensors created explicitly by the user ..."). The cache is rebuilt by the
+    next forward pass, so the copy leaves it out (and the original keeps it).
+    """
+    dist = getattr(policy, "action_dist", None)
+    cached = getattr(dist, "distribution", None)
+    if cached is None:
+        return copy.deepcopy(policy)
+    dist.distribution = None
+    try:
+        return copy.deepcopy(policy)
+    finally:
+        dist.distribution = cached
 
 
 def is_q_policy(policy: object) -> bool:

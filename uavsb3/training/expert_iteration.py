@@ -37,7 +37,7 @@ import torch as th
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.evaluation import evaluate
 from uavsb3.schedulers.epg import EPGScheduler
-from uavsb3.schedulers.policy import PolicyScheduler
+from uavsb3.schedulers.policy import PolicyScheduler, copy_policy
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
 from uavsb3.training.imitation import clone_coverage
 from uavsb3.training.rollout_advantage import train_advantage
@@ -127,7 +127,7 @@ class ExpertIterationSettings:
 def make_expert(policy: Any, config: ScenarioConfig, settings: ExpertIterationSettings,
                 ) -> RolloutScheduler:
     """The rollout expert over a frozen copy of ``policy`` (sampled base)."""
-    base = PolicyScheduler(copy.deepcopy(policy), deterministic=False)
+    base = PolicyScheduler(copy_policy(policy), deterministic=False)
     c = (settings.battery_value if settings.battery_value is not None
          else battery_value_of(base, config, settings.calib_seeds))
     return RolloutScheduler(base, horizon=settings.horizon, top_k=settings.top_k,

@@ -29,7 +29,6 @@ found it.
 
 from __future__ import annotations
 
-import copy
 import math
 import time
 from collections.abc import Callable
@@ -40,6 +39,7 @@ import torch as th
 
 from uavsb3.core.sim import N_ACTIONS
 from uavsb3.policies.masking import mask_logits
+from uavsb3.schedulers.policy import copy_policy
 from uavsb3.training.warm_start import DaggerSettings, TeacherData, _optimizer, _sample_logits
 
 __all__ = ["advantage_loss", "train_advantage"]
@@ -100,7 +100,7 @@ def train_advantage(policy: Any, data: TeacherData, epochs: int, settings: Dagge
     masks = data.masks.reshape(-1, N_ACTIONS)
     B = settings.batch_samples
     n_batches = max(1, math.ceil(min(rows.size, settings.epoch_samples or rows.size) / B))
-    start = copy.deepcopy(policy).requires_grad_(False) if kl_coef else None
+    start = copy_policy(policy).requires_grad_(False) if kl_coef else None
     opt, sched = _optimizer(policy, settings, epochs * n_batches)
     stats: dict[str, float] = {}
     for epoch in range(epochs):
