@@ -1,6 +1,8 @@
 """DRQN from demonstrations (DQfD, Hester et al. 2018): the large-margin loss by hand, the
 combined loss, pre-training on a trivial demonstrator, the mixed batches of ``learn`` and the
-demonstration collection of :mod:`uavsb3.training.dqfd`."""
+demonstration collection of :mod:`uavsb3.training.dqfd`; the DAgger-style demonstrations
+(executed by the DRQN, labelled by EPG), the margin loss on their labels, the buffer merge and
+the DAgger rounds of the pre-training."""
 
 from __future__ import annotations
 
@@ -15,9 +17,18 @@ from uavsb3 import DRQN
 from uavsb3.algorithms.drqn.drqn import concat_batches, large_margin_loss
 from uavsb3.algorithms.recurrent.buffers import TrajectoryReplayBuffer
 from uavsb3.core.config import ScenarioConfig
-from uavsb3.core.sim import N_ACTIONS, REST, SERVE
+from uavsb3.core.sim import CHARGE, N_ACTIONS, REST, SERVE, UAVSim
 from uavsb3.envs.vec_env import make_vec_env
-from uavsb3.training.dqfd import DemoSettings, collect_demonstrations, demo_field_seeds
+from uavsb3.schedulers import make_scheduler
+from uavsb3.training.dqfd import (
+    DemoSettings,
+    collect_demonstrations,
+    dagger_field_seeds,
+    demo_field_seeds,
+    greedy_scores,
+    label_agreement,
+    pretrain_from_demonstrations,
+)
 
 SMALL = {"lstm_hidden_size": 16, "branch_features_dim": 16, "conv_channels": (4, 8)}
 
@@ -205,3 +216,288 @@ def test_bad_demonstration_inputs():
         DemoSettings(eval_seeds=())
     assert demo_field_seeds(2, 3) == [200000, 200001, 200002]
     assert DemoSettings(eval_seeds="500-507").eval_seeds == tuple(range(500, 508))
+
+
+# ---------------------------------------------------------------- DAgger-style demonstrations
+def greedy_along(model: DRQN, buf: TrajectoryReplayBuffer, slots: np.ndarray, T: int
+                 ) -> np.ndarray:
+    """The model's greedy masked actions ``(len(slots), T)`` along stored trajectories, its
+    LSTM unrolled from zero (what it executes when deployed)."""
+    obs = th.as_tensor(buf.observations[slots, :T]).swapaxes(0, 1)
+    with th.no_grad():
+        q = model.policy.q_net(obs, model.policy.initial_state(len(slots)))[0].numpy()
+    valid = np.swapaxes(buf.action_masks[slots, :T], 0, 1)
+    return np.where(valid, q, -np.inf).argmax(axis=2).T
+
+
+def test_dagger_demonstrations_execute_the_drqn_and_store_epgs_labels():
+    model = make_model(reward_scale=2.0)
+    config = small_config()
+    seeds = [7, 8]
+    stats = {}
+    buf, score = collect_demonstrations(model, config, seeds, teacher="epg", beta=0.0,
+                                        stats=stats)
+    U, T = config.n_uavs, config.horizon
+    slots = np.arange(len(seeds) * U)  # field e's UAV u: slot e * U + u
+    assert buf.labels is not None and buf.n_transitions == len(slots) * T
+    assert stats["learner_fields"] == seeds and stats["teacher_fields"] == []
+    # Executed: the DRQN's own greedy masked action on its own observation.
+    assert np.array_equal(buf.actions[slots, :T], greedy_along(model, buf, slots, T))
+    # Labels: EPG's action at each of those states, EPG told what was executed each slot.
+    sim = UAVSim(config, n_envs=len(seeds))
+    sim.reset(seeds=seeds)
+    rule = make_scheduler("epg")
+    rule.reset(len(seeds), seeds=seeds, config=config)
+    executed = buf.actions[slots, :T].reshape(len(seeds), U, T)
+    labels = buf.labels[slots, :T].reshape(len(seeds), U, T)
+    rewards = []
+    for t in range(T):
+        assert np.allclose(sim.observe().reshape(len(slots), -1),
+                           buf.observations[slots, t].reshape(len(slots), -1))
+        assert np.array_equal(rule.act(None, sim), labels[:, :, t]), t
+        rule._standing = executed[:, :, t].copy()
+        rewards.append(sim.step(executed[:, :, t]).rewards.reshape(-1))
+    # TD's data: the executed actions' rewards (times reward_scale).
+    assert np.allclose(np.stack(rewards, 1), buf.rewards[slots, :T] / 2.0, atol=1e-6)
+    # An untrained DRQN and EPG disagree, and the stored labels say where.
+    differ = labels != executed
+    assert differ.any() and not differ.all()
+    agree = stats["agreement"]["learner_executed"]
+    assert agree["all"]["labels"] == differ.size
+    assert agree["all"]["agree"] == pytest.approx(1 - differ.mean(), abs=1e-4)
+    assert 0 <= score["coverage_ratio"] <= 1
+
+
+def test_beta_one_reproduces_the_teachers_own_demonstrations():
+    model = make_model()
+    config = small_config()
+    seeds = [7, 8]
+    buf, score = collect_demonstrations(model, config, seeds, teacher="epg", beta=1.0)
+    assert buf.labels is None  # the executed actions are the labels
+    # EPG playing the fields itself, step by step.
+    sim = UAVSim(config, n_envs=2)
+    sim.reset(seeds=seeds)
+    rule = make_scheduler("epg")
+    rule.reset(2, seeds=seeds, config=config)
+    slots = np.arange(2 * config.n_uavs)
+    for t in range(config.horizon):
+        assert np.array_equal(sim.observe().reshape(len(slots), -1),
+                              buf.observations[slots, t].reshape(len(slots), -1))
+        actions = rule.act(None, sim)
+        assert np.array_equal(actions.reshape(-1), buf.actions[slots, t]), t
+        assert np.allclose(sim.step(actions).rewards.reshape(-1), buf.rewards[slots, t],
+                           atol=1e-6)
+    assert score["coverage_ratio"] == pytest.approx(
+        np.mean([sim.episode_metrics(e)["coverage_ratio"] for e in range(2)]))
+    # The default is beta = 1: the demonstrations of the dqfd recipe.
+    again, _ = collect_demonstrations(model, config, seeds, teacher="epg")
+    assert np.array_equal(again.actions, buf.actions)
+    assert np.array_equal(again.observations, buf.observations)
+    assert np.array_equal(again.states[0], buf.states[0])
+    # A beta-mix: the fields EPG executes carry labels equal to the executed actions, the
+    # others the DRQN's greedy actions.
+    stats = {}
+    mixed, _ = collect_demonstrations(model, config, [7, 8, 9, 10], teacher="epg", beta=0.5,
+                                      rng=np.random.default_rng(3), stats=stats)
+    assert stats["teacher_fields"] and stats["learner_fields"]
+    U, T = config.n_uavs, config.horizon
+    for e, seed in enumerate([7, 8, 9, 10]):
+        sl = np.arange(e * U, (e + 1) * U)
+        same = np.array_equal(mixed.labels[sl, :T], mixed.actions[sl, :T])
+        if seed in stats["teacher_fields"]:
+            assert same, seed
+        else:
+            assert np.array_equal(mixed.actions[sl, :T], greedy_along(model, mixed, sl, T))
+
+
+def labelled_buffer(model: DRQN, n_steps: int, action: int, label: int
+                    ) -> TrajectoryReplayBuffer:
+    """Every UAV executes ``action`` every slot; the stored label is ``label``."""
+    venv = make_vec_env(small_config(), n_envs=1, seed=123)
+    n = venv.num_envs
+    buf = TrajectoryReplayBuffer(2 * n, n_steps, model.observation_space, model.action_space,
+                                 model._state_shapes(), n, n_action_masks=N_ACTIONS,
+                                 store_labels=True)
+    obs = venv.reset()
+    masks = venv.action_masks().copy()
+    zeros = [np.zeros((1, n, 32), dtype=np.float32)] * 2
+    for _ in range(n_steps):
+        actions = np.full(n, action)
+        new_obs, rewards, dones, _ = venv.step(actions)
+        new_masks = venv.action_masks().copy()
+        buf.add(obs, new_obs, actions, rewards, np.zeros(n, bool), dones, zeros, masks,
+                new_masks, labels=np.full(n, label))
+        obs, masks = new_obs, new_masks
+    return buf
+
+
+def test_the_margin_loss_uses_the_label_and_td_the_executed_action():
+    model = make_model(demo_margin=0.8, demo_weight=1.0)
+    buf = labelled_buffer(model, 30, action=REST, label=SERVE)
+    model.set_demonstrations(buf)
+    raw = buf.sample(4, model.segment_length, np.random.default_rng(0))
+    assert (raw.actions == REST).all() and (raw.labels == SERVE).all()
+    batch = model.batch_to_tensors(raw)
+    demo = th.ones(4, dtype=th.bool)
+    _, parts, q_sa = model.dqfd_loss(batch, demo)
+    q, target = model.segment_q(batch)
+    pb = model.burn_in
+    valid = batch.action_masks[pb:model.segment_length]
+    # By hand: J_E = max_{a valid or a = SERVE} [Q(o, a) + 0.8 (a != SERVE)] - Q(o, SERVE).
+    bonus = th.full((N_ACTIONS,), 0.8)
+    bonus[SERVE] = 0.0
+    scores = th.where(valid | (th.arange(N_ACTIONS) == SERVE), q + bonus, -th.inf)
+    by_hand = (scores.max(dim=-1).values - q[..., SERVE]).mean()
+    assert th.allclose(parts["margin"], by_hand)
+    # Not the margin of the executed action REST.
+    scores_rest = th.where(valid | (th.arange(N_ACTIONS) == REST),
+                           q + 0.8 * (th.arange(N_ACTIONS) != REST), -th.inf)
+    on_rest = (scores_rest.max(dim=-1).values - q[..., REST]).mean()
+    assert not th.allclose(parts["margin"], on_rest)
+    # TD: the executed action REST.
+    assert th.allclose(q_sa, q[..., REST])
+    assert th.allclose(parts["td"], th.nn.functional.smooth_l1_loss(q[..., REST], target))
+    # The class weights count the labels (all SERVE), not the executed actions.
+    weighted = make_model(demo_class_power=0.5)
+    weighted.set_demonstrations(buf)
+    w = weighted._demo_action_weights
+    assert float(w[SERVE]) == pytest.approx(1.0) and float(w[REST]) == 0.0
+    # A mixed batch: self-generated segments (no labels) keep their actions as labels.
+    both = concat_batches(buf.sample(2, 10, np.random.default_rng(1))._replace(labels=None),
+                          raw)
+    assert (both.labels[:2] == REST).all() and (both.labels[2:] == SERVE).all()
+
+
+def test_concatenated_buffers_hold_every_trajectory_and_labels():
+    model = make_model()
+    plain = demo_buffer(model, 30, action=REST)
+    labelled = labelled_buffer(model, 30, action=REST, label=CHARGE)
+    merged = TrajectoryReplayBuffer.concatenate([plain, labelled])
+    n_plain, n_lab = int((plain.lengths > 0).sum()), int((labelled.lengths > 0).sum())
+    assert merged.n_transitions == plain.n_transitions + labelled.n_transitions
+    assert merged.n_trajectories == n_plain + n_lab + 1 and merged.lengths[-1] == 0
+    kept = np.flatnonzero(plain.lengths > 0)
+    assert np.array_equal(merged.observations[:n_plain], plain.observations[kept])
+    assert np.array_equal(merged.action_masks[:n_plain], plain.action_masks[kept])
+    assert np.array_equal(merged.states[1][:n_plain], plain.states[1][kept])
+    # The plain buffer's labels are its actions; the labelled one's its labels.
+    assert (merged.labels[:n_plain, :30] == REST).all()
+    assert (merged.labels[n_plain:n_plain + n_lab, :30] == CHARGE).all()
+    assert (merged.actions[n_plain:n_plain + n_lab, :30] == REST).all()
+    seg = merged.sample(16, 10, np.random.default_rng(0))
+    assert seg.labels.shape == seg.actions.shape and (seg.slots < n_plain + n_lab).all()
+    model.set_demonstrations(merged)  # fits the model
+    model.pretrain(2)
+    other = TrajectoryReplayBuffer(2, 20, model.observation_space, model.action_space,
+                                   model._state_shapes(), 1)
+    with pytest.raises(ValueError, match="max_length"):
+        TrajectoryReplayBuffer.concatenate([plain, other])
+    with pytest.raises(ValueError, match="buffers"):
+        TrajectoryReplayBuffer.concatenate([])
+
+
+def test_label_agreement_by_class_by_hand():
+    labels = np.array([REST, SERVE, SERVE, CHARGE, 3, 4, 4])
+    greedy = np.array([REST, SERVE, REST, SERVE, 3, 5, SERVE])
+    returning = np.array([0, 0, 0, 0, 1, 1, 0], dtype=bool)
+    got = label_agreement(labels, greedy, returning)
+    assert got["all"] == {"labels": 7, "agree": round(3 / 7, 4)}
+    assert got["serve"] == {"labels": 2, "agree": 0.5}
+    assert got["charge"] == {"labels": 1, "agree": 0.0}
+    assert got["fly"] == {"labels": 3, "agree": round(1 / 3, 4)}  # the direction counts
+    assert got["fly_to_station"] == {"labels": 2, "agree": 0.5}
+    assert label_agreement(np.array([SERVE]), np.array([SERVE]))["rest"] == {
+        "labels": 0, "agree": None}
+
+
+def test_dagger_rounds_aggregate_fields_and_keep_the_best_over_rounds():
+    th.manual_seed(0)
+    model = make_model(learning_rate=3e-3, demo_class_power=0.5)
+    config = small_config()
+    settings = DemoSettings(n_envs=2, pretrain_steps=20, eval_every=10, eval_seeds="500-501",
+                            dagger_rounds=2, dagger_fields=2, dagger_steps=20)
+    lines = []
+    record = pretrain_from_demonstrations(model, config, settings, log=lines.append)
+    per_field = config.n_uavs * config.horizon
+    assert record["demo_transitions"] == (2 + 2 + 2) * per_field
+    assert model.demo_buffer.labels is not None
+    assert model.demo_buffer.n_transitions == 6 * per_field
+    rounds = record["dagger"]["rounds"]
+    assert [r["fields"] for r in rounds] == ["100002-100003", "100004-100005"]
+    assert all(r["learner_fields"] == 2 and r["teacher_fields"] == 0 for r in rounds)
+    assert record["dagger"]["kept_on_new_fields"]["fields"] == "100006-100007"
+    curve = record["curve"]
+    assert [pt["gradient_steps"] for pt in curve] == [0, 10, 20, 30, 40, 50, 60]
+    assert [pt["round"] for pt in curve] == [0, 0, 0, 1, 1, 2, 2]
+    # The kept weights are the first best measurement over every round, and they score it.
+    best = max(curve, key=lambda pt: pt["coverage_ratio"])
+    assert record["kept_gradient_steps"] == best["gradient_steps"]
+    assert record["dagger"]["kept_round"] == best["round"]
+    assert greedy_scores(model, config, settings.eval_seeds)["coverage_ratio"] == \
+        best["coverage_ratio"]
+    assert "2 DAgger rounds of 2 fields" in record["dagger"]["description"]
+    assert any(line.startswith("dagger round 2") for line in lines)
+
+
+def test_bad_dagger_settings_name_the_field():
+    for kwargs, field in (({"dagger_rounds": -1}, "dagger_rounds"),
+                          ({"dagger_rounds": 1.5}, "dagger_rounds"),
+                          ({"dagger_fields": 0}, "dagger_fields"),
+                          ({"dagger_fields": 1001}, "dagger_fields"),
+                          ({"dagger_steps": 0}, "dagger_steps"),
+                          ({"dagger_beta": 1.5}, "dagger_beta"),
+                          ({"dagger_beta": "half"}, "dagger_beta"),
+                          ({"dagger_beta": True}, "dagger_beta"),
+                          ({"teacher": "greedy", "dagger_rounds": 1}, "teacher"),
+                          ({"n_envs": 1000, "dagger_rounds": 100, "dagger_fields": 1000},
+                           "dagger_rounds")):
+        with pytest.raises(ValueError, match=field):
+            DemoSettings(**kwargs)
+    # The greedy rule may add demonstrations it executes itself (beta = 1).
+    assert DemoSettings(teacher="greedy", dagger_rounds=1, dagger_beta=1.0).dagger_rounds == 1
+    assert dagger_field_seeds(1, 16, 8, 2) == list(range(100024, 100032))
+    assert DemoSettings(n_envs=16, dagger_fields=8).dagger_seeds(1)[0] == 100016
+    with pytest.raises(ValueError, match="round_"):
+        dagger_field_seeds(1, 16, 8, 0)
+    model = make_model()
+    with pytest.raises(ValueError, match="beta"):
+        collect_demonstrations(model, small_config(), [7], beta=1.5)
+    with pytest.raises(ValueError, match="teacher"):
+        collect_demonstrations(model, small_config(), [7], teacher="greedy", beta=0.5)
+    plain = TrajectoryReplayBuffer(2, 5, model.observation_space, model.action_space,
+                                   model._state_shapes(), 1)
+    with pytest.raises(ValueError, match="labels"):
+        plain.add(np.zeros((1, *plain.obs_shape)), np.zeros((1, *plain.obs_shape)), [0], [0.0],
+                  [False], [False], [np.zeros((1, 1, 32))] * 2, labels=[1])
+    with pytest.raises(ValueError, match="store_labels"):
+        TrajectoryReplayBuffer(2, 5, model.observation_space, model.action_space,
+                               model._state_shapes(), 1, store_labels="yes")
+
+
+def test_the_dqfd_dagger_recipe_trains_drqn_and_its_card_names_the_rounds(tmp_path,
+                                                                          monkeypatch):
+    import yaml
+
+    from uavsb3.training import ship
+    from uavsb3.training.ship import RECIPES, ShipJob
+
+    job = ShipJob(preset="paper-uniform", charge_kj=1, algo="a2c_lstm", recipe="dqfd_dagger")
+    with pytest.raises(ValueError, match="algo"):
+        RECIPES["dqfd_dagger"](job, tmp_path / "run")
+    assert not (tmp_path / "run").exists()
+    seen = {}
+
+    def fake_rl(job, run_dir):  # what train() leaves: run.py's own DQfD sentence
+        seen["options"] = dict(job.options)
+        run_dir.mkdir(parents=True)
+        (run_dir / "warm_start.yml").write_text(yaml.safe_dump({
+            "description": "DQfD from epg demonstrations (the weights after 4000 of 3000)",
+            "learn_updates": 0, "dagger": {"description": "then 2 DAgger rounds"}}))
+        return run_dir
+
+    monkeypatch.setattr(ship, "_rl_recipe", fake_rl)
+    job = ShipJob(preset="paper-uniform", charge_kj=1, algo="drqn", recipe="dqfd_dagger")
+    run = RECIPES["dqfd_dagger"](job, tmp_path / "run")
+    assert seen["options"] == {"warm_start": "epg", "hyperparams_entry": "dqfd_dagger"}
+    assert yaml.safe_load((run / "warm_start.yml").read_text())["description"] == \
+        "then 2 DAgger rounds"

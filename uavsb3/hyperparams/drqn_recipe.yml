@@ -64,7 +64,7 @@ paper-clustered:
 # demonstrations, epsilon 0.05 -> 0.01) is measured to lose the charging within 250k UAV-steps
 # (docs/drqn.md), so n_timesteps is one slot of the 16 x 12 sub-envs, before learning_starts:
 # the shipped model is the pre-trained one.
-dqfd:
+dqfd: &dqfd_recipe
   <<: *drqn_recipe
   n_timesteps: 192
   learning_rate: 1.0e-3
@@ -109,3 +109,27 @@ dqfd:
     eval_seeds: "500-507"
     keep_best: true
     finetune_eval_freq: 0
+# DQfD then DAgger (issue 21; docs/drqn.md, "DAgger labels on the DRQN's own states"):
+#   scripts/ship_policies.py --algo drqn --recipe dqfd_dagger ...
+# Round 0 is the dqfd entry's pre-training exactly (EPG on fields 100000-100015, 3000 steps,
+# monitor seeds 500-507 every 500 steps, the best kept). Then each DAgger round starts from
+# the kept weights, plays 8 new training fields (100016-100023, then 100024-100031) with the
+# DRQN's own greedy masked action executed, stores EPG's action at each of those states as
+# the label of the large-margin loss (TD uses the executed action and its reward), adds them
+# to the demonstrations and pre-trains 1000 more steps, measured every 500; the best
+# measurement over every round is kept. Fields 100032-100039 (never trained on) then measure
+# how many of EPG's labels the kept weights get right on their own states.
+dqfd_dagger:
+  <<: *dqfd_recipe
+  warm_start:
+    n_envs: 16
+    seed: 1
+    pretrain_steps: 3000
+    eval_every: 500
+    eval_seeds: "500-507"
+    keep_best: true
+    finetune_eval_freq: 0
+    dagger_rounds: 2
+    dagger_fields: 8
+    dagger_steps: 1000
+    dagger_beta: 0.0

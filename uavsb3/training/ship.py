@@ -39,7 +39,7 @@ import yaml
 
 from uavsb3.algorithms.registry import TRAINABLE, algo_class
 from uavsb3.core.config import PRESETS, ScenarioConfig
-from uavsb3.core.io import atomic_write_bytes
+from uavsb3.core.io import atomic_write_bytes, atomic_write_yaml
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
 from uavsb3.schedulers import make_scheduler
 from uavsb3.schedulers.card import TRAIN_UAVS, card_for, load_policy, read_card, write_card
@@ -349,12 +349,36 @@ def _dqfd_recipe(job: ShipJob, run_dir: Path) -> Path:
     return _rl_recipe(replace(job, options=options), run_dir)
 
 
+def _dqfd_dagger_recipe(job: ShipJob, run_dir: Path) -> Path:
+    """DRQN from EPG demonstrations (DQfD), then DAgger rounds on the DRQN's own states
+    labelled by EPG (:mod:`uavsb3.training.dqfd`, ``dagger_*`` settings): the ``"rl"``
+    recipe with ``--warm-start epg --hyperparams-entry dqfd_dagger`` of
+    ``uavsb3/hyperparams/drqn_recipe.yml``; ``job.options`` may override either. The run's
+    ``warm_start.yml`` description (the card's ``warm_start``) then names the DAgger rounds."""
+    if job.algo != "drqn":
+        raise ValueError(f"algo: the dqfd_dagger recipe trains drqn, got {job.algo!r}")
+    options = {"warm_start": "epg", "hyperparams_entry": "dqfd_dagger", **dict(job.options)}
+    run = _rl_recipe(replace(job, options=options), run_dir)
+    path = Path(run) / "warm_start.yml"
+    record = yaml.safe_load(path.read_text())
+    dagger = (record or {}).get("dagger")
+    if dagger and dagger.get("description"):
+        text = dagger["description"]
+        if int(record.get("learn_updates") or 0) > 0:
+            text += (f"; then {record['learn_timesteps']} UAV-steps of RL, "
+                     f"{record['learn_updates']} gradient steps")
+        record["description"] = text
+        atomic_write_yaml(path, record)
+    return run
+
+
 #: Recipes by name: ``"rl"`` = :func:`uavsb3.training.run.train` with the recipe hyperparameters,
 #: ``"imitate"`` = DAgger from EPG into the algorithm's student (a2c_lstm: the dual CNN-LSTM),
-#: ``"dqfd"`` = DRQN pre-trained on EPG's demonstrations by DQfD, then RL with them.
+#: ``"dqfd"`` = DRQN pre-trained on EPG's demonstrations by DQfD, then RL with them,
+#: ``"dqfd_dagger"`` = ``"dqfd"`` plus DAgger rounds (EPG labels on the DRQN's own states).
 #: A new recipe goes here (imported from its module) to be a ``--recipe`` choice of the CLI.
 RECIPES: dict[str, Recipe] = {"rl": _rl_recipe, "imitate": _imitate_recipe,
-                              "dqfd": _dqfd_recipe}
+                              "dqfd": _dqfd_recipe, "dqfd_dagger": _dqfd_dagger_recipe}
 
 
 def register_recipe(name: str, recipe: Recipe) -> Recipe:

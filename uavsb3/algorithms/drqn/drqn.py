@@ -45,6 +45,10 @@ module holds the Q-learning parts:
   :meth:`learn` afterwards keeps training on batches of which ``demo_fraction`` of the
   segments are demonstration segments (TD and ``J_E`` on those) and the rest self-generated
   (TD only), DQfD's mixed replay with a fixed demonstration share instead of prioritisation.
+  A demonstration replay may store *labels* apart from the executed actions (DAgger-style,
+  Ross et al. 2011: the learner executed, the teacher labelled its states;
+  :func:`uavsb3.training.dqfd.collect_demonstrations` with ``beta < 1``): TD then uses the
+  executed actions and their rewards, ``J_E`` the labels as ``a_E``.
 
 TensorBoard tags (fixed): those of the base (``rollout/ep_rew_mean``, ``rollout/ep_len_mean``,
 ``rollout/ep_coverage_mean``, ``rollout/ep_residual_energy_mean``, ``rollout/ep_share_*_mean``,
@@ -86,6 +90,9 @@ class SegmentBatch:
     :ivar h0, c0: ``(L, B, 2H)`` the stored LSTM state before ``o_s``.
     :ivar starts: ``(B, 2)`` trajectory slot and start step of each segment.
     :ivar action_masks: ``(P + 1, B, n_actions)`` bool masks of the observations, or ``None``.
+    :ivar labels: ``(P, B)`` int64 stored labels (a teacher's action at each observation, the
+        ``a_E`` of the large-margin loss; DAgger-style demonstrations where the executed
+        ``actions`` are the learner's own), or ``None``: the labels are the actions.
     """
 
     observations: th.Tensor
@@ -96,6 +103,7 @@ class SegmentBatch:
     c0: th.Tensor
     starts: np.ndarray
     action_masks: th.Tensor | None = None
+    labels: th.Tensor | None = None
 
 
 def _check_int(name: str, value: Any, lo: int) -> None:
@@ -146,7 +154,11 @@ def large_margin_loss(q: th.Tensor, expert_actions: th.Tensor, margin: float,
 
 
 def concat_batches(a: ReplayBatch, b: ReplayBatch) -> ReplayBatch:
-    """Two replay batches of segments of the same length as one (``a``'s segments first)."""
+    """Two replay batches of segments of the same length as one (``a``'s segments first).
+    When either holds labels the result does, a batch without them contributing its executed
+    actions as labels."""
+    labels = (None if a.labels is None and b.labels is None else np.concatenate(
+        [x.actions if x.labels is None else x.labels for x in (a, b)]))
     masks = (None if a.action_masks is None or b.action_masks is None
              else np.concatenate([a.action_masks, b.action_masks]))
     if (a.action_masks is None) != (b.action_masks is None):
@@ -161,6 +173,7 @@ def concat_batches(a: ReplayBatch, b: ReplayBatch) -> ReplayBatch:
         action_masks=masks,
         slots=np.concatenate([a.slots, b.slots]),
         starts=np.concatenate([a.starts, b.starts]),
+        labels=labels,
     )
 
 
@@ -449,6 +462,7 @@ class DRQN(RecurrentOffPolicyAlgorithm):
             starts=np.stack([batch.slots, batch.starts], axis=1),
             action_masks=None if batch.action_masks is None else tm(batch.action_masks,
                                                                     th.bool),
+            labels=None if batch.labels is None else tm(batch.labels, th.int64),
         )
 
     def target_q(self, q_next_target: th.Tensor, q_next_online: th.Tensor | None = None,
@@ -511,8 +525,11 @@ class DRQN(RecurrentOffPolicyAlgorithm):
 
         The n-step TD (Huber) loss runs over every segment's trained steps; the large-margin
         loss :func:`large_margin_loss` (margin ``demo_margin``, over the valid actions of each
-        observation) over the trained steps of the demonstration segments only, whose stored
-        actions are the teacher's ``a_E``; the L2 penalty over the online network's weights.
+        observation) over the trained steps of the demonstration segments only, with the
+        teacher's ``a_E`` = the batch's stored ``labels`` where it has them (DAgger-style
+        demonstrations: the learner executed ``actions`` and took their rewards, the teacher
+        labelled the states), else its ``actions``; the L2 penalty over the online network's
+        weights. The TD loss always uses the executed ``actions``.
 
         :param batch: the segments.
         :param demo: ``(B,)`` bool, True for a demonstration segment.
@@ -529,7 +546,7 @@ class DRQN(RecurrentOffPolicyAlgorithm):
         if bool(demo.any()):
             masks = (None if batch.action_masks is None
                      else batch.action_masks[pb:self.segment_length][:, demo])
-            a_e = actions[:, demo]
+            a_e = (actions if batch.labels is None else batch.labels[pb:])[:, demo]
             per_sample = large_margin_loss(q[:, demo], a_e, self.demo_margin, masks)
             weights = self._demo_action_weights
             margin = (per_sample if weights is None else weights[a_e] * per_sample).mean()
@@ -600,12 +617,14 @@ class DRQN(RecurrentOffPolicyAlgorithm):
 
     def demo_action_weights(self, buffer: TrajectoryReplayBuffer) -> th.Tensor | None:
         """``(n_actions,)`` weights ``freq(a) ** -demo_class_power`` of the demonstrated
-        actions in ``buffer``, normalised so that the mean weight over its transitions is 1
-        (0 for an action it never shows); None when ``demo_class_power`` is 0."""
+        actions in ``buffer`` (its ``labels`` where it stores them, else its actions),
+        normalised so that the mean weight over its transitions is 1 (0 for an action it
+        never shows); None when ``demo_class_power`` is 0."""
         if self.demo_class_power == 0:
             return None
         n = int(self.action_space.n)
-        taken = np.concatenate([buffer.actions[s, :length].ravel()
+        demonstrated = buffer.actions if buffer.labels is None else buffer.labels
+        taken = np.concatenate([demonstrated[s, :length].ravel()
                                 for s, length in enumerate(buffer.lengths) if length > 0])
         freq = np.bincount(taken, minlength=n) / len(taken)
         w = np.where(freq > 0, np.power(np.maximum(freq, 1e-12), -self.demo_class_power), 0.0)

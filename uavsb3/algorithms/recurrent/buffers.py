@@ -28,7 +28,7 @@ Sampling
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -50,6 +50,9 @@ class SegmentBatch(NamedTuple):
     :ivar action_masks: ``(B, P + 1, n_actions)`` bool valid-action masks of the observations,
         or ``None`` when the buffer stores no masks.
     :ivar slots: ``(B,)`` slot of each segment; ``starts``: ``(B,)`` its ``t0``.
+    :ivar labels: ``(B, P, *action_shape)`` the stored labels of the transitions (a teacher's
+        action at each observation, which may differ from the executed ``actions``), or
+        ``None`` when the buffer stores no labels.
     """
 
     observations: np.ndarray
@@ -60,6 +63,7 @@ class SegmentBatch(NamedTuple):
     action_masks: np.ndarray | None
     slots: np.ndarray
     starts: np.ndarray
+    labels: np.ndarray | None = None
 
 
 def _check_count(name: str, value: object) -> int:
@@ -81,6 +85,10 @@ class TrajectoryReplayBuffer:
     :param n_envs: number of sub-envs writing into the replay (must be <= ``n_trajectories``).
     :param n_action_masks: number of discrete actions whose masks are stored with every
         observation; ``None``: no masks.
+    :param store_labels: also store a *label* per transition (``add(..., labels=...)``): an
+        action of the action space that a teacher would take at the observation, kept apart
+        from the executed action (DAgger-style demonstrations, :mod:`uavsb3.training.dqfd`);
+        False (default): no labels (``labels`` is None).
     :param prefault: touch every page of the arrays now (about 0.3 s per GB with huge pages)
         rather than at the first write of each slot row during collection, where the page
         faults cost about ten times more (measured: ~11 ms per step of 384 sub-envs on the 2-core
@@ -89,7 +97,8 @@ class TrajectoryReplayBuffer:
 
     def __init__(self, n_trajectories: int, max_length: int, observation_space: spaces.Space,
                  action_space: spaces.Space, state_shapes: Sequence[tuple[int, int]],
-                 n_envs: int, n_action_masks: int | None = None, prefault: bool = True):
+                 n_envs: int, n_action_masks: int | None = None, prefault: bool = True,
+                 store_labels: bool = False):
         C = _check_count("n_trajectories", n_trajectories)
         L = _check_count("max_length", max_length)
         self.n_envs = _check_count("n_envs", n_envs)
@@ -111,6 +120,10 @@ class TrajectoryReplayBuffer:
         self.terminated = np.zeros((C, L), dtype=np.float32)
         #: one ``(C, L, n_layers, hidden)`` array per recurrent state
         self.states = [np.zeros((C, L, *shape), dtype=np.float32) for shape in self.state_shapes]
+        if not isinstance(store_labels, bool):
+            raise ValueError(f"store_labels: expected True or False, got {store_labels!r}")
+        #: ``(C, L, *action_shape)`` the stored labels, or None (``store_labels``)
+        self.labels = np.zeros_like(self.actions) if store_labels else None
         self.n_action_masks = None if n_action_masks is None else _check_count(
             "n_action_masks", n_action_masks)
         self.action_masks = (None if self.n_action_masks is None
@@ -159,7 +172,8 @@ class TrajectoryReplayBuffer:
     def add(self, obs: np.ndarray, next_obs: np.ndarray, actions: np.ndarray,
             rewards: np.ndarray, terminated: np.ndarray, dones: np.ndarray,
             states: Sequence[np.ndarray], action_masks: np.ndarray | None = None,
-            next_action_masks: np.ndarray | None = None) -> None:
+            next_action_masks: np.ndarray | None = None,
+            labels: np.ndarray | None = None) -> None:
         """Store one step of every sub-env.
 
         :param obs: ``(n_envs, *obs_shape)`` the observations the actions were chosen on. Only
@@ -175,6 +189,8 @@ class TrajectoryReplayBuffer:
         :param action_masks: ``(n_envs, n_actions)`` bool masks of ``obs`` (needed iff the
             buffer stores masks).
         :param next_action_masks: the same for ``next_obs`` (all valid where unknown).
+        :param labels: ``(n_envs, *action_shape)`` the labels of this step (only for a buffer
+            with ``store_labels``; None there stores the executed ``actions`` as the labels).
         """
         if len(states) != len(self.states):
             raise ValueError(f"states: expected {len(self.states)} arrays, got {len(states)}")
@@ -183,12 +199,17 @@ class TrajectoryReplayBuffer:
                              + ("without" if self.action_masks is None else "with")
                              + " masks, so they must " + ("not " if self.action_masks is None
                                                            else "") + "be given")
+        if labels is not None and self.labels is None:
+            raise ValueError("labels: the buffer was built without store_labels")
         slots, t = self.env_slot, self.lengths[self.env_slot]
         first = np.flatnonzero(t == 0)
         if first.size:
             self.observations[slots[first], 0] = obs[first]
         self.observations[slots, t + 1] = next_obs
         self.actions[slots, t] = np.asarray(actions).reshape(self.n_envs, *self.action_shape)
+        if self.labels is not None:
+            self.labels[slots, t] = np.asarray(actions if labels is None else labels).reshape(
+                self.n_envs, *self.action_shape)
         self.rewards[slots, t] = rewards
         self.terminated[slots, t] = terminated
         for store, state in zip(self.states, states, strict=True):
@@ -246,4 +267,72 @@ class TrajectoryReplayBuffer:
             action_masks=None if self.action_masks is None else self.action_masks[s, obs_steps],
             slots=slots,
             starts=starts,
+            labels=None if self.labels is None else self.labels[s, steps],
         )
+
+    # ------------------------------------------------------------------ combining
+    @classmethod
+    def concatenate(cls, buffers: Sequence[TrajectoryReplayBuffer]) -> TrajectoryReplayBuffer:
+        """One replay holding every non-empty trajectory slot of ``buffers`` (in order), for
+        sampling: its capacity is those slots plus one empty slot, which its single writer
+        (``n_envs = 1``) would fill next. The buffers must agree on observation, action,
+        state and mask shapes and on ``max_length``; the result stores labels when any of
+        them does (a buffer without labels contributes its executed actions as labels).
+
+        :raises ValueError: no buffer, or buffers that do not fit together.
+        """
+        buffers = list(buffers)
+        if not buffers or not all(isinstance(b, TrajectoryReplayBuffer) for b in buffers):
+            raise ValueError("buffers: expected at least one TrajectoryReplayBuffer")
+        first = buffers[0]
+        for b in buffers[1:]:
+            for name in ("obs_shape", "action_shape", "state_shapes", "max_length",
+                         "n_action_masks"):
+                if getattr(b, name) != getattr(first, name):
+                    raise ValueError(f"buffers: {name} {getattr(b, name)} does not match "
+                                     f"{getattr(first, name)}")
+            for name in ("observations", "actions"):
+                if getattr(b, name).dtype != getattr(first, name).dtype:
+                    raise ValueError(f"buffers: {name} of dtype {getattr(b, name).dtype}, "
+                                     f"expected {getattr(first, name).dtype}")
+        keep = [np.flatnonzero(b.lengths > 0) for b in buffers]
+        n = int(sum(len(k) for k in keep))
+        has_labels = any(b.labels is not None for b in buffers)
+        action_space = (spaces.Discrete(2) if first.actions.dtype == np.int64 else
+                        spaces.Box(-np.inf, np.inf, first.action_shape, dtype=np.float32))
+        # Built by __init__ (arrays mapped lazily, never touched), then the arrays replaced.
+        out = cls(n + 1, first.max_length,
+                  spaces.Box(-np.inf, np.inf, first.obs_shape,
+                             dtype=first.observations.dtype),
+                  action_space, first.state_shapes, 1, first.n_action_masks, prefault=False,
+                  store_labels=has_labels)
+
+        def join(get: Callable[[TrajectoryReplayBuffer], np.ndarray],
+                 fill: object = 0) -> np.ndarray:
+            """The kept slots of every buffer's array ``get(b)``, then one slot of ``fill``."""
+            arr = get(first)
+            joined = np.empty((n + 1, *arr.shape[1:]), dtype=arr.dtype)
+            pos = 0
+            for b, k in zip(buffers, keep, strict=True):
+                joined[pos:pos + len(k)] = get(b)[k]
+                pos += len(k)
+            joined[n] = fill
+            return joined
+
+        out.observations = join(lambda b: b.observations)
+        out.actions = join(lambda b: b.actions)
+        out.rewards = join(lambda b: b.rewards)
+        out.terminated = join(lambda b: b.terminated)
+        out.states = [join(lambda b, i=i: b.states[i]) for i in range(len(first.states))]
+        if first.action_masks is not None:
+            out.action_masks = join(lambda b: b.action_masks, True)
+        if has_labels:
+            out.labels = join(lambda b: b.labels if b.labels is not None else b.actions)
+        out.lengths = join(lambda b: b.lengths)
+        # The single writer's slot is the empty last one; every other slot is closed.
+        out.env_slot = np.array([n], dtype=np.int64)
+        out.in_use[:] = False
+        out.in_use[n] = True
+        out._next = 0
+        out.n_closed = n
+        return out
