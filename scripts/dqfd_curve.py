@@ -6,7 +6,9 @@ greedy Q policy on its monitor seeds during pre-training (every ``eval_every`` g
 and, with ``finetune_eval_freq``, during the RL that follows; this script plots coverage and
 residual energy against gradient steps (pre-training then RL; the UAV-steps of RL are in the
 CSV), with always-SERVE, EPG and greedy on the same seeds as flat lines, and writes
-``OUT.png``, ``OUT.csv`` and ``OUT.md``. Example::
+``OUT.png``, ``OUT.csv`` and ``OUT.md``. A run with DAgger rounds (``dagger_rounds``, recipe
+``dqfd_dagger``) marks where each round's pre-training starts (a thin dashed line) and lists
+each round's fields and the DRQN's agreement with EPG's labels on its own states. Example::
 
     python scripts/dqfd_curve.py --run runs/dqfd-paper-uniform-U12-k1 "uniform k=1" \\
         --out results/drqn_dqfd_curve.png
@@ -71,6 +73,10 @@ def main(argv: list[str] | None = None) -> int:
         pre = [pt["gradient_steps"] for pt in curve if pt.get("phase", "pretrain") == "pretrain"]
         if pre:
             ax.axvline(max(pre), color=line.get_color(), alpha=0.3, linewidth=0.8)
+        dagger = rec.get("dagger") or {}
+        for rnd in dagger.get("rounds") or []:
+            ax.axvline(rnd["gradient_steps"][0], color=line.get_color(), alpha=0.3,
+                       linewidth=0.6, linestyle="--")
         base = rec["baselines"]
         for (name, style) in (("serve", ":"), ("epg", "--"), ("greedy", "-.")):
             ax.axhline(base[name]["coverage_ratio"], linestyle=style, color=line.get_color(),
@@ -79,7 +85,8 @@ def main(argv: list[str] | None = None) -> int:
                    linewidth=0.8, linestyle=":")
         for pt in curve:
             rows.append({"run": label, "phase": pt.get("phase", "pretrain"),
-                         "gradient_steps": pt["gradient_steps"], "uav_steps": pt["uav_steps"],
+                         "round": pt.get("round", 0), "gradient_steps": pt["gradient_steps"],
+                         "uav_steps": pt["uav_steps"],
                          "coverage_ratio": pt["coverage_ratio"],
                          "residual_energy_ratio": pt["residual_energy_ratio"]})
         command = " ".join(str(c) for c in yaml.safe_load(
@@ -96,11 +103,33 @@ def main(argv: list[str] | None = None) -> int:
                   f"; best point: {best['coverage_ratio']} at {best['gradient_steps']} "
                   f"gradient steps ({best.get('phase', 'pretrain')}) = "
                   f"{best['coverage_ratio'] / base['serve']['coverage_ratio']:.2f} x "
-                  f"always-SERVE.", "",
-                  "| phase | gradient steps | UAV-steps | coverage | residual energy |",
-                  "|---|---:|---:|---:|---:|"]
-        lines += [f"| {pt.get('phase', 'pretrain')} | {pt['gradient_steps']} | "
-                  f"{pt['uav_steps']:,} | {pt['coverage_ratio']:.4f} | "
+                  f"always-SERVE.", ""]
+        if dagger:
+            lines += [f"DAgger: {dagger.get('description', '')}.", "",
+                      "| round | fields | from step | DRQN coverage there | labels on its "
+                      "states: all / SERVE / CHARGE / FLY / FLY to a station (greedy = label) |",
+                      "|---:|---|---:|---:|---|"]
+            def agree(a: dict) -> str:
+                return " / ".join(
+                    f"{a[k]['agree'] if a.get(k, {}).get('agree') is not None else '-'} of "
+                    f"{a.get(k, {}).get('labels', 0)}"
+                    for k in ("all", "serve", "charge", "fly", "fly_to_station"))
+            for rnd in dagger.get("rounds") or []:
+                lines.append(f"| {rnd['round']} | {rnd['fields']} | "
+                             f"{rnd['start_gradient_steps']} | "
+                             f"{rnd['executed_on_fields']['coverage_ratio']:.4f} | "
+                             f"{agree(rnd['agreement'].get('learner_executed', {}))} |")
+            final = dagger.get("kept_on_new_fields") or {}
+            if final:
+                lines.append(f"| kept | {final['fields']} (not trained on) | "
+                             f"{rec['kept_gradient_steps']} | "
+                             f"{final['executed_on_fields']['coverage_ratio']:.4f} | "
+                             f"{agree(final['agreement'])} |")
+            lines.append("")
+        lines += ["| phase | round | gradient steps | UAV-steps | coverage | residual energy |",
+                  "|---|---:|---:|---:|---:|---:|"]
+        lines += [f"| {pt.get('phase', 'pretrain')} | {pt.get('round', 0)} | "
+                  f"{pt['gradient_steps']} | {pt['uav_steps']:,} | {pt['coverage_ratio']:.4f} | "
                   f"{pt['residual_energy_ratio']:.3f} |" for pt in curve]
         lines.append("")
     ax.set_xlabel("gradient steps (pre-training, then RL)")

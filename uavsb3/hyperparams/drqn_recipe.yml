@@ -112,13 +112,14 @@ dqfd: &dqfd_recipe
 # DQfD then DAgger (issue 21; docs/drqn.md, "DAgger labels on the DRQN's own states"):
 #   scripts/ship_policies.py --algo drqn --recipe dqfd_dagger ...
 # Round 0 is the dqfd entry's pre-training exactly (EPG on fields 100000-100015, 3000 steps,
-# monitor seeds 500-507 every 500 steps, the best kept). Then each DAgger round starts from
-# the kept weights, plays 8 new training fields (100016-100023, then 100024-100031) with the
-# DRQN's own greedy masked action executed, stores EPG's action at each of those states as
-# the label of the large-margin loss (TD uses the executed action and its reward), adds them
-# to the demonstrations and pre-trains 1000 more steps, measured every 500; the best
-# measurement over every round is kept. Fields 100032-100039 (never trained on) then measure
-# how many of EPG's labels the kept weights get right on their own states.
+# monitor seeds 500-507 every 500 steps, the best kept). Then each of 3 DAgger rounds starts
+# from the kept weights, plays 8 new training fields (100016-100023, 100024-100031,
+# 100032-100039) with the DRQN's own greedy masked action executed, stores EPG's action at
+# each of those states as the label of the large-margin loss (TD uses the executed action
+# and its reward), adds them to the demonstrations and pre-trains 500 more steps, measured
+# at the end; the best measurement over every round is kept. Fields 100040-100047 (never
+# trained on) then measure how many of EPG's labels the kept weights get right on their own
+# states.
 dqfd_dagger:
   <<: *dqfd_recipe
   warm_start:
@@ -129,7 +130,7 @@ dqfd_dagger:
     eval_seeds: "500-507"
     keep_best: true
     finetune_eval_freq: 0
-    dagger_rounds: 2
+    dagger_rounds: 3
     dagger_fields: 8
-    dagger_steps: 1000
+    dagger_steps: 500
     dagger_beta: 0.0
