@@ -116,16 +116,17 @@ def test_rollout_advantages_by_hand():
     ro = planner(UNIFORM, battery_value=1.0)
     ro.reset(1, seeds=[0])
     ro.act(sim.observe(), sim)
-    adv, cand = ro.last_advantages[0], ro.last_candidates[0]
+    adv = ro.last_advantages[0]
+    cand = ~np.isnan(adv)
     assert np.array_equal(cand, sim.action_masks()[0, 0])
     assert adv[SERVE] - adv[REST] == pytest.approx(20.0)
     assert adv[cand].sum() == pytest.approx(0.0, abs=1e-4)
-    assert adv.argmax() == SERVE and not adv[~cand].any()
+    assert np.nanargmax(adv) == SERVE
     # A sure UAV (no rollout) has no candidates.
     ro = planner(rest_or_serve(0.999), p_sure=0.99, battery_value=1.0)
     ro.reset(1, seeds=[0])
     ro.act(sim.observe(), sim)
-    assert not ro.last_candidates.any() and not ro.last_advantages.any()
+    assert np.isnan(ro.last_advantages).all()
 
 
 def test_a_uav_on_a_free_station_charges_when_its_battery_is_dear():

@@ -184,10 +184,9 @@ class RolloutScheduler:
         #: ``(E, U)`` bool: which UAVs a rollout decided in the last :meth:`act`.
         self.last_improved: np.ndarray | None = None
         #: ``(E*U, 11)`` each candidate's score minus the mean score of its UAV's candidates
-        #: in the last :meth:`act` (the rollout advantage); 0 for every other action.
+        #: in the last :meth:`act` (the rollout advantage); NaN for every other action (the
+        #: candidates are ``~np.isnan(last_advantages)``).
         self.last_advantages: np.ndarray | None = None
-        #: ``(E*U, 11)`` bool: which actions were candidates in the last :meth:`act`.
-        self.last_candidates: np.ndarray | None = None
 
     # ------------------------------------------------------------------ Scheduler
     def observation_options(self) -> dict[str, Any]:
@@ -232,8 +231,7 @@ class RolloutScheduler:
             improved[envs, uavs] = True
         self._tally(E * U, improved, actions != base_actions, envs.size, steps)
         self.last_improved = improved
-        self.last_advantages, self.last_candidates = self._advantages(
-            E * U, envs * U + uavs, acts, scores)
+        self.last_advantages = self._advantages(E * U, envs * U + uavs, acts, scores)
         self.last_logits = self._target_logits(p, actions, improved)
         return actions.astype(np.int64)
 
@@ -299,16 +297,13 @@ class RolloutScheduler:
 
     @staticmethod
     def _advantages(n: int, pair: np.ndarray, acts: np.ndarray, scores: np.ndarray,
-                    ) -> tuple[np.ndarray, np.ndarray]:
-        """``(n, 11)`` score minus the mean over the UAV's candidates (0 off the candidates),
-        and the candidate mask."""
+                    ) -> np.ndarray:
+        """``(n, 11)`` score minus the mean over the UAV's candidates, NaN off them."""
         total = np.bincount(pair, weights=scores, minlength=n)
         count = np.bincount(pair, minlength=n)
-        adv = np.zeros((n, N_ACTIONS), dtype=np.float32)
+        adv = np.full((n, N_ACTIONS), np.nan, dtype=np.float32)
         adv[pair, acts] = scores - total[pair] / np.maximum(count[pair], 1)
-        candidates = np.zeros((n, N_ACTIONS), dtype=bool)
-        candidates[pair, acts] = True
-        return adv, candidates
+        return adv
 
     def _target_logits(self, p: np.ndarray, actions: np.ndarray,
                        improved: np.ndarray) -> np.ndarray:

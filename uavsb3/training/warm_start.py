@@ -282,7 +282,7 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
         if soft:  # the masked distribution the teacher's label was drawn from
             prob_buf[t] = th.softmax(th.as_tensor(teacher.last_logits), dim=-1).numpy()
         if adv_buf is not None:
-            adv_buf[t] = np.where(teacher.last_candidates, teacher.last_advantages, np.nan)
+            adv_buf[t] = teacher.last_advantages
         a_student = student.act(obs, sim)
         executed = np.where(rng.random((E, U)) < beta, a_teacher, a_student)
         obs_buf[t] = obs.reshape(N, *obs_shape)
