@@ -92,9 +92,14 @@ def main(argv: list[str] | None = None) -> int:
         command = " ".join(str(c) for c in yaml.safe_load(
             (run / "config.yml").read_text())["command"])
         best = max(curve, key=lambda pt: pt["coverage_ratio"])
+        dagger_n = sum(a["all"]["labels"] for rnd in (dagger.get("rounds") or [])
+                       for a in rnd["agreement"].values())
+        transitions = (f"{rec['demo_transitions']} transitions" if not dagger_n else
+                       f"{rec['demo_transitions'] - dagger_n} transitions; "
+                       f"{rec['demo_transitions']} with the DAgger rounds'")
         lines += [f"## {label}", "", f"`{command}`", "",
                   f"Demonstrations: {rec['teacher']} on fields {rec['demo_fields']} "
-                  f"({rec['demo_transitions']} transitions; the teacher's coverage there "
+                  f"({transitions}; the teacher's coverage there "
                   f"{rec['teacher_on_demo_fields']['coverage_ratio']}). Monitor seeds "
                   f"{rec['monitor_seeds']}: always-SERVE {base['serve']['coverage_ratio']} "
                   f"(residual energy {base['serve']['residual_energy_ratio']}), EPG "
@@ -106,8 +111,9 @@ def main(argv: list[str] | None = None) -> int:
                   f"always-SERVE.", ""]
         if dagger:
             lines += [f"DAgger: {dagger.get('description', '')}.", "",
-                      "| round | fields | from step | DRQN coverage there | labels on its "
-                      "states: all / SERVE / CHARGE / FLY / FLY to a station (greedy = label) |",
+                      "| round | fields | from step | DRQN's coverage there (before training "
+                      "on them) | EPG's labels on the DRQN's states, share the DRQN's greedy "
+                      "action matches: all / SERVE / CHARGE / FLY / FLY to a station |",
                       "|---:|---|---:|---:|---|"]
             def agree(a: dict) -> str:
                 return " / ".join(
