@@ -42,16 +42,21 @@ class Killed(Exception):
     pass
 
 
+def kill_at(monkeypatch, steps: int) -> None:
+    """Make training die (raise :class:`Killed`) once ``steps`` timesteps have passed."""
+    original = ResumableCheckpointCallback._on_step
+
+    def dying(self):
+        if self.model.num_timesteps >= steps:
+            raise Killed(f"killed at {self.model.num_timesteps}")
+        return original(self)
+
+    monkeypatch.setattr(ResumableCheckpointCallback, "_on_step", dying)
+
+
 def run(algo: str, folder: Path, kill_after: int | None = None, monkeypatch=None) -> Path:
     if kill_after is not None:
-        original = ResumableCheckpointCallback._on_step
-
-        def dying(self):
-            if self.model.num_timesteps >= kill_after:
-                raise Killed(f"killed at {self.model.num_timesteps}")
-            return original(self)
-
-        monkeypatch.setattr(ResumableCheckpointCallback, "_on_step", dying)
+        kill_at(monkeypatch, kill_after)
     return train(algo, CONFIG, STEPS, seed=3, n_envs=1, run_dir=folder, checkpoint_freq=FREQ,
                  sets=dict(SETS[algo]))
 
@@ -205,14 +210,7 @@ def test_warm_started_run_resumes_after_its_critic_warmup(tmp_path, monkeypatch)
                      warm_start="greedy", critic_warmup=60, checkpoint_freq=FREQ)
 
     whole = go(tmp_path / "whole")
-    original = ResumableCheckpointCallback._on_step
-
-    def dying(self):
-        if self.model.num_timesteps >= 150:
-            raise Killed
-        return original(self)
-
-    monkeypatch.setattr(ResumableCheckpointCallback, "_on_step", dying)
+    kill_at(monkeypatch, 150)
     with pytest.raises(Killed):
         go(tmp_path / "killed")
     monkeypatch.undo()
@@ -237,19 +235,13 @@ def test_resumed_run_evaluates_again_and_keeps_its_best(tmp_path, monkeypatch, a
         seen.append((self.evaluations[-1]["timestep"], self.evaluations[-1]["coverage_ratio"]))
 
     monkeypatch.setattr(BaselineEvalCallback, "_evaluate", recording)
-    dying_from = ResumableCheckpointCallback._on_step
-
-    def dying(self):
-        if self.model.num_timesteps >= 150:
-            raise Killed
-        return dying_from(self)
-
-    monkeypatch.setattr(ResumableCheckpointCallback, "_on_step", dying)
+    living = ResumableCheckpointCallback._on_step
+    kill_at(monkeypatch, 150)
     killed = tmp_path / "killed"
     with pytest.raises(Killed):
         train("a2c_lstm", CONFIG, STEPS, seed=3, n_envs=1, run_dir=killed, checkpoint_freq=FREQ,
               sets=dict(SETS["a2c_lstm"]), eval_freq=FREQ, eval_seeds=[11])
-    monkeypatch.setattr(ResumableCheckpointCallback, "_on_step", dying_from)
+    monkeypatch.setattr(ResumableCheckpointCallback, "_on_step", living)
     record = yaml.safe_load((killed / "config.yml").read_text())
     assert record["eval"] == {"eval_freq": FREQ, "seeds": [11], "policies_dir": "policies"}
     before = list(seen)
