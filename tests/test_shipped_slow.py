@@ -37,13 +37,14 @@ def test_a_shipped_policy_covers_what_its_card_says(card_path):
                                f"0.9 x its card's {card['coverage']['mean']:.4f}")
 
 
-#: DRQN cards below the 1.25 x bar on their card's seeds 9000-9039 (docs/drqn.md, "The shipped
-#: cards"): the measured ratio to always-SERVE (0.1228 uniform, 0.0452 clustered).
+#: DRQN cards below the 1.25 x bar on their card's seeds 9000-9039 (docs/drqn.md, "DAgger labels
+#: on the DRQN's own states"): the measured ratio to always-SERVE (0.1228 uniform, 0.0452
+#: clustered). The k = 1 cards (DQfD + DAgger, recipe dqfd_dagger) and the k = 2 cards meet it.
 DRQN_BELOW_BAR = {
-    "drqn-paper-uniform-U12-k0.5": "0.1458 = 1.19 x always-SERVE on 9000-9039",
-    "drqn-paper-uniform-U12-k1": "0.1322 = 1.08 x always-SERVE on 9000-9039",
-    "drqn-paper-clustered-U12-k0.5": "0.0533 = 1.18 x always-SERVE on 9000-9039",
-    "drqn-paper-clustered-U12-k1": "0.0547 = 1.21 x always-SERVE on 9000-9039",
+    "drqn-paper-uniform-U12-k0.5": "0.1458 = 1.19 x always-SERVE on 9000-9039, 0.0077 short "
+                                   "(DAgger rounds did not beat round 0)",
+    "drqn-paper-clustered-U12-k0.5": "0.0533 = 1.18 x always-SERVE on 9000-9039, 0.0032 short "
+                                     "(DAgger rounds did not beat round 0)",
 }
 DRQN_CARDS = [pytest.param(c, id=c.stem, marks=pytest.mark.xfail(
     reason=f"below the issue-21 bar: {DRQN_BELOW_BAR[c.stem]}", strict=False))
@@ -54,9 +55,10 @@ DRQN_CARDS = [pytest.param(c, id=c.stem, marks=pytest.mark.xfail(
 @pytest.mark.slow
 @pytest.mark.parametrize("card_path", DRQN_CARDS)
 def test_shipped_drqn_beats_always_serve_and_charges(card_path):
-    """Issue 21: the shipped DRQN (from EPG demonstrations by DQfD, docs/drqn.md) covers at
-    least 1.25 x always-SERVE on seeds 9000-9009 of its card's scenario, and it charges: its
-    residual energy is above always-SERVE's (which never charges)."""
+    """Issue 21: the shipped DRQN (from EPG demonstrations by DQfD, at k = 1 with DAgger
+    rounds; docs/drqn.md) covers at least 1.25 x always-SERVE on seeds 9000-9009 of its card's
+    scenario, and it charges: its residual energy is above always-SERVE's (which never
+    charges)."""
     card = read_card(card_path)
     config = eval_config(card["scenario"]["config"])
     policy = evaluate(load_policy(card_path.with_suffix(".zip"), config), config, SEEDS)
