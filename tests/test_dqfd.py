@@ -74,21 +74,25 @@ def test_large_margin_loss_by_hand():
         large_margin_loss(q, a_e, -0.1)
 
 
-def demo_buffer(model: DRQN, n_steps: int, action: int = REST) -> TrajectoryReplayBuffer:
-    """A trivial demonstrator: every UAV takes ``action`` every slot (zero-state LSTM)."""
+def demo_buffer(model: DRQN, n_steps: int, action: int = REST, label: int | None = None,
+                ) -> TrajectoryReplayBuffer:
+    """A trivial demonstrator: every UAV takes ``action`` every slot (zero-state LSTM); with
+    ``label``, the buffer stores labels and every label is ``label``."""
     venv = make_vec_env(small_config(), n_envs=1, seed=123)
     n = venv.num_envs
     buf = TrajectoryReplayBuffer(2 * n, n_steps, model.observation_space, model.action_space,
-                                 model._state_shapes(), n, n_action_masks=N_ACTIONS)
+                                 model._state_shapes(), n, n_action_masks=N_ACTIONS,
+                                 store_labels=label is not None)
     obs = venv.reset()
     masks = venv.action_masks().copy()
     zeros = [np.zeros((1, n, 32), dtype=np.float32)] * 2
+    labels = None if label is None else np.full(n, label)
     for _ in range(n_steps):
         actions = np.full(n, action)
         new_obs, rewards, dones, _ = venv.step(actions)
         new_masks = venv.action_masks().copy()
         buf.add(obs, new_obs, actions, rewards, np.zeros(n, bool), dones, zeros, masks,
-                new_masks)
+                new_masks, labels=labels)
         obs, masks = new_obs, new_masks
     return buf
 
@@ -313,22 +317,7 @@ def test_beta_one_reproduces_the_teachers_own_demonstrations():
 def labelled_buffer(model: DRQN, n_steps: int, action: int, label: int
                     ) -> TrajectoryReplayBuffer:
     """Every UAV executes ``action`` every slot; the stored label is ``label``."""
-    venv = make_vec_env(small_config(), n_envs=1, seed=123)
-    n = venv.num_envs
-    buf = TrajectoryReplayBuffer(2 * n, n_steps, model.observation_space, model.action_space,
-                                 model._state_shapes(), n, n_action_masks=N_ACTIONS,
-                                 store_labels=True)
-    obs = venv.reset()
-    masks = venv.action_masks().copy()
-    zeros = [np.zeros((1, n, 32), dtype=np.float32)] * 2
-    for _ in range(n_steps):
-        actions = np.full(n, action)
-        new_obs, rewards, dones, _ = venv.step(actions)
-        new_masks = venv.action_masks().copy()
-        buf.add(obs, new_obs, actions, rewards, np.zeros(n, bool), dones, zeros, masks,
-                new_masks, labels=np.full(n, label))
-        obs, masks = new_obs, new_masks
-    return buf
+    return demo_buffer(model, n_steps, action, label=label)
 
 
 def test_the_margin_loss_uses_the_label_and_td_the_executed_action():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import load_script
 from scipy import stats
 
 from uavsb3 import ScenarioConfig
@@ -215,19 +216,10 @@ def test_adapter_evaluates_a_model_in_the_form_it_was_trained_in():
 
 
 # --------------------------------------------------------------------------- the CLI
-def _load_script(name: str):
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(f"_script_{name}", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_evaluate_cli_writes_csv_and_rejects_bad_input(tmp_path, capsys):
-    cli = _load_script("evaluate")
+    cli = load_script("evaluate")
     out = tmp_path / "rows.csv"
     assert cli.main(["--scheduler", "epg", "--preset", "paper-clustered", "--n-uavs", "3",
                      "--seeds", "0-1", "--horizon", "6", "--no-bound", "--csv", str(out)]) == 0
@@ -241,7 +233,7 @@ def test_evaluate_cli_writes_csv_and_rejects_bad_input(tmp_path, capsys):
 
 
 def test_baseline_table_script(tmp_path):
-    script = _load_script("baseline_table")
+    script = load_script("baseline_table")
     assert script.main(["--seeds", "0-1", "--horizon", "5", "--uavs", "3", "--no-bound",
                         "--out", str(tmp_path)]) == 0
     md = (tmp_path / "baselines.md").read_text()
