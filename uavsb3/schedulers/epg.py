@@ -291,6 +291,17 @@ class EPGScheduler:
         self._standing = actions.copy()
         return actions
 
+    def observe_executed(self, actions: np.ndarray) -> None:
+        """Record what was executed this slot when another executor acted (EPG only labelled,
+        e.g. DAgger's labels on a student's states): the next slot's standing profile and
+        charging-slot holders are these actions, not EPG's own choice."""
+        actions = np.asarray(actions, dtype=np.int64)
+        if self._standing is None or actions.shape != self._standing.shape:
+            raise ValueError(f"actions: expected shape "
+                             f"{None if self._standing is None else self._standing.shape} "
+                             f"(call reset first), got {actions.shape}")
+        self._standing = actions.copy()
+
     def standing_profile(self, sim: UAVSim) -> np.ndarray:
         """What each UAV does if it does not revise: repeat last slot's SERVE or CHARGE
         where that is still possible, otherwise REST."""

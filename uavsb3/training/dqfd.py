@@ -185,10 +185,10 @@ def _teacher_saw(rule: Any, executed: np.ndarray) -> None:
     """Tell a labelling teacher what was executed this slot: EPG's standing profile (what a
     UAV does unless it revises, and which UAVs hold a charging slot) is the last slot's
     actions, which are the executed ones, not its labels, when another executor acted."""
-    if not hasattr(rule, "_standing"):
+    if not callable(getattr(rule, "observe_executed", None)):
         raise ValueError(f"teacher: {type(rule).__name__} cannot label states another "
                          f"executor reached")
-    rule._standing = np.array(executed, dtype=np.int64, copy=True)
+    rule.observe_executed(executed)
 
 
 def label_agreement(labels: np.ndarray, greedy: np.ndarray,
