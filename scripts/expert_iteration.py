@@ -94,7 +94,10 @@ def run(args: argparse.Namespace, argv: list[str]) -> Path:
                         + (f"{args.expert_base}" if args.expert_base is not None
                            else "the current student")
                         + f" (H {settings.horizon}, top {settings.top_k} below "
-                        f"{settings.p_sure}), iteration {kept} kept on seeds "
+                        f"{settings.p_sure}"
+                        + (f", {settings.n_rollouts} rollouts a candidate"
+                           if settings.n_rollouts > 1 else "")
+                        + f"), iteration {kept} kept on seeds "
                         f"{args.monitor_seeds}"),
         "rounds": [{k: (float(v) if isinstance(v, float) else v) for k, v in r.items()}
                    for r in rows], "log": lines})

@@ -32,7 +32,8 @@ from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_v
 from uavsb3.training.rollout_value import fit_team_value
 
 FIELDS = ["preset", "n_uavs", "charge_kj", "base", "seeds", "mode", "horizon", "top_k",
-          "p_sure", "terminal", "battery_value", "base_coverage", "rollout_coverage",
+          "p_sure", "continuation", "terminal", "battery_value", "base_coverage",
+          "rollout_coverage",
           "rollout_ci_lo", "rollout_ci_hi", "epg_coverage", "epg_ci_lo", "epg_ci_hi", "diff_vs_epg",
           "diff_ci_lo", "diff_ci_hi", "wilcoxon_p", "seeds_above_epg", "ratio_vs_epg",
           "s_per_episode", "rollouts_per_episode", "share_changed"]
@@ -58,7 +59,8 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
         c = 0.0
     planner = RolloutScheduler(base, horizon=args.horizon, top_k=args.top_k,
                                p_sure=args.p_sure, battery_value=c, value_fn=value_fn,
-                               mode=args.mode)
+                               mode=args.mode, n_rollouts=args.n_rollouts,
+                               greedy_rollouts=args.greedy_rollouts)
     t0 = time.perf_counter()
     rollout = evaluate(planner, config, seeds).values("coverage_ratio")
     seconds = (time.perf_counter() - t0) / len(seeds)
@@ -74,6 +76,7 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
     return {"preset": preset, "n_uavs": args.n_uavs, "charge_kj": args.charge_kj,
             "base": Path(base_path).stem, "seeds": args.seeds, "mode": args.mode,
             "horizon": args.horizon, "top_k": args.top_k, "p_sure": args.p_sure,
+            "continuation": continuation(args),
             "terminal": args.terminal, "battery_value": round(c, 3),
             "base_coverage": round(float(base_cov.mean()), 4),
             "rollout_coverage": round(r_mean, 4), "rollout_ci_lo": round(r_lo, 4),
@@ -88,15 +91,25 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
             "share_changed": round(stats.changed / max(stats.decisions, 1), 4)}
 
 
+def continuation(args: argparse.Namespace) -> str:
+    """How the copies follow the base after the first slot, and how many rollouts a
+    candidate's score averages."""
+    if args.greedy_rollouts:
+        return "argmax"
+    return "sampled" if args.n_rollouts == 1 else f"sampled, mean of {args.n_rollouts}"
+
+
 def append_row(csv_path: Path, row: dict[str, object]) -> None:
     """Append ``row``; rows of an older layout are rewritten in :data:`FIELDS` (a column they
-    lack: ``terminal`` is ``battery``, the only one there was)."""
+    lack: ``terminal`` is ``battery``, ``continuation`` is ``sampled``: the only ones there
+    were)."""
     old: list[dict[str, str]] = []
     if csv_path.exists():
         with csv_path.open() as f:
             old = list(csv.DictReader(f))
     for r in old:
         r.setdefault("terminal", "battery")
+        r.setdefault("continuation", "sampled")
     atomic_write_csv(csv_path, [*old, row], FIELDS)
 
 
@@ -108,16 +121,18 @@ def write_markdown(csv_path: Path, md_path: Path) -> None:
              "sampled base policy; the difference is paired per seed (rollout − EPG, 95 % "
              "t-interval, Wilcoxon signed-rank p). `c` is the terminal value per kJ, measured "
              "on calibration seeds 700-703 (the base's SSL per kJ spent) unless set.", "",
-             "| preset | U | k | base | seeds | mode | H | top k | p_sure | terminal | c | base | "
+             "| preset | U | k | base | seeds | mode | H | top k | p_sure | continuation | "
+             "terminal | c | base | "
              "rollout [95 % CI] | EPG [95 % CI] | rollout − EPG [95 % CI] | p | seeds above EPG | "
              "× EPG | s / episode | rollouts / episode |",
-             "|---|---:|---:|---|---|---|---:|---:|---:|---|---:|---:|---|---|---|---:|---:|---:|"
+             "|---|---:|---:|---|---|---|---:|---:|---:|---|---|---:|---:|---|---|---|---:|---:|---:|"
              "---:|---:|"]
     for r in rows:
         lines.append(
             f"| {r['preset']} | {r['n_uavs']} | {float(r['charge_kj']):g} | `{r['base']}` | "
             f"{r['seeds']} | {r['mode']} | {r['horizon']} | {r['top_k']} | {r['p_sure']} | "
-            f"{r.get('terminal') or 'battery'} | {r['battery_value']} | {r['base_coverage']} | "
+            f"{r.get('continuation') or 'sampled'} | {r.get('terminal') or 'battery'} | "
+            f"{r['battery_value']} | {r['base_coverage']} | "
             f"**{r['rollout_coverage']}** "
             f"[{r['rollout_ci_lo']}, {r['rollout_ci_hi']}] | {r['epg_coverage']} "
             f"[{r['epg_ci_lo']}, {r['epg_ci_hi']}] | {r['diff_vs_epg']} [{r['diff_ci_lo']}, "
@@ -139,6 +154,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--horizon", type=int, default=20)
     p.add_argument("--top-k", type=int, default=4)
     p.add_argument("--p-sure", type=float, default=0.97)
+    p.add_argument("--n-rollouts", type=int, default=1,
+                   help="rollouts per candidate, its score their mean")
+    p.add_argument("--greedy-rollouts", action="store_true",
+                   help="after the first slot the copies take the base's most probable action")
     p.add_argument("--battery-value", type=float, default=None,
                    help="terminal value per kJ (default: measured on --calib-seeds)")
     p.add_argument("--terminal", choices=["battery", "learned", "both"], default="battery",

@@ -202,11 +202,53 @@ def test_same_seeds_same_episodes_and_refuses_what_it_cannot_plan_with():
         planner(UNIFORM, top_k=1)
     with pytest.raises(ValueError, match="mode"):
         planner(UNIFORM, mode="joint")
+    with pytest.raises(ValueError, match="n_rollouts"):
+        planner(UNIFORM, n_rollouts=0)
     ro = planner(UNIFORM)
     ro.reset(1)
     sim = hand_sim([(0, 0)])
     with pytest.raises(ValueError, match="full_state"):
         ro.act(sim.observe(), None)
+
+
+def test_a_candidates_score_is_the_mean_of_its_rollouts_each_with_its_own_crn():
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=4, horizon=30)
+    sim = UAVSim(cfg, 2)
+    sim.reset(seeds=[3, 4])
+    envs, uavs = np.array([0, 0, 1, 1]), np.array([0, 0, 2, 2])
+    acts = np.array([REST, SERVE, REST, SERVE])
+    actions = np.full((2, 4), SERVE)
+    crn = np.random.default_rng(0).random((3, 2, 5, 4))
+    # max_batch 5 splits the 12 rollouts across batches and repeats.
+    three = planner(UNIFORM, horizon=6, n_rollouts=3, max_batch=5, battery_value=2.0)
+    one = planner(UNIFORM, horizon=6, battery_value=2.0)
+    each = [one._score(sim, actions, envs, uavs, acts, crn[r:r + 1], 6) for r in range(3)]
+    assert np.allclose(three._score(sim, actions, envs, uavs, acts, crn, 6),
+                       np.mean(each, axis=0))
+    assert not np.allclose(each[0], each[1])  # the repeats do differ
+    # In act, every candidate is rolled out n_rollouts times.
+    runs = []
+    for n in (1, 2):
+        ro = planner(UNIFORM, horizon=4, top_k=3, p_sure=0.5, n_rollouts=n)
+        ro.reset(2, seeds=[3, 4])
+        ro.act(sim.observe(), sim)
+        runs.append(ro)
+    assert runs[1].stats.rollouts == 2 * runs[0].stats.rollouts
+
+
+def test_greedy_rollouts_follow_the_bases_top_action_and_have_no_noise():
+    # The lone centre UAV of a 7x7 field with d = 1 a slot (21 cells in its disk), a base
+    # that serves with p = 0.6: greedily it serves every slot after the first, so over H = 3
+    # the candidate REST scores 0 + 21 + 21 and SERVE 21 + 21 + 21, whatever the uniforms.
+    sim = hand_sim([(3, 3)], {(r, c): 1 for r in range(7) for c in range(7)})
+    ro = planner(rest_or_serve(0.6), horizon=3, greedy_rollouts=True, battery_value=0.0)
+    envs, uavs, acts = np.zeros(2, int), np.zeros(2, int), np.array([REST, SERVE])
+    crn = [np.random.default_rng(s).random((1, 1, 2, 1)) for s in (0, 1)]
+    scores = [ro._score(sim, np.array([[REST]]), envs, uavs, acts, c, 3) for c in crn]
+    assert np.array_equal(scores[0], scores[1])
+    assert scores[0].tolist() == pytest.approx([42.0, 63.0])
+    with pytest.raises(ValueError, match="greedy_rollouts"):
+        planner(UNIFORM, greedy_rollouts="yes")
 
 
 def test_a_recurrent_base_must_have_its_memory_off():

@@ -10,7 +10,11 @@ their base actions; then every UAV of the copy follows the base policy, sampled,
 rest of ``horizon`` slots. All candidates of one env share their random numbers (one uniform
 per UAV and slot: common random numbers, so two candidates differ by their first action and
 what it causes, not by luck). A candidate's score is the SSL summed over those slots
-(eq. 1, the objective of eq. 10) plus a terminal value of the state reached:
+(eq. 1, the objective of eq. 10) plus a terminal value of the state reached, averaged over
+``n_rollouts`` such rollouts (each with its own common random numbers; the dynamics are
+deterministic given the actions, so the base policy's sampling is the only noise; with
+``greedy_rollouts`` the copies follow the base's most probable action after the first slot
+instead, and the score has no noise at all):
 ``battery_value`` × the swarm's battery in kJ, and/or a learned ``value_fn``. Each uncertain
 UAV then takes its best-scoring candidate.
 
@@ -137,14 +141,18 @@ class RolloutScheduler:
     :param sharpen: the target distribution puts ``1 - sharpen`` on the chosen action of an
         improved UAV and ``sharpen`` × the base distribution on all (:attr:`last_logits`).
     :param max_batch: at most this many simulator copies are stepped together (memory).
+    :param n_rollouts: rollouts per candidate, its score their mean (the score's noise falls
+        as ``1 / sqrt(n_rollouts)`` at ``n_rollouts`` times the cost).
+    :param greedy_rollouts: after the first slot the copies follow the base's most probable
+        action (a deterministic base: scores without noise) instead of sampling it.
     :param seed: seeds the random numbers (combined with each reset's seeds).
     """
 
     def __init__(self, base: PolicyScheduler, horizon: int = 20, top_k: int = 4,
                  p_sure: float = 0.97, p_min: float = 0.03, battery_value: float = 10.0,
                  value_fn: ValueFn | None = None, mode: str = "independent",
-                 sharpen: float = 0.05, max_batch: int = 4096, seed: int = 0,
-                 name: str | None = None):
+                 sharpen: float = 0.05, max_batch: int = 4096, n_rollouts: int = 1,
+                 greedy_rollouts: bool = False, seed: int = 0, name: str | None = None):
         if not isinstance(base, PolicyScheduler) or base.q_policy:
             raise ValueError(f"base: expected an actor-critic PolicyScheduler (e.g. "
                              f"load_policy(...)), got {type(base).__name__}")
@@ -153,7 +161,7 @@ class RolloutScheduler:
                              "out from copies of the simulator alone (its LSTM state would "
                              "have to be copied too); use a memoryless policy")
         for arg, value, lo in (("horizon", horizon, 1), ("top_k", top_k, 2),
-                               ("max_batch", max_batch, 1)):
+                               ("max_batch", max_batch, 1), ("n_rollouts", n_rollouts, 1)):
             if isinstance(value, bool) or not isinstance(value, int) or value < lo:
                 raise ValueError(f"{arg}: expected an integer >= {lo}, got {value!r}")
         if not 0 < p_sure <= 1:
@@ -175,6 +183,10 @@ class RolloutScheduler:
         self.mode = mode
         self.sharpen = float(sharpen)
         self.max_batch = max_batch
+        self.n_rollouts = n_rollouts
+        if not isinstance(greedy_rollouts, bool):
+            raise ValueError(f"greedy_rollouts: expected a bool, got {greedy_rollouts!r}")
+        self.greedy_rollouts = greedy_rollouts
         self.seed = int(seed)
         self.name = name or f"rollout[{getattr(base, 'name', type(base.policy).__name__)}]"
         self._rng = np.random.default_rng(self.seed)
@@ -212,9 +224,9 @@ class RolloutScheduler:
         p = base_probabilities(self.base.policy, obs, masks)
         actions = _draw(p, self._rng.random((E, U)))
         base_actions = actions.copy()
-        # One uniform per (env, slot ahead, UAV), shared by all candidates of an env.
+        # One uniform per (repeat, env, slot ahead, UAV), shared by all candidates of an env.
         steps = int(min(self.horizon, sim.config.horizon - sim.t.max()))
-        crn = self._rng.random((E, max(steps - 1, 0), U))
+        crn = self._rng.random((self.n_rollouts, E, max(steps - 1, 0), U))
         envs, uavs, acts = self._candidates(p)
         improved = np.zeros((E, U), dtype=bool)
         scores = np.zeros(envs.size)
@@ -229,7 +241,8 @@ class RolloutScheduler:
                 self._choose(actions, envs[group], uavs[group], acts[group], score)
                 scores[group] = score
             improved[envs, uavs] = True
-        self._tally(E * U, improved, actions != base_actions, envs.size, steps)
+        self._tally(E * U, improved, actions != base_actions, envs.size * self.n_rollouts,
+                    steps)
         self.last_improved = improved
         self.last_advantages = self._advantages(E * U, envs * U + uavs, acts, scores)
         self.last_logits = self._target_logits(p, actions, improved)
@@ -258,23 +271,31 @@ class RolloutScheduler:
 
     def _score(self, sim: UAVSim, actions: np.ndarray, envs: np.ndarray, uavs: np.ndarray,
                acts: np.ndarray, crn: np.ndarray, steps: int) -> np.ndarray:
-        """Lookahead score of each candidate, ``max_batch`` copies at a time."""
-        score = np.empty(envs.size)
-        for lo in range(0, envs.size, self.max_batch):
+        """Lookahead score of each candidate (the mean over its ``n_rollouts`` rollouts),
+        ``max_batch`` copies at a time."""
+        n, C = self.n_rollouts, envs.size
+        repeat = np.repeat(np.arange(n), C)
+        envs, uavs, acts = np.tile(envs, n), np.tile(uavs, n), np.tile(acts, n)
+        score = np.empty(n * C)
+        for lo in range(0, n * C, self.max_batch):
             sl = slice(lo, lo + self.max_batch)
-            score[sl] = self._score_batch(sim, actions, envs[sl], uavs[sl], acts[sl], crn, steps)
-        return score
+            score[sl] = self._score_batch(sim, actions, envs[sl], uavs[sl], acts[sl],
+                                          repeat[sl], crn, steps)
+        return score.reshape(n, C).mean(axis=0)
 
     def _score_batch(self, sim: UAVSim, actions: np.ndarray, envs: np.ndarray,
-                     uavs: np.ndarray, acts: np.ndarray, crn: np.ndarray,
-                     steps: int) -> np.ndarray:
+                     uavs: np.ndarray, acts: np.ndarray, repeat: np.ndarray,
+                     crn: np.ndarray, steps: int) -> np.ndarray:
+        """Scores of one batch of rollouts, rollout ``i`` drawing its base actions from the
+        uniforms ``crn[repeat[i], envs[i]]``."""
         roll = sim.select(envs, copy_rngs=False)
         first = actions[envs].copy()
         first[np.arange(envs.size), uavs] = acts
         score = roll.step(first).ssl.copy()
         for h in range(steps - 1):
             p = base_probabilities(self.base.policy, roll.observe(), roll.action_masks())
-            score += roll.step(_draw(p, crn[envs, h])).ssl
+            ahead = p.argmax(-1) if self.greedy_rollouts else _draw(p, crn[repeat, envs, h])
+            score += roll.step(ahead).ssl
         if self.battery_value:
             score += self.battery_value * roll.battery.sum(axis=1)
         if self.value_fn is not None:
@@ -327,4 +348,5 @@ class RolloutScheduler:
 
     def __repr__(self) -> str:
         return (f"RolloutScheduler({self.name}, H={self.horizon}, top_k={self.top_k}, "
-                f"p_sure={self.p_sure}, c={self.battery_value:g}, mode={self.mode})")
+                f"p_sure={self.p_sure}, c={self.battery_value:g}, mode={self.mode}, "
+                f"n_rollouts={self.n_rollouts}, greedy_rollouts={self.greedy_rollouts})")

@@ -61,8 +61,8 @@ class ExpertIterationSettings:
         random (0: all of it), so that a dear student's iteration costs the same every time.
     :param aggregate: train on every iteration's data (True) or this iteration's only.
     :param ratchet: start each iteration from the best student measured so far.
-    :param horizon, top_k, p_sure, p_min, mode, sharpen: the expert's
-        (:class:`~uavsb3.schedulers.rollout.RolloutScheduler`).
+    :param horizon, top_k, p_sure, p_min, mode, sharpen, n_rollouts, greedy_rollouts: the
+        expert's (:class:`~uavsb3.schedulers.rollout.RolloutScheduler`).
     :param battery_value: the expert's terminal value per kJ; None: measured on the current
         student every iteration (:func:`battery_value_of` on ``calib_seeds``).
     :param calib_seeds: episodes ``battery_value`` is measured on.
@@ -89,6 +89,8 @@ class ExpertIterationSettings:
     p_min: float = 0.03
     mode: str = "independent"
     sharpen: float = 0.05
+    n_rollouts: int = 1
+    greedy_rollouts: bool = False
     battery_value: float | None = None
     calib_seeds: tuple[int, ...] = (700, 701)
     update: str = "imitation"
@@ -96,7 +98,7 @@ class ExpertIterationSettings:
     seed: int = 3
 
     def __post_init__(self) -> None:
-        for name in ("iterations", "epochs", "batch_samples", "seed"):
+        for name in ("iterations", "epochs", "batch_samples", "seed", "n_rollouts"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise ValueError(f"{name}: expected an integer >= 1, got {v!r}")
@@ -132,7 +134,9 @@ def make_expert(policy: Any, config: ScenarioConfig, settings: ExpertIterationSe
          else battery_value_of(base, config, settings.calib_seeds))
     return RolloutScheduler(base, horizon=settings.horizon, top_k=settings.top_k,
                             p_sure=settings.p_sure, p_min=settings.p_min, battery_value=c,
-                            mode=settings.mode, sharpen=settings.sharpen)
+                            mode=settings.mode, sharpen=settings.sharpen,
+                            n_rollouts=settings.n_rollouts,
+                            greedy_rollouts=settings.greedy_rollouts)
 
 
 def _coverage(scheduler: Any, config: ScenarioConfig, seeds: Sequence[int]) -> float:
