@@ -465,7 +465,6 @@ def test_bad_dagger_settings_name_the_field():
 
 def test_the_dqfd_dagger_recipe_trains_drqn_and_its_card_names_the_rounds(tmp_path,
                                                                           monkeypatch):
-    import yaml
 
     from uavsb3.training import ship
     from uavsb3.training.ship import RECIPES, ShipJob
@@ -476,17 +475,28 @@ def test_the_dqfd_dagger_recipe_trains_drqn_and_its_card_names_the_rounds(tmp_pa
     assert not (tmp_path / "run").exists()
     seen = {}
 
-    def fake_rl(job, run_dir):  # what train() leaves: run.py's own DQfD sentence
+    def fake_rl(job, run_dir):
         seen["options"] = dict(job.options)
-        run_dir.mkdir(parents=True)
-        (run_dir / "warm_start.yml").write_text(yaml.safe_dump({
-            "description": "DQfD from epg demonstrations (the weights after 4000 of 3000)",
-            "learn_updates": 0, "dagger": {"description": "then 2 DAgger rounds"}}))
         return run_dir
 
     monkeypatch.setattr(ship, "_rl_recipe", fake_rl)
     job = ShipJob(preset="paper-uniform", charge_kj=1, algo="drqn", recipe="dqfd_dagger")
-    run = RECIPES["dqfd_dagger"](job, tmp_path / "run")
+    RECIPES["dqfd_dagger"](job, tmp_path / "run")
     assert seen["options"] == {"warm_start": "epg", "hyperparams_entry": "dqfd_dagger"}
-    assert yaml.safe_load((run / "warm_start.yml").read_text())["description"] == \
-        "then 2 DAgger rounds"
+
+
+def test_a_dqfd_runs_sentence_names_its_dagger_rounds_when_it_had_some():
+    from uavsb3.training.run import dqfd_description
+
+    demo = DemoSettings(n_envs=16, pretrain_steps=3000, dagger_rounds=2)
+    record = {"demo_fields": "100000-100015", "kept_gradient_steps": 4000,
+              "monitor_seeds": "500-507"}
+    assert dqfd_description(demo, record, 0.8) == (
+        "DQfD from epg demonstrations (16 fields, seeds 100000-100015; the weights after 4000 "
+        "of 3000 pre-training gradient steps, best on seeds 500-507; margin 0.8)")
+    # With DAgger rounds, the 4000 steps are 3000 + 1000 of a round: the rounds' sentence.
+    record["dagger"] = {"description": "DQfD from epg demonstrations (...), then 2 DAgger "
+                                       "rounds ...; the weights after 4000 gradient steps "
+                                       "(round 1), best on seeds 500-507"}
+    assert dqfd_description(demo, record, 0.8) == record["dagger"]["description"] + \
+        " (margin 0.8)"

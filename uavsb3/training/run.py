@@ -445,12 +445,7 @@ def _dqfd_warm_start(model: Any, config: ScenarioConfig, teacher: str,
         print(line, flush=True)
 
     record = pretrain_from_demonstrations(model, config, demo, log=log)
-    kept = record["kept_gradient_steps"]
-    record["description"] = (
-        f"DQfD from {demo.teacher} demonstrations ({demo.n_envs} fields, seeds "
-        f"{record['demo_fields']}; the weights after {kept} of {demo.pretrain_steps} "
-        f"pre-training gradient steps, best on seeds {record['monitor_seeds']}; margin "
-        f"{model.demo_margin:g})")
+    record["description"] = dqfd_description(demo, record, model.demo_margin)
     record["pretrain_updates"] = int(model._n_updates)
     record["log"] = lines
     if demo.finetune_eval_freq:
@@ -459,6 +454,19 @@ def _dqfd_warm_start(model: Any, config: ScenarioConfig, teacher: str,
                                          log=log))
     atomic_write_yaml(run / "warm_start.yml", record)
     return record
+
+
+def dqfd_description(demo: DemoSettings, record: dict[str, Any], margin: float) -> str:
+    """The card's sentence on a DQfD pre-training (``record``: what
+    :func:`~uavsb3.training.dqfd.pretrain_from_demonstrations` returned). With DAgger rounds
+    the kept weights may come from any round, so the rounds' own sentence says which."""
+    dagger = record.get("dagger")
+    if dagger and dagger.get("description"):
+        return f"{dagger['description']} (margin {margin:g})"
+    return (f"DQfD from {demo.teacher} demonstrations ({demo.n_envs} fields, seeds "
+            f"{record['demo_fields']}; the weights after {record['kept_gradient_steps']} of "
+            f"{demo.pretrain_steps} pre-training gradient steps, best on seeds "
+            f"{record['monitor_seeds']}; margin {margin:g})")
 
 
 def _warm_start(model: Any, config: ScenarioConfig, teacher: str, settings: dict[str, Any],

@@ -39,7 +39,7 @@ import yaml
 
 from uavsb3.algorithms.registry import TRAINABLE, algo_class
 from uavsb3.core.config import PRESETS, ScenarioConfig
-from uavsb3.core.io import atomic_write_bytes, atomic_write_yaml
+from uavsb3.core.io import atomic_write_bytes
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
 from uavsb3.schedulers import make_scheduler
 from uavsb3.schedulers.card import TRAIN_UAVS, card_for, load_policy, read_card, write_card
@@ -354,22 +354,12 @@ def _dqfd_dagger_recipe(job: ShipJob, run_dir: Path) -> Path:
     labelled by EPG (:mod:`uavsb3.training.dqfd`, ``dagger_*`` settings): the ``"rl"``
     recipe with ``--warm-start epg --hyperparams-entry dqfd_dagger`` of
     ``uavsb3/hyperparams/drqn_recipe.yml``; ``job.options`` may override either. The run's
-    ``warm_start.yml`` description (the card's ``warm_start``) then names the DAgger rounds."""
+    ``warm_start.yml`` description (the card's ``warm_start``) names the DAgger rounds
+    (:func:`uavsb3.training.run.dqfd_description`)."""
     if job.algo != "drqn":
         raise ValueError(f"algo: the dqfd_dagger recipe trains drqn, got {job.algo!r}")
     options = {"warm_start": "epg", "hyperparams_entry": "dqfd_dagger", **dict(job.options)}
-    run = _rl_recipe(replace(job, options=options), run_dir)
-    path = Path(run) / "warm_start.yml"
-    record = yaml.safe_load(path.read_text())
-    dagger = (record or {}).get("dagger")
-    if dagger and dagger.get("description"):
-        text = dagger["description"]
-        if int(record.get("learn_updates") or 0) > 0:
-            text += (f"; then {record['learn_timesteps']} UAV-steps of RL, "
-                     f"{record['learn_updates']} gradient steps")
-        record["description"] = text
-        atomic_write_yaml(path, record)
-    return run
+    return _rl_recipe(replace(job, options=options), run_dir)
 
 
 #: Recipes by name: ``"rl"`` = :func:`uavsb3.training.run.train` with the recipe hyperparameters,
