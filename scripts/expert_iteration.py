@@ -126,6 +126,10 @@ def table(prefix: Path, runs: list[Path]) -> None:
         update = settings.get("update", "imitation")
         if update == "advantage" and settings.get("kl_coef"):
             update = f"advantage, KL {settings['kl_coef']:g}"
+        if settings.get("greedy_rollouts"):
+            update += "; expert's rollouts argmax"
+        elif int(settings.get("n_rollouts") or 1) > 1:
+            update += f"; expert's score a mean of {settings['n_rollouts']} rollouts"
         for r in rows:
             if r.get("start") in (None, "") and int(r["iteration"]) > 0:
                 # Runs before the column: what the ratchet did (the best student so far).
@@ -160,7 +164,8 @@ def table(prefix: Path, runs: list[Path]) -> None:
           "(the best one so far: the ratchet); `kept`: the student the run ends with; `by "
           "rollout`: share of the labels a rollout decided (the UAV was uncertain); `update`: "
           "imitation (cross-entropy to the expert's targets) or advantage (A2C's actor update "
-          "on the rollout advantages, with its KL trust region's weight).", "",
+          "on the rollout advantages, with its KL trust region's weight), and how the expert "
+          "scored its candidates where not by one sampled rollout each.", "",
           "| run | update | iteration | from | student | expert | EPG | student / EPG | "
           "expert / EPG | kept | samples | labels / s | by rollout | label s | iteration s |",
           "|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
