@@ -286,6 +286,14 @@ def test_figures_markdown_claim_c_on_coverage_over_bound():
     assert "Not run: MLP student (expert iteration), dual CNN-LSTM (DAgger), dual CNN-LSTM " \
         "(expert iteration), DRQN." in md
     assert "- A2CLSTM, k = 1: `policies/a2c_lstm-x.zip` (U = 12)" in md
+    # Each figure names the command that made its tables; one not recorded says so.
+    md = figures_markdown({2: rows2, 3: rows3}, {2: "python scripts/reproduce.py --figure 2",
+                                                 3: "python scripts/reproduce.py --figure 3"})
+    assert ("Written by `python scripts/reproduce.py --figure 2` (Fig. 2), `python "
+            "scripts/reproduce.py --figure 3` (Fig. 3) (scripts/reproduce.py)") in md
+    md = figures_markdown({2: rows2, 3: rows3}, {3: "python scripts/reproduce.py --figure 3"})
+    assert "Written by a command not recorded (Fig. 2), `python scripts/reproduce.py " \
+        "--figure 3` (Fig. 3)" in md
 
 
 def test_summarise_coverage_over_the_bound_per_seed():

@@ -76,6 +76,8 @@ def test_quick_figure_end_to_end(tmp_path, capsys):
     md = (out / "figures_quick.md").read_text()
     assert "no shipped policy" in md and "cannot check" in md and "claims: summary" in md
     assert "| 8 |" in md and "python scripts/reproduce.py --figure 2 --quick" in md
+    assert "--figure 2 --quick" in (out / "fig2_quick_command.txt").read_text()
+    assert "--no-progress --policies " + str(none) + "` (Fig. 2) (scripts/reproduce.py)" in md
     png = (out / "fig2_quick.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     import matplotlib.image

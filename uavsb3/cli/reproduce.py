@@ -134,8 +134,12 @@ def main(argv: list[str] | None = None) -> int:
         if f in tables:
             walls[f] = sum(float(r["seconds"]) for r in tables[f]
                            if str(r["seconds"]) not in ("", "nan"))
-    command = "python scripts/reproduce.py " + shlex.join(argv)
-    md = figures_markdown(tables, command, walls)
+    # Each figure's tables name the command that made them (its own file beside its CSV).
+    atomic_write_text(out / f"fig{fig}{suffix}_command.txt",
+                      "python scripts/reproduce.py " + shlex.join(argv) + "\n")
+    commands = {f: (out / f"fig{f}{suffix}_command.txt").read_text().strip()
+                for f in tables if (out / f"fig{f}{suffix}_command.txt").is_file()}
+    md = figures_markdown(tables, commands, walls)
     md_path = out / f"figures{suffix}.md"
     atomic_write_text(md_path, md)
     fresh = sum(not r.get("cached") for r in records)

@@ -720,7 +720,7 @@ def _verdict(claim_a: str, claim_b: str, rel: str | None, weak: bool) -> str:
                                        else "does not hold")
 
 
-def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str,
+def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str | dict[int, str],
                      wall_s: dict[int, float] | None = None) -> str:
     """``results/figures.md``: per figure and k, the coverage table, who wins each cell and
     the gap to the bound; the paper's claims (a) and (b) cell by cell for every learned
@@ -728,12 +728,18 @@ def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str,
     figures (:func:`_claim_c`).
 
     :param tables: figure -> its :func:`summarise` rows.
-    :param command: the command that wrote the file (named in its first lines).
+    :param command: the command that wrote the file, or figure -> the command that wrote
+        its tables (named in the file's first lines).
     :param wall_s: figure -> the sum of its cells' seconds.
     """
     wall_s = wall_s or {}
+    if isinstance(command, dict):
+        command = ", ".join(f"`{command[f]}` (Fig. {f})" if command.get(f) else
+                            f"a command not recorded (Fig. {f})" for f in sorted(tables))
+    else:
+        command = f"`{command}`"
     md = ["# Fig. 2 / Fig. 3 reproduction", "",
-          f"Written by `{command}` (scripts/reproduce.py). Every coverage "
+          f"Written by {command} (scripts/reproduce.py). Every coverage "
           "and energy number comes from `uavsb3.evaluate`, the bound from "
           "`uavsb3.coverage_upper_bound` (per seed's field, proven). Values are means over "
           "the seeds ± the half-width of the 95 % t-interval. A comparison `>`/`<` means the "
