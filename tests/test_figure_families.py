@@ -136,10 +136,14 @@ def test_shipped_policies_each_family_finds_its_own():
         cfg = _cfg(12, preset=preset)
         for m in LEARNED:
             assert FAMILIES[m].find(cfg, POLICIES, preset) == _shipped_pick(m, preset)
-    # Without a prefix: algo, then a mixed-U card covering U, then U = 12, then name.
+    # Without a prefix: algo, then a mixed-U card covering U, then U = 12, then name (the
+    # mixed-U dual_dagger card is held by an A2CLSTM model, so it outranks a2c_lstm-…-U12).
     cfg = _cfg(12)
-    assert find_policy("a2c_lstm", cfg, POLICIES, preset="paper-uniform") == \
-        POLICIES / "a2c_lstm-paper-uniform-U12-k1.zip"
+    mixed = sorted(POLICIES.glob("*-paper-uniform-U4-40-k1.json"))
+    a2c_mixed = [c for c in mixed if json.loads(c.read_text())["algo"] == "a2c_lstm"]
+    assert find_policy("a2c_lstm", cfg, POLICIES, preset="paper-uniform") == (
+        a2c_mixed[0].with_suffix(".zip") if a2c_mixed
+        else POLICIES / "a2c_lstm-paper-uniform-U12-k1.zip")
     assert find_policy("maskable_ppo", cfg, POLICIES, preset="paper-uniform") == \
         _shipped_pick("mlp_dagger", "paper-uniform")
 
