@@ -61,6 +61,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="seeds the training fields and torch")
     p.add_argument("--monitor-seeds", default="500-503",
                    help="the clone is measured here after every round")
+    p.add_argument("--scenario-set", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="ScenarioConfig fields over the preset's, e.g. obs_neighbours=true "
+                        "(an observation option: docs/model.md §7)")
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                    help="more DaggerSettings fields, e.g. chunk=50 burn_in=10")
     p.add_argument("--policy-set", nargs="*", default=[], metavar="KEY=VALUE",
@@ -79,7 +82,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--monitor-every", type=float, default=500_000)
     args = p.parse_args(argv)
     try:
-        config = ScenarioConfig.preset(args.preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)
+        config = ScenarioConfig.preset(args.preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj,
+                                       **parse_set(args.scenario_set))
         settings = DaggerSettings(rounds=args.rounds, n_envs=args.n_envs,
                                   epochs_first=args.epochs_first, epochs=args.epochs,
                                   epoch_samples=(recipe_dagger(args.student)["epoch_samples"]

@@ -144,6 +144,11 @@ class ScenarioConfig:
         the action the UAV chose last slot, ``a / 10`` broadcast over the window (REST, 0, at
         an episode's start) -- whether or not it took effect. Decentralised for the same
         reason; off by default.
+    :param obs_neighbours: add two observation channels (docs/model.md §7) showing the other
+        UAVs inside the observation disk: how many hover over each cell (``1 - 2**-count``)
+        and their mean battery there (``b / b_max``, 0 where none). A departure from the
+        paper's observation (it sees no other UAV), off by default; still local: a UAV sees
+        only what is inside its own disk, as it sees the demand there.
     :param horizon: slots per episode T.
     :param rewards: the shaping constants.
     :param failures: UAV drop-out (:mod:`uavsb3.core.failures`): None (no UAV fails, the default),
@@ -171,6 +176,7 @@ class ScenarioConfig:
     obs_radius_m: float = 112.5
     obs_own_action: bool = False
     obs_last_action: bool = False
+    obs_neighbours: bool = False
     horizon: int = 1000
     rewards: RewardConfig = field(default_factory=RewardConfig)
     failures: Any = None
@@ -192,6 +198,9 @@ class ScenarioConfig:
         if not isinstance(self.obs_last_action, (bool, np.bool_)):
             _fail("obs_last_action", "true or false", self.obs_last_action)
         set_("obs_last_action", bool(self.obs_last_action))
+        if not isinstance(self.obs_neighbours, (bool, np.bool_)):
+            _fail("obs_neighbours", "true or false", self.obs_neighbours)
+        set_("obs_neighbours", bool(self.obs_neighbours))
         _check_number("n_uavs", self.n_uavs, 1, 1000, integer=True)
         _check_number("uniform_demand", self.uniform_demand, 0, 1000, integer=True)
         set_("demand", self._validated_demand())

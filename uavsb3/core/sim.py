@@ -38,11 +38,15 @@ OBS_CHANNEL_NAMES = ("remaining_demand", "free_slots", "mask", "battery")
 OWN_ACTION_CHANNEL_NAMES = ("served_last", "charged_last", "moved_last")
 #: The optional last-chosen-action channel (``obs_last_action``).
 LAST_ACTION_CHANNEL_NAMES = ("last_action",)
+#: The optional channels of the other UAVs in the disk (``obs_neighbours``).
+NEIGHBOUR_CHANNEL_NAMES = ("neighbours", "neighbour_battery")
 
 
 def obs_channel_names(config: ScenarioConfig) -> tuple[str, ...]:
     """The observation channels of a scenario, in order."""
+    # The last-action channel stays last, where the students' extractors look by default.
     return (OBS_CHANNEL_NAMES + (OWN_ACTION_CHANNEL_NAMES if config.obs_own_action else ())
+            + (NEIGHBOUR_CHANNEL_NAMES if config.obs_neighbours else ())
             + (LAST_ACTION_CHANNEL_NAMES if config.obs_last_action else ()))
 #: Peak demand at a cluster centre for ``demand="clustered"`` (paper §VI-A: "zero to seven").
 CLUSTER_PEAK = 7
@@ -454,9 +458,31 @@ class UAVSim:
         if self.config.obs_own_action:
             obs[:, :, extra:extra + 3] = self.own_last[..., None]
             extra += 3
+        if self.config.obs_neighbours:
+            obs[:, :, extra:extra + 2] = self._neighbour_maps(flat, cell)
+            extra += 2
         if self.config.obs_last_action:
             obs[:, :, extra] = (self.last_action / (N_ACTIONS - 1))[..., None]
         return obs.reshape(E, U, self.n_obs_channels, W, W)
+
+    def _neighbour_maps(self, flat: np.ndarray, cell: np.ndarray) -> np.ndarray:
+        """``(E, U, 2, W*W)``: the other UAVs over each window cell, ``1 - 2**-count``, and
+        their mean ``b / b_max`` there (0 where none); 0 outside the disk (docs/model.md §7).
+
+        ``flat`` indexes the ``(E, n_cells + 1)`` maps of :meth:`observe` (the last column is
+        the sentinel of positions off the grid or outside the disk, kept empty here)."""
+        E, U, n = self.n_envs, self.n_uavs, self.config.n_cells
+        b = self.battery / self.config.battery_kj
+        at = (cell + (np.arange(E) * (n + 1))[:, None]).ravel()
+        count = np.bincount(at, minlength=E * (n + 1)).astype(np.float64)
+        charge = np.bincount(at, weights=b.ravel(), minlength=E * (n + 1))
+        # Seen from UAV u, its own cell (the window's centre) holds the others only.
+        own = self.geometry.window_cells[cell] == cell[..., None]
+        others = count[flat].reshape(E, U, -1) - own
+        charge_others = charge[flat].reshape(E, U, -1) - own * b[..., None]
+        mean_b = np.divide(charge_others, others, out=np.zeros_like(others), where=others > 0)
+        # A difference of float sums can land a rounding error below 0 or above 1.
+        return np.stack([1.0 - 0.5 ** others, np.clip(mean_b, 0.0, 1.0)], axis=2)
 
     # ------------------------------------------------------------------ action masks
     def action_masks(self) -> np.ndarray:
