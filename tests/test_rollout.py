@@ -249,6 +249,8 @@ def test_greedy_rollouts_follow_the_bases_top_action_and_have_no_noise():
     assert scores[0].tolist() == pytest.approx([42.0, 63.0])
     with pytest.raises(ValueError, match="greedy_rollouts"):
         planner(UNIFORM, greedy_rollouts="yes")
+    with pytest.raises(ValueError, match="n_rollouts must be 1"):
+        planner(UNIFORM, greedy_rollouts=True, n_rollouts=4)
 
 
 def test_a_recurrent_base_must_have_its_memory_off():

@@ -186,6 +186,10 @@ class RolloutScheduler:
         self.n_rollouts = n_rollouts
         if not isinstance(greedy_rollouts, bool):
             raise ValueError(f"greedy_rollouts: expected a bool, got {greedy_rollouts!r}")
+        if greedy_rollouts and n_rollouts > 1:
+            # Greedy copies are deterministic: every repeat would score the same.
+            raise ValueError(f"n_rollouts: greedy rollouts have no noise to average, so "
+                             f"n_rollouts must be 1 with greedy_rollouts=True, got {n_rollouts}")
         self.greedy_rollouts = greedy_rollouts
         self.seed = int(seed)
         self.name = name or f"rollout[{getattr(base, 'name', type(base.policy).__name__)}]"
