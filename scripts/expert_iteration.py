@@ -35,7 +35,7 @@ from uavsb3.core.io import (
     atomic_write_yaml,
 )
 from uavsb3.evaluation import parse_seeds
-from uavsb3.schedulers.card import read_card
+from uavsb3.schedulers.card import card_observation_options, read_card, with_card_observation
 from uavsb3.training.expert_iteration import ExpertIterationSettings, expert_iteration
 from uavsb3.training.imitation import student_config
 from uavsb3.training.run import parse_set
@@ -48,8 +48,16 @@ COLUMNS = ["run", "preset", "student", "update", "iteration", "start", "student_
 
 def run(args: argparse.Namespace, argv: list[str]) -> Path:
     card = read_card(args.base)
-    config = student_config(ScenarioConfig.preset(args.preset, n_uavs=args.n_uavs,
-                                                  charge_kj=args.charge_kj))
+    # The base is observed as it was trained (its card's observation options, e.g.
+    # obs_neighbours), and its student and expert with it.
+    config = with_card_observation(card, student_config(ScenarioConfig.preset(
+        args.preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)))
+    if args.expert_base is not None and card_observation_options(
+            read_card(args.expert_base)) != card_observation_options(card):
+        raise ValueError(f"--expert-base: {args.expert_base} observes "
+                         f"{card_observation_options(read_card(args.expert_base))}, the base "
+                         f"{card_observation_options(card)}: the planner and the student "
+                         "share one simulator, so they must observe alike")
     settings = ExpertIterationSettings(**parse_set(args.set))
     out = args.out
     if out.exists() and any(out.iterdir()):

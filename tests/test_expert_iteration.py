@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch as th
+import yaml
 
 from uavsb3 import ScenarioConfig
 from uavsb3.training.expert_iteration import (
@@ -67,7 +68,8 @@ def test_bad_settings_name_the_field(field, value, match):
         ExpertIterationSettings(teacher_fields=0, student_fields=0)
 
 
-def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch):
+@pytest.mark.parametrize("neighbours", [False, True])
+def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, neighbours):
     spec = importlib.util.spec_from_file_location("expert_iteration_script",
                                                   ROOT / "scripts" / "expert_iteration.py")
     script = importlib.util.module_from_spec(spec)
@@ -75,10 +77,12 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch):
     monkeypatch.setattr(script, "student_config", lambda cfg: TINY)
     from uavsb3.training.imitation import build_student as build
 
+    # A base trained with an observation option is planned over and trained as it observes.
+    trained = TINY.replace(obs_neighbours=neighbours)
     zip_path = tmp_path / "student.zip"
-    model = build("mlp", TINY, seed=0)
+    model = build("mlp", trained, seed=0)
     model.save(zip_path)
-    card = {"algo": "maskable_ppo"}
+    card = {"algo": "maskable_ppo", "scenario": {"config": trained.to_dict()}}
     monkeypatch.setattr(script, "read_card", lambda path: card)
     sets = [f"{k}={list(v) if isinstance(v, tuple) else v}" for k, v in FAST.items()]
     out = tmp_path / "run"
@@ -87,6 +91,8 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch):
     for name in ("config.yml", "warm_start.yml", "summary.yml", "model.zip", "latest.zip",
                  "iterations.csv"):
         assert (out / name).is_file(), name
+    assert yaml.safe_load((out / "config.yml").read_text())["scenario"]["obs_neighbours"] \
+        is neighbours
     assert script.main(["--table", str(tmp_path / "table"), str(out)]) == 0
     rows = list(csv.DictReader((tmp_path / "table.csv").open()))
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
