@@ -37,7 +37,7 @@ from uavsb3.core.io import (
 from uavsb3.evaluation import parse_seeds
 from uavsb3.schedulers.card import card_observation_options, read_card, with_card_observation
 from uavsb3.training.expert_iteration import ExpertIterationSettings, expert_iteration
-from uavsb3.training.imitation import student_config
+from uavsb3.training.imitation import monitor_sizes, student_config
 from uavsb3.training.run import parse_set
 
 COLUMNS = ["run", "preset", "student", "update", "iteration", "start", "student_coverage",
@@ -105,8 +105,12 @@ def run(args: argparse.Namespace, argv: list[str]) -> Path:
                         f"{settings.p_sure}"
                         + (f", {settings.n_rollouts} rollouts a candidate"
                            if settings.n_rollouts > 1 else "")
+                        + (f"; fields at U = {', '.join(map(str, settings.n_uavs))}"
+                           if settings.n_uavs else "")
                         + f"), iteration {kept} kept on seeds "
-                        f"{args.monitor_seeds}"),
+                        f"{args.monitor_seeds}"
+                        + (f" at U = {', '.join(map(str, monitor_sizes(settings.n_uavs)))}"
+                           if settings.n_uavs else "")),
         "rounds": [{k: (float(v) if isinstance(v, float) else v) for k, v in r.items()}
                    for r in rows], "log": lines})
     atomic_write_yaml(out / "summary.yml", {

@@ -68,8 +68,9 @@ def test_bad_settings_name_the_field(field, value, match):
         ExpertIterationSettings(teacher_fields=0, student_fields=0)
 
 
-@pytest.mark.parametrize("neighbours", [False, True])
-def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, neighbours):
+@pytest.mark.parametrize("neighbours, sizes", [(False, None), (True, [2, 3])])
+def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, neighbours,
+                                                      sizes):
     spec = importlib.util.spec_from_file_location("expert_iteration_script",
                                                   ROOT / "scripts" / "expert_iteration.py")
     script = importlib.util.module_from_spec(spec)
@@ -85,6 +86,7 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
     card = {"algo": "maskable_ppo", "scenario": {"config": trained.to_dict()}}
     monkeypatch.setattr(script, "read_card", lambda path: card)
     sets = [f"{k}={list(v) if isinstance(v, tuple) else v}" for k, v in FAST.items()]
+    sets += [f"n_uavs={sizes}"] if sizes else []
     out = tmp_path / "run"
     assert script.main(["--base", str(zip_path), "--out", str(out), "--monitor-seeds", "1-2",
                         "--set", *sets]) == 0
@@ -93,6 +95,14 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
         assert (out / name).is_file(), name
     assert yaml.safe_load((out / "config.yml").read_text())["scenario"]["obs_neighbours"] \
         is neighbours
+    # Shipped, the card names the sizes a mixed-U student trained on.
+    from uavsb3.training.ship import ship_run
+
+    shipped = ship_run(out, "exit", tmp_path / "policies", eval_seeds=[1, 2])
+    assert shipped.get("train_n_uavs") == sizes
+    if sizes:
+        warm = yaml.safe_load((out / "warm_start.yml").read_text())["description"]
+        assert "fields at U = 2, 3" in warm and "at U = 2, 3" in warm.split("kept")[1]
     assert script.main(["--table", str(tmp_path / "table"), str(out)]) == 0
     rows = list(csv.DictReader((tmp_path / "table.csv").open()))
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
@@ -108,3 +118,30 @@ def test_a_fixed_expert_base_is_learned_by_dagger_rounds():
                             monitor_seeds=[1], log=lambda _: None, expert_base=fixed)
     assert len({r["expert"] for r in rows}) == 1  # one expert, measured once
     assert all(th.equal(a, b) for a, b in zip(before, fixed.parameters()))
+
+
+def test_mixed_u_labels_fields_of_every_size_with_its_own_expert(monkeypatch):
+    import uavsb3.training.expert_iteration as ei
+
+    calls = []
+    label = ei._label
+
+    def spy(policy, expert, config, seeds, beta, rng_seed):
+        calls.append((config.n_uavs, tuple(seeds), beta, id(expert)))
+        return label(policy, expert, config, seeds, beta, rng_seed)
+
+    monkeypatch.setattr(ei, "_label", spy)
+    student = build_student("mlp", TINY, seed=0).policy
+    rows = expert_iteration(student, TINY, ExpertIterationSettings(
+        **{**FAST, "iterations": 1, "n_uavs": (2, 3)}), monitor_seeds=[1], log=lambda _: None)
+    assert [(u, b) for u, _, b, _ in calls] == [(2, 1.0), (2, 0.0), (3, 1.0), (3, 0.0)]
+    assert len({s for _, seeds, _, _ in calls for s in seeds}) == 4  # four distinct fields
+    assert len({e for *_, e in calls}) == 2  # one expert a size
+    assert rows[1]["samples"] == 2 * 50 * 2 + 2 * 50 * 3  # every UAV-slot of the four fields
+
+
+@pytest.mark.parametrize("sizes, match", [((0, 4), "n_uavs"), ((4, 4), "distinct"),
+                                          ("12", "n_uavs")])
+def test_bad_sizes_name_the_field(sizes, match):
+    with pytest.raises(ValueError, match=match):
+        ExpertIterationSettings(n_uavs=sizes)

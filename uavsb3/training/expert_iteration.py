@@ -39,7 +39,7 @@ from uavsb3.evaluation import evaluate
 from uavsb3.schedulers.epg import EPGScheduler
 from uavsb3.schedulers.policy import PolicyScheduler, copy_policy
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
-from uavsb3.training.imitation import clone_coverage
+from uavsb3.training.imitation import clone_coverage, monitor_sizes
 from uavsb3.training.rollout_advantage import train_advantage
 from uavsb3.training.warm_start import DaggerSettings, TeacherData, collect, train_bc
 
@@ -70,8 +70,14 @@ class ExpertIterationSettings:
         ``"advantage"`` (the all-action actor update on the rollout advantages).
     :param kl_coef: with ``update="advantage"``, the weight of its trust region
         ``KL(π_start ‖ π)`` (:func:`~uavsb3.training.rollout_advantage.train_advantage`).
-    :param seed: training fields are ``seed * 100_000 + 1_000 * i + e`` (iteration ``i`` from
-        1; the student's fields from ``+ 500``): keep evaluation seeds out of that range.
+    :param n_uavs: swarm sizes U of the training fields (mixed U): every iteration labels
+        ``teacher_fields`` and ``student_fields`` fields of each size, each with its own
+        expert (its terminal value measured at that size), and the student and its expert are
+        monitored at the smallest, middle and largest size (the mean over them); empty: the
+        config's U only.
+    :param seed: training fields are ``seed * 100_000 + 1_000 * i + 20 * j + e`` (iteration
+        ``i`` from 1, size ``j``; the student's fields from ``+ 500``): keep evaluation seeds
+        out of that range.
     """
 
     iterations: int = 4
@@ -95,6 +101,7 @@ class ExpertIterationSettings:
     calib_seeds: tuple[int, ...] = (700, 701)
     update: str = "imitation"
     kl_coef: float = 0.0
+    n_uavs: tuple[int, ...] = ()
     seed: int = 3
 
     def __post_init__(self) -> None:
@@ -121,6 +128,17 @@ class ExpertIterationSettings:
         if self.mode not in ROLLOUT_MODES:
             raise ValueError(f"mode: expected one of {ROLLOUT_MODES}, got {self.mode!r}")
         object.__setattr__(self, "calib_seeds", tuple(int(s) for s in self.calib_seeds))
+        sizes = self.n_uavs
+        if (not isinstance(sizes, (tuple, list)) or any(
+                isinstance(u, bool) or not isinstance(u, int) or u < 1 for u in sizes)):
+            raise ValueError(f"n_uavs: expected a sequence of integers >= 1, got {sizes!r}")
+        if len(set(sizes)) != len(sizes):
+            raise ValueError(f"n_uavs: expected distinct sizes, got {sizes!r}")
+        # Fields of one size are numbered within a block of 20 (20 * j + e).
+        if max(self.teacher_fields, self.student_fields) > 20 and len(sizes) > 1:
+            raise ValueError("teacher_fields, student_fields: at most 20 fields a size with "
+                             f"mixed U, got {self.teacher_fields}, {self.student_fields}")
+        object.__setattr__(self, "n_uavs", tuple(int(u) for u in sizes))
 
     def as_dict(self) -> dict[str, Any]:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
@@ -143,8 +161,9 @@ def _coverage(scheduler: Any, config: ScenarioConfig, seeds: Sequence[int]) -> f
     return float(evaluate(scheduler, config, list(seeds)).values("coverage_ratio").mean())
 
 
-def _fields(settings: ExpertIterationSettings, i: int) -> tuple[list[int], list[int]]:
-    first = settings.seed * 100_000 + 1_000 * i
+def _fields(settings: ExpertIterationSettings, i: int, j: int = 0,
+            ) -> tuple[list[int], list[int]]:
+    first = settings.seed * 100_000 + 1_000 * i + 20 * j
     return ([first + e for e in range(settings.teacher_fields)],
             [first + 500 + e for e in range(settings.student_fields)])
 
@@ -158,6 +177,29 @@ def _label(policy: Any, expert: RolloutScheduler, config: ScenarioConfig, seeds:
     data = collect(policy, expert, config, seeds, beta, chunk=50, rng_seed=rng_seed)
     return data, {"seconds": time.perf_counter() - t0, "decisions": expert.stats.decisions,
                   "rollout_labels": expert.stats.improved}
+
+
+def _battery_value(experts: dict[int, RolloutScheduler]) -> float:
+    """The experts' terminal value per kJ (their mean over the sizes with mixed U)."""
+    return float(np.mean([e.battery_value for e in experts.values()]))
+
+
+def _label_iteration(policy: Any, experts: dict[int, RolloutScheduler],
+                     configs: dict[int, ScenarioConfig], settings: ExpertIterationSettings,
+                     i: int) -> tuple[list[TeacherData], dict[str, float]]:
+    """Iteration ``i``'s labels: at each size, its fields executed by the expert, then those
+    executed by the student; the labelling cost summed."""
+    new, cost = [], {"seconds": 0.0, "decisions": 0, "rollout_labels": 0}
+    for j, u in enumerate(configs):
+        teacher_seeds, student_seeds = _fields(settings, i, j)
+        for seeds, beta, offset in ((teacher_seeds, 1.0, 0), (student_seeds, 0.0, 1)):
+            data, part_cost = _label(policy, experts[u], configs[u], seeds, beta,
+                                     settings.seed * 1_000 + 2 * i + offset + 100 * j)
+            if data is not None:
+                new.append(data)
+            for key in cost:
+                cost[key] += part_cost[key]
+    return new, cost
 
 
 def expert_iteration(policy: Any, config: ScenarioConfig,
@@ -184,12 +226,27 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
     train = DaggerSettings(learning_rate=settings.learning_rate,
                            batch_samples=settings.batch_samples, memory=False,
                            epoch_samples=settings.epoch_samples, seed=settings.seed)
-    epg = _coverage(EPGScheduler(), config, monitor_seeds)
+    sizes = settings.n_uavs or (config.n_uavs,)
+    configs = {u: config if u == config.n_uavs else config.replace(n_uavs=u) for u in sizes}
+    # A mixed-U student is monitored at the smallest, middle and largest size, the mean.
+    watched = monitor_sizes(sizes) if settings.n_uavs else (config.n_uavs,)
+
+    def monitored(schedulers: dict[int, Any]) -> float:
+        return float(np.mean([_coverage(schedulers[u], configs[u], monitor_seeds)
+                              for u in watched]))
+
+    def experts_over(base: Any) -> dict[int, RolloutScheduler]:
+        return {u: make_expert(base, configs[u], settings) for u in sizes}
+
+    def student_coverage() -> float:
+        return clone_coverage(policy, config, monitor_seeds,
+                              n_uavs=watched if settings.n_uavs else ())
+
+    epg = monitored({u: EPGScheduler() for u in watched})
     fixed = expert_base is not None
-    expert = make_expert(expert_base if fixed else policy, config, settings)
-    row = {"iteration": 0, "student": clone_coverage(policy, config, monitor_seeds),
-           "expert": _coverage(expert, config, monitor_seeds), "epg": epg,
-           "battery_value": expert.battery_value}
+    experts = experts_over(expert_base if fixed else policy)
+    row = {"iteration": 0, "student": student_coverage(), "expert": monitored(experts),
+           "epg": epg, "battery_value": _battery_value(experts)}
     log(f"iteration 0: student {row['student']:.4f} expert {row['expert']:.4f} epg {epg:.4f}")
     rows = [row]
     best = (row["student"], 0, copy.deepcopy(policy.state_dict()))
@@ -200,17 +257,9 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
             policy.load_state_dict(best[2])
             start = best[1]
             if not fixed:
-                expert = make_expert(policy, config, settings)
+                experts = experts_over(policy)
         t0 = time.perf_counter()
-        teacher_seeds, student_seeds = _fields(settings, i)
-        new, cost = [], {"seconds": 0.0, "decisions": 0, "rollout_labels": 0}
-        for seeds, beta, offset in ((teacher_seeds, 1.0, 0), (student_seeds, 0.0, 1)):
-            data, part_cost = _label(policy, expert, config, seeds, beta,
-                                     settings.seed * 1_000 + 2 * i + offset)
-            if data is not None:
-                new.append(data)
-            for key in cost:
-                cost[key] += part_cost[key]
+        new, cost = _label_iteration(policy, experts, configs, settings, i)
         label_cov = float(np.mean([c for part in new for c in part.coverage]))
         parts = [*parts, *new] if settings.aggregate else new
         pooled = TeacherData.concat(parts)
@@ -219,15 +268,15 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
                                     kl_coef=settings.kl_coef)
         else:
             stats = train_bc(policy, pooled, settings.epochs, train, generator, log)
-        student = clone_coverage(policy, config, monitor_seeds)
+        student = student_coverage()
         if not fixed:
-            expert = make_expert(policy, config, settings)
-            expert_cov = _coverage(expert, config, monitor_seeds)
+            experts = experts_over(policy)
+            expert_cov = monitored(experts)
         else:  # the same expert as iteration 0
             expert_cov = rows[0]["expert"]
         row = {"iteration": i, "start": start, "student": student, "expert": expert_cov,
                "epg": epg,
-               "battery_value": expert.battery_value, "label_fields_coverage": label_cov,
+               "battery_value": _battery_value(experts), "label_fields_coverage": label_cov,
                "samples": int(sum(p.labels.size for p in parts)),
                "labels_per_s": cost["decisions"] / max(cost["seconds"], 1e-9),
                "rollout_share": cost["rollout_labels"] / max(cost["decisions"], 1),

@@ -133,6 +133,15 @@ def add_size_rows(zip_path: str | Path, n_uavs: Sequence[int],
     return card
 
 
+def _train_sizes(record: dict[str, Any]) -> list[int] | None:
+    """The mixed-U training sizes of a run (DAgger's or expert iteration's ``n_uavs``)."""
+    for key in ("dagger", "expert_iteration"):
+        sizes = (record.get(key) or {}).get("n_uavs")
+        if sizes:
+            return list(sizes)
+    return None
+
+
 def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "model.zip",
              eval_seeds: str | Sequence[int] = EVAL_SEEDS, n_uavs: Sequence[int] = (),
              size_seeds: str | Sequence[int] = SIZE_SEEDS, deterministic: bool | None = None,
@@ -168,7 +177,7 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
         return card_for(model, config, preset=record.get("preset"), command=command,
                         deterministic=deterministic, wall_time_s=round(wall, 1),
                         warm_start=warm, algo=record["algo"],
-                        train_n_uavs=(record.get("dagger") or {}).get("n_uavs") or None,
+                        train_n_uavs=_train_sizes(record),
                         **extra)
 
     write_card(out / f"{name}.json", card())  # loadable before it is measured
