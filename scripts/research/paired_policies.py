@@ -1,0 +1,53 @@
+"""Two shipped policies paired on the same fields (issue 20: does a change to one help?).
+
+Each policy acts as its card says, through ``uavsb3.evaluate`` on every seed of ``--seeds``;
+the per-seed difference ``a - b`` gets its mean, 95 % t-interval, Wilcoxon p and the count of
+seeds where ``a`` is above. Printed and written to ``--out`` (YAML).
+
+Run: ``python scripts/research/paired_policies.py
+--a policies/compared/mlp_exit-neigh-paper-uniform-U12-k1.zip
+--b policies/mlp_exit-paper-uniform-U12-k1.zip --seeds 9000-9039
+--out results/research/paired_neigh_exit_uniform.yml``
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from uavsb3 import ScenarioConfig, evaluate, load_policy
+from uavsb3.core.io import atomic_write_yaml
+from uavsb3.evaluation import mean_ci, paired_difference, parse_seeds
+from uavsb3.schedulers.card import read_card
+
+
+def coverage(path: Path, seeds: list[int]):
+    s = read_card(path)["scenario"]
+    config = ScenarioConfig.preset(s["preset"], n_uavs=s["n_uavs"], charge_kj=s["charge_kj"])
+    return evaluate(load_policy(path, config), config, seeds).values("coverage_ratio"), s
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--a", type=Path, required=True)
+    p.add_argument("--b", type=Path, required=True)
+    p.add_argument("--seeds", default="9000-9039")
+    p.add_argument("--out", type=Path, required=True)
+    args = p.parse_args()
+    seeds = parse_seeds(args.seeds)
+    (a, sa), (b, sb) = coverage(args.a, seeds), coverage(args.b, seeds)
+    if (sa["preset"], sa["n_uavs"], sa["charge_kj"]) != (sb["preset"], sb["n_uavs"],
+                                                         sb["charge_kj"]):
+        raise SystemExit(f"--a, --b: different scenarios: {sa} vs {sb}")
+    diff = paired_difference(a, b)
+    out = {"a": str(args.a), "b": str(args.b), "seeds": args.seeds,
+           "a_coverage": [round(float(x), 4) for x in mean_ci(a)],
+           "b_coverage": [round(float(x), 4) for x in mean_ci(b)],
+           "difference": {k: (round(float(v), 4) if isinstance(v, float) else int(v))
+                          for k, v in diff.items()}}
+    print(out)
+    atomic_write_yaml(args.out, out)
+
+
+if __name__ == "__main__":
+    main()
