@@ -39,10 +39,9 @@ def test_a_shipped_policy_covers_what_its_card_says(card_path):
 
 #: DRQN cards below the 1.25 x bar on their card's seeds 9000-9039 (docs/drqn.md, "DAgger labels
 #: on the DRQN's own states"): the measured ratio to always-SERVE (0.1228 uniform, 0.0452
-#: clustered). The k = 1 cards (DQfD + DAgger, recipe dqfd_dagger) and the k = 2 cards meet it.
+#: clustered). The k = 1 cards (DQfD + DAgger, recipe dqfd_dagger), the k = 2 cards and the
+#: uniform k = 0.5 card (DQfD on 32 fields, 6000 steps: 1.30 x) meet it.
 DRQN_BELOW_BAR = {
-    "drqn-paper-uniform-U12-k0.5": "0.1458 = 1.19 x always-SERVE on 9000-9039, 0.0077 short "
-                                   "(DAgger rounds did not beat round 0)",
     "drqn-paper-clustered-U12-k0.5": "0.0533 = 1.18 x always-SERVE on 9000-9039, 0.0032 short "
                                      "(DAgger rounds did not beat round 0)",
 }
