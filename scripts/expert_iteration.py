@@ -52,12 +52,13 @@ def run(args: argparse.Namespace, argv: list[str]) -> Path:
     # obs_neighbours), and its student and expert with it.
     config = with_card_observation(card, student_config(ScenarioConfig.preset(
         args.preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)))
-    if args.expert_base is not None and card_observation_options(
-            read_card(args.expert_base)) != card_observation_options(card):
-        raise ValueError(f"--expert-base: {args.expert_base} observes "
-                         f"{card_observation_options(read_card(args.expert_base))}, the base "
-                         f"{card_observation_options(card)}: the planner and the student "
-                         "share one simulator, so they must observe alike")
+    if args.expert_base is not None:
+        observes = card_observation_options(card)
+        expert_observes = card_observation_options(read_card(args.expert_base))
+        if expert_observes != observes:
+            raise ValueError(f"--expert-base: {args.expert_base} observes {expert_observes}, "
+                             f"the base {observes}: the planner and the student share one "
+                             "simulator, so they must observe alike")
     settings = ExpertIterationSettings(**parse_set(args.set))
     out = args.out
     if out.exists() and any(out.iterdir()):

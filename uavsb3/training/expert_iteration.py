@@ -238,15 +238,12 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
     def experts_over(base: Any) -> dict[int, RolloutScheduler]:
         return {u: make_expert(base, configs[u], settings) for u in sizes}
 
-    def student_coverage() -> float:
-        return clone_coverage(policy, config, monitor_seeds,
-                              n_uavs=watched if settings.n_uavs else ())
-
     epg = monitored({u: EPGScheduler() for u in watched})
     fixed = expert_base is not None
     experts = experts_over(expert_base if fixed else policy)
-    row = {"iteration": 0, "student": student_coverage(), "expert": monitored(experts),
-           "epg": epg, "battery_value": _battery_value(experts)}
+    row = {"iteration": 0,
+           "student": clone_coverage(policy, config, monitor_seeds, n_uavs=watched),
+           "expert": monitored(experts), "epg": epg, "battery_value": _battery_value(experts)}
     log(f"iteration 0: student {row['student']:.4f} expert {row['expert']:.4f} epg {epg:.4f}")
     rows = [row]
     best = (row["student"], 0, copy.deepcopy(policy.state_dict()))
@@ -268,7 +265,7 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
                                     kl_coef=settings.kl_coef)
         else:
             stats = train_bc(policy, pooled, settings.epochs, train, generator, log)
-        student = student_coverage()
+        student = clone_coverage(policy, config, monitor_seeds, n_uavs=watched)
         if not fixed:
             experts = experts_over(policy)
             expert_cov = monitored(experts)
