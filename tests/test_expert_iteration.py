@@ -141,7 +141,8 @@ def test_mixed_u_labels_fields_of_every_size_with_its_own_expert(monkeypatch):
 
 
 @pytest.mark.parametrize("sizes, match", [((0, 4), "n_uavs"), ((4, 4), "distinct"),
-                                          ("12", "n_uavs")])
+                                          ("12", "n_uavs"),
+                                          (tuple(range(1, 27)), "at most 25 sizes")])
 def test_bad_sizes_name_the_field(sizes, match):
     with pytest.raises(ValueError, match=match):
         ExpertIterationSettings(n_uavs=sizes)

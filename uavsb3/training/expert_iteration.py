@@ -134,10 +134,14 @@ class ExpertIterationSettings:
             raise ValueError(f"n_uavs: expected a sequence of integers >= 1, got {sizes!r}")
         if len(set(sizes)) != len(sizes):
             raise ValueError(f"n_uavs: expected distinct sizes, got {sizes!r}")
-        # Fields of one size are numbered within a block of 20 (20 * j + e).
+        # Fields of one size are numbered within a block of 20 (20 * j + e), below the
+        # student's fields at + 500: at most 20 fields and 25 sizes keep them apart.
         if max(self.teacher_fields, self.student_fields) > 20 and len(sizes) > 1:
             raise ValueError("teacher_fields, student_fields: at most 20 fields a size with "
                              f"mixed U, got {self.teacher_fields}, {self.student_fields}")
+        if len(sizes) > 25:
+            raise ValueError(f"n_uavs: at most 25 sizes (their fields' seeds would overlap), "
+                             f"got {len(sizes)}")
         object.__setattr__(self, "n_uavs", tuple(int(u) for u in sizes))
 
     def as_dict(self) -> dict[str, Any]:
