@@ -45,8 +45,8 @@ def test_rows_keep_the_best_student_and_the_expert_labels_with_its_target():
 
 def test_the_expert_is_a_frozen_copy_and_its_labels_are_distributions():
     policy = build_student("mlp", TINY, seed=0).policy
-    expert = make_expert(policy, TINY, ExpertIterationSettings(**FAST))
-    assert expert.base.policy is not policy
+    expert = make_expert(policy, TINY, ExpertIterationSettings(**FAST, max_improved=3))
+    assert expert.base.policy is not policy and expert.max_improved == 3
     with th.no_grad():
         next(policy.parameters()).add_(1.0)  # the student moves on, the expert does not
     assert not th.equal(next(policy.parameters()), next(expert.base.policy.parameters()))
@@ -60,7 +60,8 @@ def test_the_expert_is_a_frozen_copy_and_its_labels_are_distributions():
 
 @pytest.mark.parametrize("field, value, match", [
     ("iterations", 0, "iterations"), ("teacher_fields", -1, "teacher_fields"),
-    ("mode", "joint", "mode"), ("learning_rate", 0.0, "learning_rate")])
+    ("mode", "joint", "mode"), ("learning_rate", 0.0, "learning_rate"),
+    ("max_improved", -2, "max_improved")])
 def test_bad_settings_name_the_field(field, value, match):
     with pytest.raises(ValueError, match=match):
         ExpertIterationSettings(**{field: value})

@@ -290,3 +290,32 @@ def test_team_value_is_the_sum_of_per_uav_values_and_plans_as_a_value_fn():
     ro = planner(UNIFORM, horizon=3, battery_value=0.0, value_fn=value)
     ro.reset(2, seeds=[5, 6])
     assert ro.act(sim.observe(), sim).shape == (2, 3)
+
+
+def test_max_improved_caps_the_uavs_given_rollouts_per_env_and_slot():
+    # Every UAV is uncertain under the uniform base; a cap of 2 of 5 gives exactly 2 per env
+    # each slot, a different pair over time, and the rest keep the base target.
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=5, horizon=12)
+    sim = UAVSim(cfg, 3)
+    sim.reset(seeds=[1, 2, 3])
+    ro = planner(UNIFORM, horizon=2, top_k=3, p_sure=0.5, max_improved=2)
+    ro.reset(3, seeds=[1, 2, 3])
+    chosen = np.zeros((3, 5), dtype=int)
+    for _ in range(8):
+        obs = sim.observe()
+        p = base_probabilities(ro.base.policy, obs, sim.action_masks()).reshape(15, -1)
+        sim.step(ro.act(obs, sim))
+        assert ro.last_improved.sum(axis=1).tolist() == [2, 2, 2]
+        chosen += ro.last_improved
+        kept = ~ro.last_improved.reshape(-1)
+        assert np.allclose(np.exp(ro.last_logits[kept]), p[kept], atol=1e-5)
+    assert (chosen > 0).sum() > 6  # drawn at random, not always the same two
+    assert ro.stats.rollouts == 8 * 3 * 2 * 3  # slots x envs x cap x top_k
+    uncapped = planner(UNIFORM, horizon=2, top_k=3, p_sure=0.5)
+    uncapped.reset(3, seeds=[1, 2, 3])
+    uncapped.act(sim.observe(), sim)
+    assert uncapped.last_improved.all()
+    with pytest.raises(ValueError, match="max_improved"):
+        planner(UNIFORM, max_improved=-1)
+    with pytest.raises(ValueError, match="max_improved"):
+        planner(UNIFORM, max_improved=1.5)

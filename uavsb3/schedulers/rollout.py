@@ -46,7 +46,7 @@ import torch as th
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.policies.masking import mask_logits
-from uavsb3.schedulers.base import check_obs
+from uavsb3.schedulers.base import check_obs, observed_config
 from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
 
 __all__ = ["RolloutScheduler", "RolloutStats", "ROLLOUT_MODES", "base_probabilities",
@@ -99,7 +99,9 @@ def _draw(p: np.ndarray, u: np.ndarray) -> np.ndarray:
 def battery_value_of(base: PolicyScheduler, config: ScenarioConfig,
                      seeds: Sequence[int]) -> float:
     """The base policy's SSL per kJ spent (serving and flying) over episodes on ``seeds``: what
-    one kJ left in a battery is worth to it, the default terminal value per kJ."""
+    one kJ left in a battery is worth to it, the default terminal value per kJ (measured on
+    ``config`` observed as the base observes it)."""
+    config = observed_config(base, config)
     sim = UAVSim(config, len(seeds))
     sim.reset(seeds=list(seeds))
     base.reset(len(seeds), seeds=list(seeds), config=config)
@@ -145,6 +147,11 @@ class RolloutScheduler:
         as ``1 / sqrt(n_rollouts)`` at ``n_rollouts`` times the cost).
     :param greedy_rollouts: after the first slot the copies follow the base's most probable
         action (a deterministic base: scores without noise) instead of sampling it.
+    :param max_improved: at most this many uncertain UAVs of an env get rollouts in a slot,
+        drawn at random among them (0: all of them). The others keep their base action and
+        their target stays the base distribution. The lookahead's cost grows as the
+        candidates times U (each copy simulates the whole swarm), so about as U² without a
+        cap and as U with one: the cap is what makes large swarms affordable to label.
     :param seed: seeds the random numbers (combined with each reset's seeds).
     """
 
@@ -152,7 +159,8 @@ class RolloutScheduler:
                  p_sure: float = 0.97, p_min: float = 0.03, battery_value: float = 10.0,
                  value_fn: ValueFn | None = None, mode: str = "independent",
                  sharpen: float = 0.05, max_batch: int = 4096, n_rollouts: int = 1,
-                 greedy_rollouts: bool = False, seed: int = 0, name: str | None = None):
+                 greedy_rollouts: bool = False, max_improved: int = 0, seed: int = 0,
+                 name: str | None = None):
         if not isinstance(base, PolicyScheduler) or base.q_policy:
             raise ValueError(f"base: expected an actor-critic PolicyScheduler (e.g. "
                              f"load_policy(...)), got {type(base).__name__}")
@@ -161,7 +169,8 @@ class RolloutScheduler:
                              "out from copies of the simulator alone (its LSTM state would "
                              "have to be copied too); use a memoryless policy")
         for arg, value, lo in (("horizon", horizon, 1), ("top_k", top_k, 2),
-                               ("max_batch", max_batch, 1), ("n_rollouts", n_rollouts, 1)):
+                               ("max_batch", max_batch, 1), ("n_rollouts", n_rollouts, 1),
+                               ("max_improved", max_improved, 0)):
             if isinstance(value, bool) or not isinstance(value, int) or value < lo:
                 raise ValueError(f"{arg}: expected an integer >= {lo}, got {value!r}")
         if not 0 < p_sure <= 1:
@@ -191,6 +200,7 @@ class RolloutScheduler:
             raise ValueError(f"n_rollouts: greedy rollouts have no noise to average, so "
                              f"n_rollouts must be 1 with greedy_rollouts=True, got {n_rollouts}")
         self.greedy_rollouts = greedy_rollouts
+        self.max_improved = max_improved
         self.seed = int(seed)
         self.name = name or f"rollout[{getattr(base, 'name', type(base.policy).__name__)}]"
         self._rng = np.random.default_rng(self.seed)
@@ -258,9 +268,17 @@ class RolloutScheduler:
         order = np.argsort(-p, axis=-1, kind="stable")[..., :self.top_k]
         ok = np.take_along_axis(p, order, axis=-1) >= max(self.p_min, 1e-12)
         uncertain = (p.max(-1) < self.p_sure) & (ok.sum(-1) >= 2)
+        if self.max_improved and (uncertain.sum(-1) > self.max_improved).any():
+            uncertain &= self._draw_capped(uncertain)
         ok &= uncertain[..., None]
         e, u, j = np.nonzero(ok)
         return e, u, order[e, u, j]
+
+    def _draw_capped(self, uncertain: np.ndarray) -> np.ndarray:
+        """``(E, U)`` bool: ``max_improved`` of each env's uncertain UAVs, drawn uniformly."""
+        key = np.where(uncertain, self._rng.random(uncertain.shape), np.inf)
+        rank = np.argsort(np.argsort(key, axis=-1, kind="stable"), axis=-1, kind="stable")
+        return rank < self.max_improved
 
     @staticmethod
     def _by_turn(rank: np.ndarray, envs: np.ndarray, uavs: np.ndarray) -> list[np.ndarray]:
@@ -353,4 +371,5 @@ class RolloutScheduler:
     def __repr__(self) -> str:
         return (f"RolloutScheduler({self.name}, H={self.horizon}, top_k={self.top_k}, "
                 f"p_sure={self.p_sure}, c={self.battery_value:g}, mode={self.mode}, "
-                f"n_rollouts={self.n_rollouts}, greedy_rollouts={self.greedy_rollouts})")
+                f"n_rollouts={self.n_rollouts}, greedy_rollouts={self.greedy_rollouts}, "
+                f"max_improved={self.max_improved})")

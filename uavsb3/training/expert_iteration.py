@@ -61,8 +61,8 @@ class ExpertIterationSettings:
         random (0: all of it), so that a dear student's iteration costs the same every time.
     :param aggregate: train on every iteration's data (True) or this iteration's only.
     :param ratchet: start each iteration from the best student measured so far.
-    :param horizon, top_k, p_sure, p_min, mode, sharpen, n_rollouts, greedy_rollouts: the
-        expert's (:class:`~uavsb3.schedulers.rollout.RolloutScheduler`).
+    :param horizon, top_k, p_sure, p_min, mode, sharpen, n_rollouts, greedy_rollouts,
+        max_improved: the expert's (:class:`~uavsb3.schedulers.rollout.RolloutScheduler`).
     :param battery_value: the expert's terminal value per kJ; None: measured on the current
         student every iteration (:func:`battery_value_of` on ``calib_seeds``).
     :param calib_seeds: episodes ``battery_value`` is measured on.
@@ -97,6 +97,7 @@ class ExpertIterationSettings:
     sharpen: float = 0.05
     n_rollouts: int = 1
     greedy_rollouts: bool = False
+    max_improved: int = 0
     battery_value: float | None = None
     calib_seeds: tuple[int, ...] = (700, 701)
     update: str = "imitation"
@@ -109,7 +110,7 @@ class ExpertIterationSettings:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise ValueError(f"{name}: expected an integer >= 1, got {v!r}")
-        for name in ("teacher_fields", "student_fields"):
+        for name in ("teacher_fields", "student_fields", "max_improved"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"{name}: expected an integer >= 0, got {v!r}")
@@ -158,7 +159,8 @@ def make_expert(policy: Any, config: ScenarioConfig, settings: ExpertIterationSe
                             p_sure=settings.p_sure, p_min=settings.p_min, battery_value=c,
                             mode=settings.mode, sharpen=settings.sharpen,
                             n_rollouts=settings.n_rollouts,
-                            greedy_rollouts=settings.greedy_rollouts)
+                            greedy_rollouts=settings.greedy_rollouts,
+                            max_improved=settings.max_improved)
 
 
 def _coverage(scheduler: Any, config: ScenarioConfig, seeds: Sequence[int]) -> float:
