@@ -106,6 +106,8 @@ def run(args: argparse.Namespace, argv: list[str]) -> Path:
                         f"{settings.p_sure}"
                         + (f", {settings.n_rollouts} rollouts a candidate"
                            if settings.n_rollouts > 1 else "")
+                        + (f", at most {settings.max_improved} UAVs of a field improved a "
+                           "slot" if settings.max_improved else "")
                         + (f"; fields at U = {', '.join(map(str, settings.n_uavs))}"
                            if settings.n_uavs else "")
                         + f"), iteration {kept} kept on seeds "

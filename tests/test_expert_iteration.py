@@ -87,7 +87,7 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
     card = {"algo": "maskable_ppo", "scenario": {"config": trained.to_dict()}}
     monkeypatch.setattr(script, "read_card", lambda path: card)
     sets = [f"{k}={list(v) if isinstance(v, tuple) else v}" for k, v in FAST.items()]
-    sets += [f"n_uavs={sizes}"] if sizes else []
+    sets += [f"n_uavs={sizes}", "max_improved=1"] if sizes else []
     out = tmp_path / "run"
     assert script.main(["--base", str(zip_path), "--out", str(out), "--monitor-seeds", "1-2",
                         "--set", *sets]) == 0
@@ -104,6 +104,7 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
     if sizes:
         warm = yaml.safe_load((out / "warm_start.yml").read_text())["description"]
         assert "fields at U = 2, 3" in warm and "at U = 2, 3" in warm.split("kept")[1]
+        assert "at most 1 UAVs of a field improved a slot" in warm
     assert script.main(["--table", str(tmp_path / "table"), str(out)]) == 0
     rows = list(csv.DictReader((tmp_path / "table.csv").open()))
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
