@@ -51,9 +51,9 @@ def main() -> None:
                    "improved_share": round(s.improved / max(s.decisions, 1), 4)}
             print(row, flush=True)
             rows.append(row)
-    if args.out:
-        with open(args.out, "w") as f:
-            yaml.safe_dump({"command": vars(args), "rows": rows}, f, sort_keys=False)
+            if args.out:  # after every row: a run stopped early keeps what it measured
+                with open(args.out, "w") as f:
+                    yaml.safe_dump({"command": vars(args), "rows": rows}, f, sort_keys=False)
 
 
 if __name__ == "__main__":
