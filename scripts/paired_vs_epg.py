@@ -21,25 +21,20 @@ from pathlib import Path
 import numpy as np
 import torch as th
 
-from uavsb3 import ScenarioConfig, evaluate, load_policy
+from uavsb3 import evaluate, load_policy
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.evaluation import mean_ci, paired_difference, parse_seeds
 from uavsb3.schedulers import EPGScheduler
-from uavsb3.schedulers.card import read_card
+from uavsb3.schedulers.card import card_preset_config, read_card
 
 FIELDS = ["policy", "preset", "n_uavs", "charge_kj", "seeds", "coverage", "ci_lo", "ci_hi",
           "epg_coverage", "epg_ci_lo", "epg_ci_hi", "ratio_vs_epg", "diff_vs_epg", "diff_ci_lo",
           "diff_ci_hi", "wilcoxon_p", "seeds_above_epg"]
 
 
-def scenario_of(card: dict) -> ScenarioConfig:
-    s = card["scenario"]
-    return ScenarioConfig.preset(s["preset"], n_uavs=s["n_uavs"], charge_kj=s["charge_kj"])
-
-
 def row(path: Path, seeds: list[int], epg_cache: dict[tuple, np.ndarray]) -> dict[str, object]:
     card = read_card(path)
-    config = scenario_of(card)
+    config = card_preset_config(card)
     policy = evaluate(load_policy(path, config), config, seeds).values("coverage_ratio")
     key = (card["scenario"]["preset"], config.n_uavs, config.charge_kj)
     if key not in epg_cache:

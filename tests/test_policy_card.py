@@ -21,6 +21,7 @@ from uavsb3.envs.vec_env import make_vec_env
 from uavsb3.schedulers.card import (
     CardError,
     card_for,
+    card_preset_config,
     load_policy,
     read_card,
     read_weights,
@@ -286,3 +287,11 @@ def test_evaluate_cli_loads_through_the_card(shipped, tmp_path, capsys):
     assert "--trust-pickle" in capsys.readouterr().err
     assert cli.main(["--scheduler", "model", "--model", str(bare), "--trust-pickle",
                      "--algo", "a2c_lstm", *common]) == 0
+
+
+def test_card_preset_config_rebuilds_the_preset_and_names_a_missing_field():
+    card = {"scenario": {"preset": "paper-clustered", "n_uavs": 8, "charge_kj": 0.5}}
+    assert card_preset_config(card) == ScenarioConfig.preset("paper-clustered", n_uavs=8,
+                                                            charge_kj=0.5)
+    with pytest.raises(CardError, match="scenario.charge_kj"):
+        card_preset_config({"scenario": {"preset": "paper-uniform", "n_uavs": 8}})

@@ -15,15 +15,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from uavsb3 import ScenarioConfig, evaluate, load_policy
+from uavsb3 import evaluate, load_policy
 from uavsb3.core.io import atomic_write_yaml
 from uavsb3.evaluation import mean_ci, paired_difference, parse_seeds
-from uavsb3.schedulers.card import read_card
+from uavsb3.schedulers.card import card_preset_config, read_card
 
 
 def coverage(path: Path, seeds: list[int]):
-    s = read_card(path)["scenario"]
-    config = ScenarioConfig.preset(s["preset"], n_uavs=s["n_uavs"], charge_kj=s["charge_kj"])
+    card = read_card(path)
+    config, s = card_preset_config(card), card["scenario"]
     return evaluate(load_policy(path, config), config, seeds).values("coverage_ratio"), s
 
 

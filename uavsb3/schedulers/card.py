@@ -63,8 +63,8 @@ if TYPE_CHECKING:
 
 __all__ = ["write_card", "read_card", "load_policy", "card_for", "check_compatible",
            "with_card_observation", "card_observation_options", "find_policy", "load_shipped",
-           "policy_misfit", "card_train_uavs", "policy_name_fits", "CardPolicyScheduler",
-           "POLICY_CLASSES", "OBS_CHANNELS", "CARD_VERSION"]
+           "policy_misfit", "card_train_uavs", "card_preset_config", "policy_name_fits",
+           "CardPolicyScheduler", "POLICY_CLASSES", "OBS_CHANNELS", "CARD_VERSION"]
 
 CARD_VERSION = 1
 
@@ -451,6 +451,18 @@ def _card_scenario(card: dict[str, Any]) -> dict[str, Any]:
 
 def _demand_kind(value: Any) -> str:
     return value if isinstance(value, str) else "array"
+
+
+def card_preset_config(card: dict[str, Any]) -> ScenarioConfig:
+    """The card's preset at its U and k (``scenario.preset``, ``n_uavs``, ``charge_kj``):
+    the scenario its coverage is reported on, the fields rebuilt from the preset."""
+    scen = _card_scenario(card)
+    try:
+        return ScenarioConfig.preset(scen["preset"], n_uavs=scen["n_uavs"],
+                                     charge_kj=scen["charge_kj"])
+    except KeyError as err:
+        raise CardError(f"card: scenario.{err.args[0]} is missing (expected the preset, "
+                        "n_uavs and charge_kj the policy was shipped at)") from None
 
 
 def card_train_uavs(card: dict[str, Any]) -> tuple[int, ...] | None:
