@@ -1,5 +1,6 @@
 """The learned families of the Fig. 2 / Fig. 3 sweep: which shipped card a cell uses (the
-family's algo and file-name prefix, mixed-U cards first, never ``policies/compared/``), the
+family's algo and file-name prefix, the cell's specialist then mixed-U cards first, never
+``policies/compared/``), the
 claims tables of figures.md (symbols, counts, ratios to EPG, claim (c) on coverage / bound),
 the rollout row (a complete-information method over the cell's MLP student, only in the cells
 asked for, never among the learned families' claims), the expert-iteration families
@@ -120,10 +121,12 @@ def test_families_and_methods():
     assert not policy_name_fits("mlp_dagger-paper-uniform-U12-k1", "a2c_lstm", "paper-uniform")
 
 
-def _shipped_pick(family: str, preset: str) -> Path | None:
-    """The card a k = 1 cell of ``family`` should use among the shipped ones: the mixed-U one
-    (U = 4-40) where it is shipped, else the U = 12 one, else none."""
-    for name in (f"{family}-{preset}-U4-40-k1.zip", f"{family}-{preset}-U12-k1.zip"):
+def _shipped_pick(family: str, preset: str, n_uavs: int = 12) -> Path | None:
+    """The card a k = 1 cell of ``family`` should use among the shipped ones: at U = 12 the
+    U = 12 one (the specialist) where it is shipped, else the mixed-U one (U = 4-40); at
+    another U the mixed-U one, else the U = 12 one; else none."""
+    order = ("U12", "U4-40") if n_uavs == 12 else ("U4-40", "U12")
+    for name in (f"{family}-{preset}-{tag}-k1.zip" for tag in order):
         if (POLICIES / name).is_file():
             return POLICIES / name
     return None
@@ -133,18 +136,22 @@ def test_shipped_policies_each_family_finds_its_own():
     """What the figures used before the families (the a2c_lstm row: the DAgger-warm-started
     policy, never a2c_lstm-scratch-…) and the new MLP student row (mixed-U first)."""
     for preset in ("paper-uniform", "paper-clustered"):
-        cfg = _cfg(12, preset=preset)
-        for m in LEARNED:
-            assert FAMILIES[m].find(cfg, POLICIES, preset) == _shipped_pick(m, preset)
-    # Without a prefix: algo, then a mixed-U card covering U, then U = 12, then name (the
-    # mixed-U dual_dagger card is held by an A2CLSTM model, so it outranks a2c_lstm-…-U12).
-    cfg = _cfg(12)
+        for u in (12, 24):
+            cfg = _cfg(u, preset=preset)
+            for m in LEARNED:
+                assert FAMILIES[m].find(cfg, POLICIES, preset) == _shipped_pick(m, preset, u)
+    # Without a prefix: algo, then the specialist of U, a mixed-U card covering U, U = 12,
+    # then name: at U = 12 the U = 12 cards of every family of the algo tie, and a2c_lstm-…
+    # comes first by name; at U = 24 the mixed-U dual_dagger card (held by an A2CLSTM model)
+    # outranks a2c_lstm-…-U12.
+    assert find_policy("a2c_lstm", _cfg(12), POLICIES, preset="paper-uniform") == \
+        POLICIES / "a2c_lstm-paper-uniform-U12-k1.zip"
     mixed = sorted(POLICIES.glob("*-paper-uniform-U4-40-k1.json"))
     a2c_mixed = [c for c in mixed if json.loads(c.read_text())["algo"] == "a2c_lstm"]
-    assert find_policy("a2c_lstm", cfg, POLICIES, preset="paper-uniform") == (
+    assert find_policy("a2c_lstm", _cfg(24), POLICIES, preset="paper-uniform") == (
         a2c_mixed[0].with_suffix(".zip") if a2c_mixed
         else POLICIES / "a2c_lstm-paper-uniform-U12-k1.zip")
-    assert find_policy("maskable_ppo", cfg, POLICIES, preset="paper-uniform") == \
+    assert find_policy("maskable_ppo", _cfg(12), POLICIES, preset="paper-uniform") == \
         _shipped_pick("mlp_dagger", "paper-uniform")
 
 
@@ -160,7 +167,7 @@ def test_scratch_policy_is_never_the_a2c_lstm_row(tmp_path):
 
 
 @pytest.mark.parametrize("method", ["mlp_dagger", "mlp_exit", "dual_exit"])
-def test_card_rule_mixed_u_then_u12_then_name(tmp_path, method):
+def test_card_rule_specialist_then_mixed_u_then_u12_then_name(tmp_path, method):
     """The same rule for every family (the expert-iteration ones as for ``mlp_dagger``); no
     other family's card is ever a candidate, though its algo is the same."""
     fam, src = FAMILIES[method], SOURCE[method]
@@ -185,25 +192,28 @@ def test_card_rule_mixed_u_then_u12_then_name(tmp_path, method):
     assert pick(20) == narrow.name  # the mixed-U card covers 20 (16 … 24)
     assert Cell(2, method, 1.0, 20, 10, (0,), str(tmp_path)).policy() == narrow
     assert pick(18) == narrow.name  # its range covers 18, though it was not a training U
-    assert pick(8) == u12.name  # outside its range: U = 12 before any other (U = 8)
-    assert pick(40) == u12.name
+    assert pick(8) == u8.name  # the specialist of U = 8 first
+    assert pick(40) == u12.name  # no card covers 40: U = 12 before any other (U = 8)
     assert pick(4, k=0.5) == f"{method}-paper-uniform-U4-40-k0.5.zip"
     wide = card_like(tmp_path, f"{method}-paper-uniform-U4-40-k1", src, train_n_uavs=MIXED)
-    assert pick(8) == pick(40) == wide.name
+    assert pick(40) == pick(4) == wide.name
+    assert pick(8) == u8.name and pick(12) == u12.name  # the specialists still come first
     assert pick(20) == narrow.name  # both cover 20: by name
     u12.unlink()
+    u8.unlink()
     wide.unlink()
     # A mixed card not covering U ranks with the cards of other U, by name ("U16-24" < "U8").
-    assert pick(8) == narrow.name
+    u8 = card_like(tmp_path, f"{method}-paper-uniform-U8-k1", src, n_uavs=8)
+    assert pick(4) == narrow.name
     narrow.unlink()
-    assert pick(8) == u8.name
+    assert pick(4) == u8.name
     assert pick(20) == u8.name
 
 
 def test_cell_record_names_the_policy_it_used():
     rec = run_cell(Cell(2, "mlp_dagger", 1.0, 4, 6, (0, 1), str(POLICIES)))
     assert rec["status"] == "ok"
-    assert rec["source"] == str(_shipped_pick("mlp_dagger", "paper-uniform"))
+    assert rec["source"] == str(_shipped_pick("mlp_dagger", "paper-uniform", 4))
     assert len(rec["episodes"]) == 2
     row = summarise([rec])[0]
     assert row["label"] == "MLP student (DAgger)" and row["source"] == rec["source"]
@@ -403,7 +413,7 @@ def test_exit_families_leave_other_cells_keys_and_fingerprints_unchanged(tmp_pat
     assert cell.key() == "mlp_dagger_k1_U12_T10_n2-" + hashlib.sha1(b"0,1").hexdigest()[:8]
     assert set(cell.fingerprint()) == {"version", "figure", "method", "charge_kj", "n_uavs",
                                        "horizon", "seeds", "policy_sha256", "card_sha256"}
-    assert cell.policy() == tmp_path / "mlp_dagger-paper-uniform-U4-40-k1.zip"
+    assert cell.policy() == tmp_path / "mlp_dagger-paper-uniform-U12-k1.zip"  # specialist
 
 
 def _exit_rows(figure: int = 2) -> list[dict]:

@@ -28,9 +28,10 @@ is a card ``algo`` plus a file-name prefix; its policy for a cell is a *shipped*
    (``a2c_lstm-scratch-paper-uniform-…`` is therefore not the ``a2c_lstm`` row's policy),
    its ``scenario.preset`` and ``scenario.charge_kj`` are the figure's preset and the cell's
    k, and the policy fits the scenario;
-3. of several such cards, a mixed-U card (``"train_n_uavs": [4, 8, …, 40]``) whose range
-   (smallest to largest) covers the cell's U comes first, then one trained at U = 12 only,
-   then any other; ties by file name.
+3. of several such cards, one trained at the cell's U only comes first (the specialist:
+   at U = 12 the U = 12 card), then a mixed-U card (``"train_n_uavs": [4, 8, …, 40]``) whose
+   range (smallest to largest) covers the cell's U, then one trained at U = 12 only, then any
+   other; ties by file name.
 
 The policy is shared by all UAVs and its observation does not depend on U, so one policy
 serves every U. Every cell's record names the file it used (``source``); without a fitting

@@ -492,12 +492,14 @@ def policy_name_fits(stem: str, prefix: str, preset: Any) -> bool:
 
 
 def _preference(card: dict[str, Any], n_uavs: int) -> int:
-    """0: a mixed-U card whose ``train_n_uavs`` range covers ``n_uavs``; 1: a card trained
-    at U = :data:`TRAIN_UAVS` only; 2: any other."""
+    """0: a card trained at ``n_uavs`` only (the specialist of that swarm size); 1: a mixed-U
+    card whose ``train_n_uavs`` range covers ``n_uavs``; 2: a card trained at U =
+    :data:`TRAIN_UAVS` only; 3: any other."""
     sizes = card_train_uavs(card)
     if sizes is not None:
-        return 0 if sizes[0] <= n_uavs <= sizes[-1] else 2
-    return 1 if _card_scenario(card).get("n_uavs") == TRAIN_UAVS else 2
+        return 1 if sizes[0] <= n_uavs <= sizes[-1] else 3
+    trained_at = _card_scenario(card).get("n_uavs")
+    return 0 if trained_at == n_uavs else 2 if trained_at == TRAIN_UAVS else 3
 
 
 def _card_matches(card: dict[str, Any], config: ScenarioConfig, preset: str | None) -> bool:
@@ -527,8 +529,9 @@ def find_policy(algo: str, config: ScenarioConfig, policies_dir: str | Path = "p
     prefix, so ``a2c_lstm-scratch-…`` is no ``a2c_lstm`` policy), its ``scenario.charge_kj``
     is the config's, its ``scenario.preset`` is ``preset`` (when given; else its demand kind
     equals the config's) and the policy fits the scenario (:func:`policy_misfit`). Among
-    matches: first a mixed-U card whose ``train_n_uavs`` range (min to max) covers
-    ``config.n_uavs``, then one trained at U = 12 only, then any other; ties by file name.
+    matches: first a card trained at ``config.n_uavs`` only (the specialist), then a mixed-U
+    card whose ``train_n_uavs`` range (min to max) covers ``config.n_uavs``, then one trained
+    at U = 12 only, then any other; ties by file name.
     None when nothing matches.
 
     :param algo: the cards' ``algo``.
