@@ -40,10 +40,10 @@ from uavsb3.training.expert_iteration import ExpertIterationSettings, expert_ite
 from uavsb3.training.imitation import monitor_sizes, student_config
 from uavsb3.training.run import parse_set
 
-COLUMNS = ["run", "preset", "student", "update", "iteration", "start", "student_coverage",
-           "expert_coverage", "epg_coverage", "student_vs_epg", "expert_vs_epg", "kept",
-           "battery_value", "samples", "labels_per_s", "rollout_share", "label_s",
-           "iteration_s", "accuracy"]
+COLUMNS = ["run", "preset", "monitored_at", "student", "update", "iteration", "start",
+           "student_coverage", "expert_coverage", "epg_coverage", "student_vs_epg",
+           "expert_vs_epg", "kept", "battery_value", "samples", "labels_per_s",
+           "rollout_share", "label_s", "iteration_s", "accuracy"]
 
 
 def run(args: argparse.Namespace, argv: list[str]) -> Path:
@@ -157,6 +157,7 @@ def table(prefix: Path, runs: list[Path]) -> None:
             epg = float(r["epg"])
             out_rows.append({
                 "run": folder.name, "preset": record["preset"],
+                "monitored_at": _monitored_at(record, settings),
                 "student": record["student"], "update": update,
                 "iteration": int(r["iteration"]),
                 "start": r.get("start", ""),
@@ -181,17 +182,31 @@ def table(prefix: Path, runs: list[Path]) -> None:
           "imitation (cross-entropy to the expert's targets) or advantage (A2C's actor update "
           "on the rollout advantages, with its KL trust region's weight), and how the expert "
           "scored its candidates where not by one sampled rollout each.", "",
-          "| run | update | iteration | from | student | expert | EPG | student / EPG | "
-          "expert / EPG | kept | samples | labels / s | by rollout | label s | iteration s |",
-          "|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
+          "`monitored at`: the swarm sizes and k of the monitor fields (a mixed-U run: the "
+          "mean over its smallest, middle and largest training size).", "",
+          "| run | monitored at | update | iteration | from | student | expert | EPG | "
+          "student / EPG | expert / EPG | kept | samples | labels / s | by rollout | label s | "
+          "iteration s |",
+          "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
     for r in out_rows:
-        md.append(f"| {r['run']} | {r['update']} | {r['iteration']} | {r['start']} | "
+        md.append(f"| {r['run']} | {r['monitored_at']} | {r['update']} | {r['iteration']} | "
+                  f"{r['start']} | "
                   f"{r['student_coverage']} | {r['expert_coverage']} | {r['epg_coverage']} | "
                   f"{r['student_vs_epg']} | "
                   f"{r['expert_vs_epg']} | {r['kept']} | {r['samples']} | {r['labels_per_s']} | "
                   f"{r['rollout_share']} | {r['label_s']} | {r['iteration_s']} |")
     atomic_write_text(prefix.with_suffix(".md"), "\n".join(md) + "\n")
     plot(prefix.with_suffix(".png"), out_rows)
+
+
+def _monitored_at(record: dict, settings: dict) -> str:
+    """``U = 12, k = 1`` or, for a mixed-U run, ``U = 4 / 24 / 40, k = 1``."""
+    scenario = record.get("scenario") or {}
+    sizes = settings.get("n_uavs") or []
+    at = (" / ".join(map(str, monitor_sizes(tuple(sizes)))) if sizes
+          else str(scenario.get("n_uavs", "?")))
+    k = scenario.get("charge_kj")
+    return f"U = {at}, k = {k:g}" if isinstance(k, (int, float)) else f"U = {at}"
 
 
 def plot(path: Path, rows: list[dict]) -> None:

@@ -108,7 +108,10 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
     assert script.main(["--table", str(tmp_path / "table"), str(out)]) == 0
     rows = list(csv.DictReader((tmp_path / "table.csv").open()))
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
-    assert (tmp_path / "table.md").read_text().count("| run | update | iteration |") == 1
+    md = (tmp_path / "table.md").read_text()
+    assert md.count("| run | monitored at | update | iteration |") == 1
+    at = f"U = {' / '.join(map(str, sizes))}" if sizes else f"U = {TINY.n_uavs}"
+    assert md.count(f"| {at}, k = {TINY.charge_kj:g} |") == 3
     assert (tmp_path / "table.png").stat().st_size > 0
 
 
