@@ -7,6 +7,7 @@ the DAgger rounds of the pre-training."""
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,6 +21,8 @@ from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import CHARGE, N_ACTIONS, REST, SERVE, UAVSim
 from uavsb3.envs.vec_env import make_vec_env
 from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers.base import observed_config
+from uavsb3.schedulers.card import load_policy
 from uavsb3.training.dqfd import (
     DemoSettings,
     collect_demonstrations,
@@ -30,6 +33,9 @@ from uavsb3.training.dqfd import (
     pretrain_from_demonstrations,
 )
 
+#: A shipped decentralised student as a demonstrator: it observes its last action (5
+#: channels), the small DRQN below does not (4).
+STUDENT = Path(__file__).resolve().parents[1] / "policies" / "mlp_dagger-paper-uniform-U12-k1.zip"
 SMALL = {"lstm_hidden_size": 16, "branch_features_dim": 16, "conv_channels": (4, 8)}
 
 
@@ -500,3 +506,52 @@ def test_a_dqfd_runs_sentence_names_its_dagger_rounds_when_it_had_some():
                                        "(round 1), best on seeds 500-507"}
     assert dqfd_description(demo, record, 0.8) == record["dagger"]["description"] + \
         " (margin 0.8)"
+
+
+# ------------------------------------------------------- a shipped policy as the demonstrator
+def test_a_shipped_policy_demonstrates_on_its_own_observation():
+    model = make_model()
+    config = small_config()
+    seeds = [7, 8]
+    teacher = str(STUDENT)
+    buf, score = collect_demonstrations(model, config, seeds, teacher=teacher)
+    assert buf.labels is None
+    # The policy playing the fields itself, observing its own channels of the same sim; the
+    # buffer holds the DRQN's observations of those states.
+    policy = load_policy(STUDENT, config)
+    sees = observed_config(policy, config)
+    assert sees != config and sees.obs_last_action and not config.obs_last_action
+    sim = UAVSim(config, n_envs=2)
+    sim.reset(seeds=seeds)
+    policy.reset(2, seeds=seeds, config=sees)
+    slots = np.arange(2 * config.n_uavs)
+    for t in range(config.horizon):
+        assert np.array_equal(sim.observe().reshape(len(slots), -1),
+                              buf.observations[slots, t].reshape(len(slots), -1))
+        actions = policy.act(sim.observe(as_config=sees), sim)
+        assert np.array_equal(actions.reshape(-1), buf.actions[slots, t]), t
+        sim.step(actions)
+    assert score["coverage_ratio"] == pytest.approx(
+        np.mean([sim.episode_metrics(e)["coverage_ratio"] for e in range(2)]))
+    # It labels the DRQN's own states too (it needs nothing but its observation).
+    stats = {}
+    dagger, _ = collect_demonstrations(model, config, seeds, teacher=teacher, beta=0.0,
+                                       stats=stats)
+    assert stats["learner_fields"] == seeds and dagger.labels is not None
+    executed, labels = dagger.actions[slots, :config.horizon], dagger.labels[slots, :config.horizon]
+    assert (executed != labels).any() and (executed == labels).any()
+    assert DemoSettings(teacher=teacher, dagger_rounds=1).teacher == teacher
+
+
+def test_a_demonstrator_that_is_not_a_shipped_policy_is_refused(tmp_path):
+    for bad in (str(tmp_path / "missing.zip"), str(STUDENT.with_suffix(".json")), 3):
+        with pytest.raises(ValueError, match="teacher: expected one of"):
+            DemoSettings(teacher=bad)
+    # A zip without its card beside it.
+    lone = tmp_path / "lone.zip"
+    lone.write_bytes(STUDENT.read_bytes())
+    with pytest.raises(ValueError, match="card beside it"):
+        DemoSettings(teacher=str(lone))
+    # The greedy rule cannot label states another executor reached.
+    with pytest.raises(ValueError, match="teacher: labelling"):
+        collect_demonstrations(make_model(), small_config(), [7], teacher="greedy", beta=0.0)

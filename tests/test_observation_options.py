@@ -151,3 +151,31 @@ def test_own_simulator_without_the_options_is_told_how():
     with pytest.raises(CardError, match=r"observed_config\(scheduler, config\)"):
         policy.reset(1, [0], cfg)
     policy.reset(1, [0], observed_config(policy, cfg))
+
+
+def test_a_sim_observes_as_another_observation_would():
+    # One simulator, observed as every combination of the observation options: each view
+    # equals the observation of a simulator built with those options under the same actions.
+    base = ScenarioConfig.preset("paper-uniform", n_uavs=4, horizon=30)
+    combos = [dict(zip(OBSERVATION_OPTIONS, values, strict=True)) for values in
+              itertools.product(*(_values(n) for n in OBSERVATION_OPTIONS))]
+    views = [base.replace(**c) for c in combos]
+    sims = [UAVSim(v, n_envs=2) for v in [base, *views]]
+    for s in sims:
+        s.reset(seeds=[3, 4])
+    rng = np.random.default_rng(1)
+    for _ in range(12):
+        for view, own in zip(views, sims[1:], strict=True):
+            assert np.array_equal(sims[0].observe(as_config=view), own.observe())
+        masks = sims[0].action_masks()
+        actions = np.array([[rng.choice(np.flatnonzero(m)) for m in env] for env in masks])
+        for s in sims:
+            s.step(actions.copy())
+    assert np.array_equal(sims[0].observe(as_config=base), sims[0].observe())
+    # Anything but an observation option is refused, by name.
+    with pytest.raises(ValueError, match=r"as_config.*charge_kj"):
+        sims[0].observe(as_config=base.replace(charge_kj=2.0))
+    with pytest.raises(ValueError, match=r"as_config.*obs_radius_m"):
+        sims[0].observe(as_config=base.replace(obs_radius_m=base.obs_radius_m * 2))
+    with pytest.raises(ValueError, match="as_config: expected a ScenarioConfig"):
+        sims[0].observe(as_config={"obs_last_action": True})

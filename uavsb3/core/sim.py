@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uavsb3.core.config import ScenarioConfig
+from uavsb3.core.config import OBSERVATION_OPTIONS, ScenarioConfig, observation_options
 from uavsb3.core.failures import NEVER
 from uavsb3.core.geometry import MOVES, Geometry, geometry_for
 
@@ -359,8 +359,8 @@ class UAVSim:
                                  * (rw.shaping_gamma * b_new - b))
         self.servers_last = n_servers
         self.chargers_last = self._count_per_cell(cell, charged)
-        if cfg.obs_own_action:
-            self.own_last = np.stack([serve_ok, charged, moved], axis=-1).astype(np.float32)
+        # Kept whatever the options: observe(as_config=...) may show it to another observer.
+        self.own_last = np.stack([serve_ok, charged, moved], axis=-1).astype(np.float32)
         self.last_action = a
         self.t += 1
 
@@ -439,8 +439,18 @@ class UAVSim:
         rows = slice(None) if e is None else e
         return self.slots[rows] - self.chargers_last[rows]
 
-    def observe(self) -> np.ndarray:
-        """``(E, U, C, W, W)`` float32 observations (docs/model.md §7)."""
+    def observe(self, as_config: ScenarioConfig | None = None) -> np.ndarray:
+        """``(E, U, C, W, W)`` float32 observations (docs/model.md §7).
+
+        :param as_config: observe as an agent of this scenario would: it may differ from the
+            simulator's config in the observation options only
+            (:data:`~uavsb3.core.config.OBSERVATION_OPTIONS`), e.g. a teacher that reads other
+            channels than the learner the simulator was built for (default: the sim's own).
+        :raises ValueError: when ``as_config`` differs in anything else (the rules, the field,
+            the observation radius).
+        """
+        cfg = self.config if as_config is None else self._observation_config(as_config)
+        n_channels = len(obs_channel_names(cfg))
         g = self.geometry
         E, U, W, n = self.n_envs, self.n_uavs, g.window, self.config.n_cells
         # Maps with one trailing zero column: the sentinel cell of ``window_cells``.
@@ -449,21 +459,37 @@ class UAVSim:
         maps[1, :, :n] = self.free_slots() / self.slot_scale
         cell = self.cell
         flat = (g.window_cells[cell] + (np.arange(E) * (n + 1))[:, None, None]).ravel()
-        obs = np.empty((E, U, self.n_obs_channels, W * W), dtype=np.float32)
+        obs = np.empty((E, U, n_channels, W * W), dtype=np.float32)
         obs[:, :, 0] = maps[0].ravel()[flat].reshape(E, U, W * W)
         obs[:, :, 1] = maps[1].ravel()[flat].reshape(E, U, W * W)
         obs[:, :, 2] = g.window_mask[cell]
         obs[:, :, 3] = (self.battery / self.config.battery_kj)[..., None]
         extra = N_OBS_CHANNELS
-        if self.config.obs_own_action:
+        if cfg.obs_own_action:
             obs[:, :, extra:extra + 3] = self.own_last[..., None]
             extra += 3
-        if self.config.obs_neighbours:
+        if cfg.obs_neighbours:
             obs[:, :, extra:extra + 2] = self._neighbour_maps(flat, cell)
             extra += 2
-        if self.config.obs_last_action:
+        if cfg.obs_last_action:
             obs[:, :, extra] = (self.last_action / (N_ACTIONS - 1))[..., None]
-        return obs.reshape(E, U, self.n_obs_channels, W, W)
+        return obs.reshape(E, U, n_channels, W, W)
+
+    def _observation_config(self, as_config: ScenarioConfig) -> ScenarioConfig:
+        """``as_config`` after checking that only observation options set it apart."""
+        if as_config is self.config:
+            return as_config
+        if not isinstance(as_config, ScenarioConfig):
+            raise ValueError(f"as_config: expected a ScenarioConfig, got "
+                             f"{type(as_config).__name__}")
+        own = observation_options(as_config)
+        if self.config.replace(**own) != as_config:
+            theirs, mine = as_config.to_dict(), self.config.to_dict()
+            differ = sorted(k for k in mine if k not in own and mine[k] != theirs.get(k))
+            raise ValueError(f"as_config: may differ from the simulator's scenario in the "
+                             f"observation options only ({list(OBSERVATION_OPTIONS)}); it "
+                             f"also differs in {differ}")
+        return as_config
 
     def _neighbour_maps(self, flat: np.ndarray, cell: np.ndarray) -> np.ndarray:
         """``(E, U, 2, W*W)``: the other UAVs over each window cell, ``1 - 2**-count``, and

@@ -52,11 +52,14 @@ from uavsb3.core.io import atomic_save_model
 from uavsb3.core.sim import CHARGE, N_ACTIONS, REST, SERVE, UAVSim
 from uavsb3.evaluation import evaluate, parse_seeds
 from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers.base import observed_config
+from uavsb3.schedulers.card import load_policy
 from uavsb3.schedulers.policy import PolicyScheduler
 
 __all__ = ["DemoSettings", "MonitorCallback", "collect_demonstrations", "demo_field_seeds",
            "dagger_description", "dagger_field_seeds", "greedy_scores", "label_agreement",
-           "pretrain_from_demonstrations", "DEMO_TEACHERS", "LABELLING_TEACHERS"]
+           "pretrain_from_demonstrations", "DEMO_TEACHERS", "LABELLING_TEACHERS",
+           "check_teacher", "is_policy_teacher"]
 
 #: Rule teachers a DRQN can learn from (their actions, with the env's rewards).
 DEMO_TEACHERS = ("epg", "greedy")
@@ -67,6 +70,37 @@ DEMO_TEACHERS = ("epg", "greedy")
 #: (:func:`_teacher_saw`). The greedy rule keeps its own last action, charging flag, heading
 #: and random streams, which follow its own past actions: it cannot label another's states.
 LABELLING_TEACHERS = ("epg",)
+
+
+def is_policy_teacher(teacher: str) -> bool:
+    """Whether ``teacher`` names a shipped policy (``<name>.zip`` with its ``<name>.json``
+    card beside it) rather than one of the rules of :data:`DEMO_TEACHERS`. A shipped
+    policy acts on its own observation, so it can label any state another executor reached."""
+    if teacher in DEMO_TEACHERS or not str(teacher).endswith(".zip"):
+        return False
+    path = Path(teacher)
+    return path.is_file() and path.with_suffix(".json").is_file()
+
+
+def check_teacher(teacher: Any, labelling: bool = False) -> None:
+    """Refuse a ``teacher`` that is neither a rule of :data:`DEMO_TEACHERS` nor a shipped
+    policy, or (``labelling``: it must label states others executed) a rule that cannot."""
+    if not isinstance(teacher, str) or not (teacher in DEMO_TEACHERS
+                                            or is_policy_teacher(teacher)):
+        raise ValueError(f"teacher: expected one of {DEMO_TEACHERS} or a shipped policy's .zip "
+                         f"with its .json card beside it, got {teacher!r}")
+    if labelling and teacher in DEMO_TEACHERS and teacher not in LABELLING_TEACHERS:
+        raise ValueError(f"teacher: labelling states another executor reached needs one of "
+                         f"{LABELLING_TEACHERS} or a shipped policy, got {teacher!r}")
+
+
+def _demo_teacher(teacher: str, config: ScenarioConfig) -> tuple[Any, ScenarioConfig | None]:
+    """The teacher as a scheduler, and the scenario it observes when that is not the
+    learner's (a shipped policy reads its card's channels: ``sim.observe(as_config=...)``)."""
+    if teacher in DEMO_TEACHERS:
+        return make_scheduler(teacher), None
+    policy = load_policy(teacher, config)
+    return policy, observed_config(policy, config)
 #: Field seeds of one block: ``seed * 100_000 + e`` for ``e`` below this.
 _FIELD_BLOCK = 100_000
 
@@ -75,7 +109,9 @@ _FIELD_BLOCK = 100_000
 class DemoSettings:
     """Knobs of DQfD's demonstration phase (the loss weights are the DRQN's ``demo_*``).
 
-    :param teacher: the demonstrator, ``"epg"`` (default) or ``"greedy"``.
+    :param teacher: the demonstrator, ``"epg"`` (default), ``"greedy"``, or a shipped
+        policy's ``.zip`` (its card beside it; it acts as its card says, on its own
+        observation: a decentralised demonstrator whose choices the DRQN's window can see).
     :param n_envs: demonstration fields (whole episodes of ``horizon`` slots, all UAVs).
     :param seed: the fields are seeds ``seed * 100_000 + e`` (``seed >= 1`` keeps them at or
         above 100000, away from every evaluation and monitor seed).
@@ -121,8 +157,7 @@ class DemoSettings:
     dagger_beta: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.teacher not in DEMO_TEACHERS:
-            raise ValueError(f"teacher: expected one of {DEMO_TEACHERS}, got {self.teacher!r}")
+        check_teacher(self.teacher)
         for name, lo in (("n_envs", 1), ("seed", 1), ("pretrain_steps", 0), ("eval_every", 1),
                          ("batch_size", 0), ("finetune_eval_freq", 0), ("dagger_rounds", 0),
                          ("dagger_fields", 1), ("dagger_steps", 1)):
@@ -144,11 +179,12 @@ class DemoSettings:
         if isinstance(beta, bool) or not isinstance(beta, int | float) or not 0 <= beta <= 1:
             raise ValueError(f"dagger_beta: expected a number in [0, 1], got {beta!r}")
         object.__setattr__(self, "dagger_beta", float(beta))
-        if self.dagger_rounds and self.dagger_beta < 1 and self.teacher not in LABELLING_TEACHERS:
+        if (self.dagger_rounds and self.dagger_beta < 1 and self.teacher in DEMO_TEACHERS
+                and self.teacher not in LABELLING_TEACHERS):
             raise ValueError(f"teacher: DAgger rounds (dagger_rounds={self.dagger_rounds}, "
                              f"dagger_beta={self.dagger_beta:g}) need a teacher that labels "
-                             f"states others executed, one of {LABELLING_TEACHERS}; got "
-                             f"{self.teacher!r}")
+                             f"states others executed, one of {LABELLING_TEACHERS} or a shipped "
+                             f"policy; got {self.teacher!r}")
         seeds = tuple(parse_seeds(self.eval_seeds))
         if not seeds:
             raise ValueError("eval_seeds: expected at least one seed")
@@ -243,7 +279,8 @@ def collect_demonstrations(model: DRQN, config: ScenarioConfig, seeds: Sequence[
     :param model: the DRQN that will learn (its observation space, masks and state shapes).
     :param config: the training scenario, observed as the model observes it.
     :param seeds: one field each.
-    :param teacher: ``"epg"`` or ``"greedy"``.
+    :param teacher: ``"epg"``, ``"greedy"`` or a shipped policy's ``.zip``
+        (:func:`is_policy_teacher`).
     :param beta: per field, the probability that the teacher executes, in [0, 1].
     :param rng: the generator of those draws (default: seeded by the first field's seed).
     :param stats: when given, filled with ``teacher_fields`` / ``learner_fields`` (the
@@ -253,13 +290,9 @@ def collect_demonstrations(model: DRQN, config: ScenarioConfig, seeds: Sequence[
     :return: the replay and the executed play's mean ``coverage_ratio`` and
         ``residual_energy_ratio`` on these fields.
     """
-    if teacher not in DEMO_TEACHERS:
-        raise ValueError(f"teacher: expected one of {DEMO_TEACHERS}, got {teacher!r}")
     if isinstance(beta, bool) or not isinstance(beta, int | float) or not 0 <= beta <= 1:
         raise ValueError(f"beta: expected a number in [0, 1], got {beta!r}")
-    if beta < 1 and teacher not in LABELLING_TEACHERS:
-        raise ValueError(f"teacher: labelling states the model executed (beta={beta:g}) needs "
-                         f"one of {LABELLING_TEACHERS}, got {teacher!r}")
+    check_teacher(teacher, labelling=beta < 1)
     seeds = [int(s) for s in seeds]
     if not seeds:
         raise ValueError("seeds: expected at least one demonstration field")
@@ -272,8 +305,8 @@ def collect_demonstrations(model: DRQN, config: ScenarioConfig, seeds: Sequence[
         raise ValueError(f"config: observations of shape {obs_shape}, the model's are "
                          f"{tuple(model.observation_space.shape)} (train and demonstrate in "
                          f"the same scenario)")
-    rule = make_scheduler(teacher)
-    rule.reset(E, seeds=list(seeds), config=config)
+    rule, rule_sees = _demo_teacher(teacher, config)
+    rule.reset(E, seeds=list(seeds), config=config if rule_sees is None else rule_sees)
     labelled = beta < 1
     if rng is None:
         rng = np.random.default_rng(seeds[0])
@@ -295,7 +328,9 @@ def collect_demonstrations(model: DRQN, config: ScenarioConfig, seeds: Sequence[
     record = stats is not None
     all_labels, all_greedy, all_returning = [], [], []
     for t in range(T):
-        labels = rule.act(obs.reshape(E, U, *obs_shape), sim).reshape(N)
+        seen = (obs.reshape(E, U, *obs_shape) if rule_sees is None
+                else sim.observe(as_config=rule_sees))
+        labels = rule.act(seen, sim).reshape(N)
         states = [h.cpu(), c.cpu()]
         with th.no_grad():
             q, (h, c) = q_net(th.as_tensor(obs[None], dtype=th.float32, device=model.device),
@@ -309,7 +344,7 @@ def collect_demonstrations(model: DRQN, config: ScenarioConfig, seeds: Sequence[
             returning = getattr(rule, "_returning", None)
             all_returning.append(np.zeros(N, dtype=bool) if returning is None
                                  else np.asarray(returning).reshape(N).copy())
-        if labelled:
+        if labelled and rule_sees is None:  # a policy reads the executed slot off the sim
             _teacher_saw(rule, actions.reshape(E, U))
         result = sim.step(actions.reshape(E, U))
         next_obs = sim.observe().reshape(N, *obs_shape)
