@@ -1,0 +1,74 @@
+"""Action shares of DQfD demonstrators (issue 21): which actions each teacher's
+demonstrations hold on the same fields, and the greedy DRQN's own shares in closed loop.
+
+    python scripts/research/demo_labels.py --preset paper-clustered --charge-kj 0.5 \
+        --teacher epg policies/mlp_dagger-paper-clustered-U4-40-k0.5.zip --fields 4 \
+        --argmax [--drqn runs/ship_dqfd_k05c_mlp/drqn-paper-clustered-U12-k0.5.zip]
+
+Prints, per teacher, the share of REST / SERVE / CHARGE / FLY among its actions and its
+coverage on the demonstration fields (seeds 100000 + e, as the dqfd recipe's); with
+``--argmax`` each shipped-policy teacher again, acting by argmax instead of as its card says.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from uavsb3 import ScenarioConfig, evaluate, load_policy
+from uavsb3.core.sim import CHARGE, REST, SERVE, UAVSim
+from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers.base import observed_config
+
+
+def shares(actions: np.ndarray) -> dict[str, float]:
+    a = actions.ravel()
+    return {"rest": float((a == REST).mean()), "serve": float((a == SERVE).mean()),
+            "charge": float((a == CHARGE).mean()), "fly": float((a > CHARGE).mean())}
+
+
+def play(teacher: str, config: ScenarioConfig, seeds: list[int],
+         deterministic: bool | None = None) -> tuple[dict, float]:
+    rule = (make_scheduler(teacher) if teacher in ("epg", "greedy")
+            else load_policy(teacher, deterministic=deterministic))
+    cfg = observed_config(rule, config)
+    sim = UAVSim(cfg, n_envs=len(seeds))
+    sim.reset(seeds=seeds)
+    rule.reset(len(seeds), seeds=seeds, config=cfg)
+    taken = []
+    for _ in range(cfg.horizon):
+        a = rule.act(sim.observe(), sim)
+        taken.append(a)
+        sim.step(a)
+    cov = float(np.mean([sim.episode_metrics(e)["coverage_ratio"] for e in range(len(seeds))]))
+    return shares(np.stack(taken)), cov
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--preset", default="paper-clustered")
+    p.add_argument("--charge-kj", type=float, default=0.5)
+    p.add_argument("--teacher", nargs="+", default=["epg"])
+    p.add_argument("--fields", type=int, default=4)
+    p.add_argument("--drqn", nargs="*", default=[])
+    p.add_argument("--argmax", action="store_true")
+    args = p.parse_args()
+    config = ScenarioConfig.preset(args.preset, charge_kj=args.charge_kj)
+    seeds = [100_000 + e for e in range(args.fields)]
+    for teacher in args.teacher:
+        sh, cov = play(teacher, config, seeds)
+        print(f"{teacher}: coverage {cov:.4f}, " + ", ".join(f"{k} {v:.3f}" for k, v in sh.items()))
+        if args.argmax and teacher not in ("epg", "greedy"):
+            sh, cov = play(teacher, config, seeds, deterministic=True)
+            print(f"{teacher} (argmax): coverage {cov:.4f}, "
+                  + ", ".join(f"{k} {v:.3f}" for k, v in sh.items()))
+    for path in args.drqn:
+        sh, cov = play(path, config, seeds)
+        res = evaluate(load_policy(path), config, seeds).values("residual_energy_ratio").mean()
+        print(f"{path} (greedy): coverage {cov:.4f}, residual energy {res:.3f}, "
+              + ", ".join(f"{k} {v:.3f}" for k, v in sh.items()))
+
+
+if __name__ == "__main__":
+    main()
