@@ -70,6 +70,8 @@ DEMO_TEACHERS = ("epg", "greedy")
 #: (:func:`_teacher_saw`). The greedy rule keeps its own last action, charging flag, heading
 #: and random streams, which follow its own past actions: it cannot label another's states.
 LABELLING_TEACHERS = ("epg",)
+#: Field seeds of one block: ``seed * 100_000 + e`` for ``e`` below this.
+_FIELD_BLOCK = 100_000
 
 
 def is_policy_teacher(teacher: str) -> bool:
@@ -101,8 +103,6 @@ def _demo_teacher(teacher: str, config: ScenarioConfig) -> tuple[Any, ScenarioCo
         return make_scheduler(teacher), None
     policy = load_policy(teacher, config)
     return policy, observed_config(policy, config)
-#: Field seeds of one block: ``seed * 100_000 + e`` for ``e`` below this.
-_FIELD_BLOCK = 100_000
 
 
 @dataclass(frozen=True)
