@@ -134,6 +134,8 @@ class UAVSim:
         # The action id each UAV chose last slot, for obs_last_action.
         self.last_action = np.zeros((E, U), dtype=np.int64)
         self.n_obs_channels = len(obs_channel_names(config))
+        # The last ``observe(as_config=...)`` view that passed its check (called every slot).
+        self._checked_view: ScenarioConfig | None = None
         self.t = np.zeros(E, dtype=np.int64)
         self.turn_key = np.zeros(E, dtype=np.uint64)
         self.needs_reset = np.ones(E, dtype=bool)
@@ -477,7 +479,7 @@ class UAVSim:
 
     def _observation_config(self, as_config: ScenarioConfig) -> ScenarioConfig:
         """``as_config`` after checking that only observation options set it apart."""
-        if as_config is self.config:
+        if as_config is self.config or as_config is self._checked_view:
             return as_config
         if not isinstance(as_config, ScenarioConfig):
             raise ValueError(f"as_config: expected a ScenarioConfig, got "
@@ -489,6 +491,7 @@ class UAVSim:
             raise ValueError(f"as_config: may differ from the simulator's scenario in the "
                              f"observation options only ({list(OBSERVATION_OPTIONS)}); it "
                              f"also differs in {differ}")
+        self._checked_view = as_config
         return as_config
 
     def _neighbour_maps(self, flat: np.ndarray, cell: np.ndarray) -> np.ndarray:
