@@ -14,35 +14,22 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
 from uavsb3 import ScenarioConfig, evaluate, load_policy
-from uavsb3.core.sim import CHARGE, REST, SERVE, UAVSim
 from uavsb3.schedulers import make_scheduler
-from uavsb3.schedulers.base import observed_config
 
-
-def shares(actions: np.ndarray) -> dict[str, float]:
-    a = actions.ravel()
-    return {"rest": float((a == REST).mean()), "serve": float((a == SERVE).mean()),
-            "charge": float((a == CHARGE).mean()), "fly": float((a > CHARGE).mean())}
+SHARES = ("rest", "serve", "charge", "fly")
 
 
 def play(teacher: str, config: ScenarioConfig, seeds: list[int],
-         deterministic: bool | None = None) -> tuple[dict, float]:
+         deterministic: bool | None = None) -> tuple[dict, float, float]:
+    """``uavsb3.evaluate`` of ``teacher`` on ``seeds``: its action shares, coverage and
+    residual energy (means over the fields)."""
     rule = (make_scheduler(teacher) if teacher in ("epg", "greedy")
             else load_policy(teacher, deterministic=deterministic))
-    cfg = observed_config(rule, config)
-    sim = UAVSim(cfg, n_envs=len(seeds))
-    sim.reset(seeds=seeds)
-    rule.reset(len(seeds), seeds=seeds, config=cfg)
-    taken = []
-    for _ in range(cfg.horizon):
-        a = rule.act(sim.observe(), sim)
-        taken.append(a)
-        sim.step(a)
-    cov = float(np.mean([sim.episode_metrics(e)["coverage_ratio"] for e in range(len(seeds))]))
-    return shares(np.stack(taken)), cov
+    result = evaluate(rule, config, seeds)
+    shares = {k: float(result.values(f"share_{k}").mean()) for k in SHARES}
+    return (shares, float(result.values("coverage_ratio").mean()),
+            float(result.values("residual_energy_ratio").mean()))
 
 
 def main() -> None:
@@ -57,15 +44,14 @@ def main() -> None:
     config = ScenarioConfig.preset(args.preset, charge_kj=args.charge_kj)
     seeds = [100_000 + e for e in range(args.fields)]
     for teacher in args.teacher:
-        sh, cov = play(teacher, config, seeds)
+        sh, cov, _ = play(teacher, config, seeds)
         print(f"{teacher}: coverage {cov:.4f}, " + ", ".join(f"{k} {v:.3f}" for k, v in sh.items()))
         if args.argmax and teacher not in ("epg", "greedy"):
-            sh, cov = play(teacher, config, seeds, deterministic=True)
+            sh, cov, _ = play(teacher, config, seeds, deterministic=True)
             print(f"{teacher} (argmax): coverage {cov:.4f}, "
                   + ", ".join(f"{k} {v:.3f}" for k, v in sh.items()))
     for path in args.drqn:
-        sh, cov = play(path, config, seeds)
-        res = evaluate(load_policy(path), config, seeds).values("residual_energy_ratio").mean()
+        sh, cov, res = play(path, config, seeds)
         print(f"{path} (greedy): coverage {cov:.4f}, residual energy {res:.3f}, "
               + ", ".join(f"{k} {v:.3f}" for k, v in sh.items()))
 
