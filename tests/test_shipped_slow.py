@@ -37,14 +37,12 @@ def test_a_shipped_policy_covers_what_its_card_says(card_path):
                                f"0.9 x its card's {card['coverage']['mean']:.4f}")
 
 
-#: DRQN cards below the 1.25 x bar on their card's seeds 9000-9039 (docs/drqn.md, "DAgger labels
-#: on the DRQN's own states"): the measured ratio to always-SERVE (0.1228 uniform, 0.0452
-#: clustered). The k = 1 cards (DQfD + DAgger, recipe dqfd_dagger), the k = 2 cards and the
-#: uniform k = 0.5 card (DQfD on 32 fields, 6000 steps: 1.30 x) meet it.
-DRQN_BELOW_BAR = {
-    "drqn-paper-clustered-U12-k0.5": "0.0533 = 1.18 x always-SERVE on 9000-9039, 0.0032 short "
-                                     "(DAgger rounds did not beat round 0)",
-}
+#: DRQN cards below the 1.25 x bar on their card's seeds 9000-9039 (docs/drqn.md), with the
+#: measured ratio to always-SERVE (0.1228 uniform, 0.0452 clustered). None since the sixth
+#: session: the k = 1 cards (DQfD + DAgger, recipe dqfd_dagger), the k = 2 cards, the uniform
+#: k = 0.5 card (DQfD on 32 fields, 6000 steps: 1.30 x) and the clustered k = 0.5 card (DQfD
+#: from the greedy rule's demonstrations: 2.28 x) meet it. A card that falls below goes here.
+DRQN_BELOW_BAR: dict[str, str] = {}
 DRQN_CARDS = [pytest.param(c, id=c.stem, marks=pytest.mark.xfail(
     reason=f"below the issue-21 bar: {DRQN_BELOW_BAR[c.stem]}", strict=False))
     if c.stem in DRQN_BELOW_BAR else pytest.param(c, id=c.stem)
@@ -54,9 +52,9 @@ DRQN_CARDS = [pytest.param(c, id=c.stem, marks=pytest.mark.xfail(
 @pytest.mark.slow
 @pytest.mark.parametrize("card_path", DRQN_CARDS)
 def test_shipped_drqn_beats_always_serve_and_charges(card_path):
-    """Issue 21: the shipped DRQN (from EPG demonstrations by DQfD, at k = 1 with DAgger
-    rounds; docs/drqn.md) covers at least 1.25 x always-SERVE on seeds 9000-9009 of its card's
-    scenario, and it charges: its residual energy is above always-SERVE's (which never
+    """Issue 21: the shipped DRQN (from demonstrations by DQfD: EPG's, at k = 1 with DAgger
+    rounds, the greedy rule's at clustered k = 0.5; docs/drqn.md) covers at least 1.25 x
+    always-SERVE on seeds 9000-9009 of its card's scenario, and it charges: its residual energy is above always-SERVE's (which never
     charges)."""
     card = read_card(card_path)
     config = eval_config(card["scenario"]["config"])

@@ -165,3 +165,22 @@ def test_hyperparams_entry_selects_the_paper_settings_and_refuses_a_missing_one(
                               "--run-dir", str(tmp_path / "x"), *TINY]) == 2
     assert "hyperparams_entry" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_a_warm_start_teacher_setting_names_the_teacher_on_record(tmp_path):
+    """``--set warm_start.teacher=greedy`` over the recipe's ``--warm-start epg``: greedy
+    demonstrates, and the run's config and its card's sentence say greedy, not epg."""
+    run = tmp_path / "r"
+    rc = train_script.main([
+        "--algo", "drqn", "--timesteps", "3", "--run-dir", str(run), "--warm-start", "epg",
+        "--hyperparams", str(ROOT / "uavsb3" / "hyperparams" / "drqn_recipe.yml"),
+        "--hyperparams-entry", "dqfd", "--set", "warm_start.teacher=greedy",
+        "--set", "warm_start.n_envs=1", "--set", "warm_start.pretrain_steps=2",
+        "--set", "warm_start.eval_every=2", "--set", "warm_start.eval_seeds=[500]",
+        "--set", "policy_kwargs.lstm_hidden_size=8", *TINY])
+    assert rc == 0
+    config = yaml.safe_load((run / "config.yml").read_text())
+    assert config["warm_start"]["teacher"] == "greedy"
+    assert "teacher" not in config["warm_start"]["settings"]
+    record = yaml.safe_load((run / "warm_start.yml").read_text())
+    assert record["description"].startswith("DQfD from greedy demonstrations")

@@ -308,6 +308,10 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         apply_sets(hp, scenario, sets)
         config = ScenarioConfig.from_dict(scenario)
     ws_settings = {**(hp.pop("warm_start", None) or {}), **(warm_start_settings or {})}
+    if warm_start is not None and "teacher" in ws_settings:
+        # ``--set warm_start.teacher=...`` names the teacher (a DRQN's demonstrator may be a
+        # shipped policy); the record, and so the card, must name the one that taught.
+        warm_start = ws_settings.pop("teacher")
     if n_envs is None:
         n_envs = _to_int("n_envs", hp.get("n_envs", 1))
     hp["n_envs"] = n_envs = _to_int("n_envs", n_envs)
