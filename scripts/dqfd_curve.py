@@ -54,8 +54,8 @@ def main(argv: list[str] | None = None) -> int:
 
     fig, (ax, ax_e) = plt.subplots(1, 2, figsize=(11, 4))
     rows = []
-    lines = ["# DRQN from EPG demonstrations (DQfD): learning curves "
-             "(written by `scripts/dqfd_curve.py`)", "",
+    lines = ["# DRQN from demonstrations (DQfD; each run's command names its teacher): "
+             "learning curves (written by `scripts/dqfd_curve.py`)", "",
              "```", "python scripts/dqfd_curve.py " + " ".join(
                  f'--run {run} "{label}"' for run, label in args.run) + f" --out {args.out}",
              "```", "",
