@@ -53,9 +53,9 @@ DRQN_CARDS = [pytest.param(c, id=c.stem, marks=pytest.mark.xfail(
 @pytest.mark.parametrize("card_path", DRQN_CARDS)
 def test_shipped_drqn_beats_always_serve_and_charges(card_path):
     """Issue 21: the shipped DRQN (from demonstrations by DQfD: EPG's or the greedy rule's,
-    as its card says; docs/drqn.md) covers at least 1.25 x
-    always-SERVE on seeds 9000-9009 of its card's scenario, and it charges: its residual energy is above always-SERVE's (which never
-    charges)."""
+    as its card says; docs/drqn.md) covers at least 1.25 x always-SERVE on seeds 9000-9009
+    of its card's scenario, and it charges: its residual energy is above always-SERVE's
+    (which never charges)."""
     card = read_card(card_path)
     config = eval_config(card["scenario"]["config"])
     policy = evaluate(load_policy(card_path.with_suffix(".zip"), config), config, SEEDS)
