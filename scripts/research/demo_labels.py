@@ -16,6 +16,7 @@ import argparse
 
 from uavsb3 import ScenarioConfig, evaluate, load_policy
 from uavsb3.schedulers import make_scheduler
+from uavsb3.training.dqfd import DEMO_TEACHERS
 
 SHARES = ("rest", "serve", "charge", "fly")
 
@@ -24,12 +25,16 @@ def play(teacher: str, config: ScenarioConfig, seeds: list[int],
          deterministic: bool | None = None) -> tuple[dict, float, float]:
     """``uavsb3.evaluate`` of ``teacher`` on ``seeds``: its action shares, coverage and
     residual energy (means over the fields)."""
-    rule = (make_scheduler(teacher) if teacher in ("epg", "greedy")
+    rule = (make_scheduler(teacher) if teacher in DEMO_TEACHERS
             else load_policy(teacher, deterministic=deterministic))
     result = evaluate(rule, config, seeds)
     shares = {k: float(result.values(f"share_{k}").mean()) for k in SHARES}
     return (shares, float(result.values("coverage_ratio").mean()),
             float(result.values("residual_energy_ratio").mean()))
+
+
+def shares_text(shares: dict) -> str:
+    return ", ".join(f"{k} {v:.3f}" for k, v in shares.items())
 
 
 def main() -> None:
@@ -45,15 +50,14 @@ def main() -> None:
     seeds = [100_000 + e for e in range(args.fields)]
     for teacher in args.teacher:
         sh, cov, _ = play(teacher, config, seeds)
-        print(f"{teacher}: coverage {cov:.4f}, " + ", ".join(f"{k} {v:.3f}" for k, v in sh.items()))
-        if args.argmax and teacher not in ("epg", "greedy"):
+        print(f"{teacher}: coverage {cov:.4f}, {shares_text(sh)}")
+        if args.argmax and teacher not in DEMO_TEACHERS:
             sh, cov, _ = play(teacher, config, seeds, deterministic=True)
-            print(f"{teacher} (argmax): coverage {cov:.4f}, "
-                  + ", ".join(f"{k} {v:.3f}" for k, v in sh.items()))
+            print(f"{teacher} (argmax): coverage {cov:.4f}, {shares_text(sh)}")
     for path in args.drqn:
         sh, cov, res = play(path, config, seeds)
         print(f"{path} (greedy): coverage {cov:.4f}, residual energy {res:.3f}, "
-              + ", ".join(f"{k} {v:.3f}" for k, v in sh.items()))
+              f"{shares_text(sh)}")
 
 
 if __name__ == "__main__":
