@@ -184,3 +184,16 @@ def test_a_warm_start_teacher_setting_names_the_teacher_on_record(tmp_path):
     assert "teacher" not in config["warm_start"]["settings"]
     record = yaml.safe_load((run / "warm_start.yml").read_text())
     assert record["description"].startswith("DQfD from greedy demonstrations")
+
+
+@pytest.mark.parametrize("setting", ["warm_start.teacher=greedy", "warm_start.pretrain_steps=2"])
+def test_a_warm_start_setting_without_a_warm_start_is_an_error(tmp_path, capsys, setting):
+    """The recipe's warm_start mapping is read only with ``--warm-start``; a setting the
+    user gave without one fails, naming it, before a run folder is written."""
+    run = tmp_path / "r"
+    rc = train_script.main(["--algo", "drqn", "--timesteps", "3", "--run-dir", str(run),
+                            "--hyperparams", str(ROOT / "uavsb3" / "hyperparams" / "drqn_recipe.yml"),
+                            "--hyperparams-entry", "dqfd", "--set", setting, *TINY])
+    assert rc == 2
+    assert f"{setting.split('=')[0]}: set, but no warm start" in capsys.readouterr().err
+    assert not run.exists()

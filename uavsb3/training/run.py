@@ -307,6 +307,13 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     if sets:
         apply_sets(hp, scenario, sets)
         config = ScenarioConfig.from_dict(scenario)
+    given = sorted([k for k in (sets or {}) if k.split(".")[0] == "warm_start"]
+                   + [f"warm_start.{k}" for k in (warm_start_settings or {})])
+    if warm_start is None and given:
+        # The recipe's own warm_start mapping is only read with a teacher; one the caller
+        # set on purpose must not vanish without one.
+        raise ValueError(f"{', '.join(given)}: set, but no warm start was asked for; pass "
+                         f"warm_start='greedy' or 'epg' (--warm-start) or drop the setting")
     ws_settings = {**(hp.pop("warm_start", None) or {}), **(warm_start_settings or {})}
     if warm_start is not None and "teacher" in ws_settings:
         # ``--set warm_start.teacher=...`` names the teacher (a DRQN's demonstrator may be a
