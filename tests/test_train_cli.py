@@ -192,7 +192,7 @@ def test_a_warm_start_setting_without_a_warm_start_is_an_error(tmp_path, capsys,
     user gave without one fails, naming it, before a run folder is written."""
     run = tmp_path / "r"
     rc = train_script.main(["--algo", "drqn", "--timesteps", "3", "--run-dir", str(run),
-                            "--hyperparams", str(ROOT / "uavsb3" / "hyperparams" / "drqn_recipe.yml"),
+                            "--hyperparams", str(ROOT / "uavsb3/hyperparams/drqn_recipe.yml"),
                             "--hyperparams-entry", "dqfd", "--set", setting, *TINY])
     assert rc == 2
     assert f"{setting.split('=')[0]}: set, but no warm start" in capsys.readouterr().err
