@@ -164,7 +164,8 @@ def table(prefix: Path, runs: list[Path]) -> None:
                 "student_coverage": num("student"), "expert_coverage": num("expert"),
                 "epg_coverage": round(epg, 4),
                 "student_vs_epg": round(float(r["student"]) / epg, 3),
-                "expert_vs_epg": round(float(r["expert"]) / epg, 3),
+                "expert_vs_epg": (round(float(r["expert"]) / epg, 3)
+                                  if r.get("expert") not in (None, "") else ""),
                 "kept": r.get("kept", ""), "battery_value": num("battery_value", 2),
                 "samples": r.get("samples", ""), "labels_per_s": num("labels_per_s", 0),
                 "rollout_share": num("rollout_share"), "label_s": num("label_s", 0),
@@ -225,7 +226,8 @@ def plot(path: Path, rows: list[dict]) -> None:
         mine = [r for r in rows if r["run"] == name]
         it = [r["iteration"] for r in mine]
         ax.plot(it, [r["student_coverage"] for r in mine], "o-", label="student (decentralised)")
-        ax.plot(it, [r["expert_coverage"] for r in mine], "s--", label="its rollout expert")
+        ax.plot(it, [r["expert_coverage"] if r["expert_coverage"] != "" else float("nan")
+                     for r in mine], "s--", label="its rollout expert")
         ax.axhline(mine[0]["epg_coverage"], color="k", lw=1, label="EPG")
         ax.set_title(f"{name} ({mine[0]['update']})", fontsize=9)
         ax.set_xlabel("iteration")

@@ -61,7 +61,7 @@ def test_the_expert_is_a_frozen_copy_and_its_labels_are_distributions():
 @pytest.mark.parametrize("field, value, match", [
     ("iterations", 0, "iterations"), ("teacher_fields", -1, "teacher_fields"),
     ("mode", "joint", "mode"), ("learning_rate", 0.0, "learning_rate"),
-    ("max_improved", -2, "max_improved")])
+    ("max_improved", -2, "max_improved"), ("monitor_expert", "no", "monitor_expert")])
 def test_bad_settings_name_the_field(field, value, match):
     with pytest.raises(ValueError, match=match):
         ExpertIterationSettings(**{field: value})
@@ -69,9 +69,10 @@ def test_bad_settings_name_the_field(field, value, match):
         ExpertIterationSettings(teacher_fields=0, student_fields=0)
 
 
-@pytest.mark.parametrize("neighbours, sizes", [(False, None), (True, [2, 3])])
+@pytest.mark.parametrize("neighbours, sizes, monitor_expert",
+                         [(False, None, True), (True, [2, 3], True), (False, None, False)])
 def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, neighbours,
-                                                      sizes):
+                                                      sizes, monitor_expert):
     spec = importlib.util.spec_from_file_location("expert_iteration_script",
                                                   ROOT / "scripts" / "expert_iteration.py")
     script = importlib.util.module_from_spec(spec)
@@ -88,6 +89,7 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
     monkeypatch.setattr(script, "read_card", lambda path: card)
     sets = [f"{k}={list(v) if isinstance(v, tuple) else v}" for k, v in FAST.items()]
     sets += [f"n_uavs={sizes}", "max_improved=1"] if sizes else []
+    sets += [] if monitor_expert else ["monitor_expert=false"]
     out = tmp_path / "run"
     assert script.main(["--base", str(zip_path), "--out", str(out), "--monitor-seeds", "1-2",
                         "--set", *sets]) == 0
@@ -108,6 +110,9 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
     assert script.main(["--table", str(tmp_path / "table"), str(out)]) == 0
     rows = list(csv.DictReader((tmp_path / "table.csv").open()))
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2]
+    # An expert left unmeasured is an empty cell, never a number.
+    assert all((r["expert_coverage"] != "") is monitor_expert for r in rows)
+    assert all((r["expert_vs_epg"] != "") is monitor_expert for r in rows)
     md = (tmp_path / "table.md").read_text()
     assert md.count("| run | monitored at | update | iteration |") == 1
     at = f"U = {' / '.join(map(str, sizes))}" if sizes else f"U = {TINY.n_uavs}"

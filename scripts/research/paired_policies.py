@@ -24,6 +24,11 @@ from uavsb3.schedulers.card import card_preset_config, read_card
 def coverage(path: Path, seeds: list[int]):
     card = read_card(path)
     config, s = card_preset_config(card), card["scenario"]
+    # A wider window (obs_radius_m) changes only what a UAV sees, never the field or the
+    # rules, so both policies still play the same fields (issue 20's window probe).
+    radius = s.get("config", {}).get("obs_radius_m", config.obs_radius_m)
+    if radius != config.obs_radius_m:
+        config = config.replace(obs_radius_m=radius)
     return evaluate(load_policy(path, config), config, seeds).values("coverage_ratio"), s
 
 

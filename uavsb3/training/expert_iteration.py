@@ -75,6 +75,9 @@ class ExpertIterationSettings:
         expert (its terminal value measured at that size), and the student and its expert are
         monitored at the smallest, middle and largest size (the mean over them); empty: the
         config's U only.
+    :param monitor_expert: measure the expert on the monitor seeds too (False: its column is
+        left empty; an expert of several rollouts a candidate over the dual costs most of an
+        iteration there).
     :param seed: training fields are ``seed * 100_000 + 1_000 * i + 20 * j + e`` (iteration
         ``i`` from 1, size ``j``; the student's fields from ``+ 500``): keep evaluation seeds
         out of that range.
@@ -103,6 +106,7 @@ class ExpertIterationSettings:
     update: str = "imitation"
     kl_coef: float = 0.0
     n_uavs: tuple[int, ...] = ()
+    monitor_expert: bool = True
     seed: int = 3
 
     def __post_init__(self) -> None:
@@ -118,6 +122,8 @@ class ExpertIterationSettings:
                 or self.epoch_samples < 0):
             raise ValueError(f"epoch_samples: expected an integer >= 0, "
                              f"got {self.epoch_samples!r}")
+        if not isinstance(self.monitor_expert, bool):
+            raise ValueError(f"monitor_expert: expected true or false, got {self.monitor_expert!r}")
         if self.teacher_fields + self.student_fields == 0:
             raise ValueError("teacher_fields, student_fields: an iteration needs a field")
         if not self.learning_rate > 0:
@@ -161,6 +167,10 @@ def make_expert(policy: Any, config: ScenarioConfig, settings: ExpertIterationSe
                             n_rollouts=settings.n_rollouts,
                             greedy_rollouts=settings.greedy_rollouts,
                             max_improved=settings.max_improved)
+
+
+def _show(coverage: float | None) -> str:
+    return "not measured" if coverage is None else f"{coverage:.4f}"
 
 
 def _coverage(scheduler: Any, config: ScenarioConfig, seeds: Sequence[int]) -> float:
@@ -249,8 +259,10 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
     experts = experts_over(expert_base if fixed else policy)
     row = {"iteration": 0,
            "student": clone_coverage(policy, config, monitor_seeds, n_uavs=watched),
-           "expert": monitored(experts), "epg": epg, "battery_value": _battery_value(experts)}
-    log(f"iteration 0: student {row['student']:.4f} expert {row['expert']:.4f} epg {epg:.4f}")
+           "expert": monitored(experts) if settings.monitor_expert else None, "epg": epg,
+           "battery_value": _battery_value(experts)}
+    log(f"iteration 0: student {row['student']:.4f} expert {_show(row['expert'])} "
+        f"epg {epg:.4f}")
     rows = [row]
     best = (row["student"], 0, copy.deepcopy(policy.state_dict()))
     parts: list[TeacherData] = []
@@ -274,7 +286,7 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
         student = clone_coverage(policy, config, monitor_seeds, n_uavs=watched)
         if not fixed:
             experts = experts_over(policy)
-            expert_cov = monitored(experts)
+            expert_cov = monitored(experts) if settings.monitor_expert else None
         else:  # the same expert as iteration 0
             expert_cov = rows[0]["expert"]
         row = {"iteration": i, "start": start, "student": student, "expert": expert_cov,
@@ -287,7 +299,7 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
                "accuracy": stats.get("accuracy"), "best_share": stats.get("best_share"),
                "kl": stats.get("kl"),
                "iteration_s": time.perf_counter() - t0}
-        log(f"iteration {i}: student {student:.4f} expert {row['expert']:.4f} (labels "
+        log(f"iteration {i}: student {student:.4f} expert {_show(row['expert'])} (labels "
             f"{row['labels_per_s']:.0f}/s, {row['rollout_share']:.3f} by rollout, "
             f"{row['iteration_s']:.0f} s)")
         rows.append(row)
