@@ -184,6 +184,8 @@ def test_a_warm_start_teacher_setting_names_the_teacher_on_record(tmp_path):
     assert "teacher" not in config["warm_start"]["settings"]
     record = yaml.safe_load((run / "warm_start.yml").read_text())
     assert record["description"].startswith("DQfD from greedy demonstrations")
+    # The DQfD entry's checkpoint_freq 0: no resume pickles for its one-slot learn().
+    assert config["checkpoint_freq"] == 0 and not list(run.rglob("*.pkl"))
 
 
 @pytest.mark.parametrize("setting", ["warm_start.teacher=greedy", "warm_start.pretrain_steps=2"])

@@ -63,10 +63,12 @@ paper-clustered:
 # core instead of 0.25. The RL phase after it (a quarter of each batch from the
 # demonstrations, epsilon 0.05 -> 0.01) is measured to lose the charging within 250k UAV-steps
 # (docs/drqn.md), so n_timesteps is one slot of the 16 x 12 sub-envs, before learning_starts:
-# the shipped model is the pre-trained one.
+# the shipped model is the pre-trained one. No resume checkpoints (checkpoint_freq 0): for
+# that one slot they would pickle the replay and the demonstrations, 2.7 GB a run.
 dqfd: &dqfd_recipe
   <<: *drqn_recipe
   n_timesteps: 192
+  checkpoint_freq: 0
   learning_rate: 1.0e-3
   reward_scale: 0.1           # Q in tenths: the margin 0.8 stays large beside Q (see above)
   batch_size: 32

@@ -43,7 +43,7 @@ __all__ = ["TRAINABLE", "train", "load_hyperparams", "parse_set", "apply_sets", 
            "atomic_save", "AtomicCheckpointCallback", "evaluate_coverage", "run_dir_name"]
 
 #: Keys of a hyperparameter entry that are not algorithm constructor arguments.
-_RUN_KEYS = ("policy", "n_envs", "n_timesteps", "use_masking")
+_RUN_KEYS = ("policy", "n_envs", "n_timesteps", "use_masking", "checkpoint_freq")
 
 
 def _check_algo(algo: str) -> str:
@@ -259,7 +259,8 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     :param preset: preset name (hyperparameter entry and folder name).
     :param run_dir: the run folder; None: ``<runs_root>/<algo>_<preset>_U<n>_k<k>_s<seed>_<ts>``.
     :param runs_root: parent of default run folders.
-    :param checkpoint_freq: timesteps between checkpoints; None: about 10 per run.
+    :param checkpoint_freq: timesteps between checkpoints; 0: none; None: the entry's
+        ``checkpoint_freq``, else about 10 per run.
     :param eval_seeds: evaluate the final model and the baselines on these seeds (eval.yml).
     :param eval_freq: timesteps between the :class:`~uavsb3.training.callbacks.BaselineEvalCallback`
         evaluations (``eval/*`` in TensorBoard, ``best_model.zip`` in the run folder), on
@@ -356,10 +357,13 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     }
 
     if checkpoint_freq is None:
+        checkpoint_freq = hp.get("checkpoint_freq")
+    if checkpoint_freq is None:
         checkpoint_freq = max(timesteps // 10, venv.num_envs)
     checkpoint_freq = _to_int("checkpoint_freq", checkpoint_freq)
-    if checkpoint_freq < 1:
-        raise ValueError(f"checkpoint_freq: expected an integer >= 1, got {checkpoint_freq}")
+    if checkpoint_freq < 0:
+        raise ValueError(f"checkpoint_freq: expected an integer >= 0 (0: no checkpoints), "
+                         f"got {checkpoint_freq}")
     record["checkpoint_freq"] = checkpoint_freq
     if eval_freq == "auto":
         eval_freq = max(timesteps // 10, config.horizon * venv.num_envs)
@@ -373,8 +377,11 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
                        "policies_dir": str(policies_dir)} if eval_freq else None)
     # Resumable checkpoints (model, replay, RNG and env state) at round boundaries:
     # scripts/train.py --resume RUN_DIR continues from the newest complete one.
-    checkpoints = ResumableCheckpointCallback(checkpoint_freq, run / "checkpoints",
-                                              name_prefix="model")
+    # A recipe whose learn() is a formality (DQfD's one slot) sets 0: its replay pickles
+    # would cost gigabytes for a resume nobody needs.
+    checkpoints = (ResumableCheckpointCallback(checkpoint_freq, run / "checkpoints",
+                                               name_prefix="model")
+                   if checkpoint_freq else None)
     learn_kwargs: dict[str, Any] = {}
     if "use_masking" in hp:  # a learn() argument (MaskableRecurrentPPO, MaskablePPO style)
         if "use_masking" not in inspect.signature(model.learn).parameters:
@@ -384,7 +391,8 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     run.mkdir(parents=True, exist_ok=True)
     atomic_write_yaml(run / "config.yml", record)
 
-    callbacks: list[Any] = [checkpoints, CoverageCallback(n_uavs=config.n_uavs)]
+    callbacks: list[Any] = [c for c in (checkpoints, CoverageCallback(n_uavs=config.n_uavs))
+                            if c is not None]
     if eval_freq:
         callbacks.append(BaselineEvalCallback(
             config, seeds=eval_on, eval_freq=eval_freq, best_model_dir=run,
