@@ -49,7 +49,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--runs-root", type=Path, default=Path("runs"))
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--checkpoint-freq", type=positive_int,
-                   help="timesteps between checkpoints (default: a tenth of the run)")
+                   help="timesteps between checkpoints (default: the entry's checkpoint_freq, "
+                        "0 for none, else a tenth of the run)")
     p.add_argument("--eval-seeds", type=non_negative_int, default=0, metavar="N",
                    help="evaluate the final model, random and always-SERVE on seeds "
                         "10000..10000+N-1 into eval.yml")
