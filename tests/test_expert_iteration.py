@@ -34,7 +34,7 @@ def test_rows_keep_the_best_student_and_the_expert_labels_with_its_target():
     rows = expert_iteration(policy, TINY, ExpertIterationSettings(**FAST),
                             monitor_seeds=[1, 2], log=lambda _: None,
                             on_iteration=lambda row, p: seen.append(row["iteration"]))
-    assert [r["iteration"] for r in rows] == [0, 1, 2] and seen == [1, 2]
+    assert [r["iteration"] for r in rows] == [0, 1, 2] and seen == [0, 1, 2]
     assert sum(r["kept"] for r in rows) == 1
     kept = next(r for r in rows if r["kept"])
     assert kept["student"] == max(r["student"] for r in rows)

@@ -232,7 +232,8 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
         then learns one fixed expert by DAgger, its iterations being rounds.
     :param monitor_seeds: the student and its expert are measured here every iteration (keep
         them apart from the seeds a result is reported on).
-    :param on_iteration: called with each iteration's row and the policy (e.g. to save it).
+    :param on_iteration: called with each iteration's row and the policy (e.g. to save it),
+        iteration 0's included, so a run killed part-way keeps its starting row.
     :return: one row per iteration, iteration 0 being the starting student: its monitor
         coverage (``student``), its expert's (``expert``), EPG's, the labels and their cost.
     """
@@ -264,6 +265,8 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
     log(f"iteration 0: student {row['student']:.4f} expert {_show(row['expert'])} "
         f"epg {epg:.4f}")
     rows = [row]
+    if on_iteration is not None:
+        on_iteration(row, policy)
     best = (row["student"], 0, copy.deepcopy(policy.state_dict()))
     parts: list[TeacherData] = []
     for i in range(1, settings.iterations + 1):
