@@ -75,3 +75,24 @@ def test_spaces_and_backends_agree():
 def test_bad_values_are_refused_by_name(bad):
     with pytest.raises(ValueError, match="obs_neighbours"):
         ScenarioConfig(obs_neighbours=bad)
+
+
+@pytest.mark.parametrize("student", ["mlp", "cnn", "dual"])
+def test_a_student_reads_the_neighbour_channels(student):
+    """Each student's features change when only the neighbour channels do (the MLP's trunk
+    once read the paper's four maps only, so a neighbour-observing MLP saw no neighbour)."""
+    import torch as th
+
+    from uavsb3.training.imitation import build_student, student_config
+
+    cfg = student_config(ScenarioConfig(obs_neighbours=True))
+    policy = build_student(student, cfg, seed=0).policy
+    names = obs_channel_names(cfg)
+    obs = th.zeros((1, *policy.observation_space.shape))
+    other = obs.clone()
+    other[0, names.index("neighbours"), 4, 5] = 0.5
+    other[0, names.index("neighbour_battery"), 4, 5] = 0.8
+    with th.no_grad():
+        a, b = policy.extract_features(obs, policy.features_extractor), \
+            policy.extract_features(other, policy.features_extractor)
+    assert not th.allclose(a, b)

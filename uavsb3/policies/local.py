@@ -45,6 +45,9 @@ __all__ = ["LocalFeaturesExtractor", "MaskableLocalMlpPolicy", "MaskableLocalLst
            "TRUNKS", "N_ACTIONS", "local_policy_kwargs"]
 
 TRUNKS = ("flat", "cnn")
+#: The map channels of the paper's observation (demand, free slots, mask, battery: docs/model.md
+#: §7), the trunk's default.
+DEFAULT_MAP_CHANNELS = (0, 1, 2, 3)
 
 
 class LocalFeaturesExtractor(BaseFeaturesExtractor):
@@ -61,7 +64,7 @@ class LocalFeaturesExtractor(BaseFeaturesExtractor):
     """
 
     def __init__(self, observation_space: spaces.Space, trunk: str = "flat",
-                 map_channels: tuple[int, ...] = (0, 1, 2, 3),
+                 map_channels: tuple[int, ...] = DEFAULT_MAP_CHANNELS,
                  last_action_channel: int | None = -1, battery_kj: float = 200.0,
                  conv_channels: tuple[int, int] = (16, 32)):
         if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 3:
@@ -140,8 +143,17 @@ class MaskableLocalLstmPolicy(MaskableRecurrentMixin, RecurrentActorCriticPolicy
 
 
 def local_policy_kwargs(config: ScenarioConfig, trunk: str = "flat") -> dict[str, Any]:
-    """``policy_kwargs`` that point the extractor at ``config``'s channels and battery size."""
+    """``policy_kwargs`` that point the extractor at ``config``'s channels and battery size.
+
+    The trunk reads every channel but ``last_action`` (which enters as its one-hot): with an
+    observation option (``obs_neighbours``, ``obs_own_action``) its channels too. The paper's
+    observation gives the default four, so ``map_channels`` is only named when it differs.
+    """
     names = obs_channel_names(config)
     last = names.index("last_action") if "last_action" in names else None
-    return {"features_extractor_kwargs": {"trunk": trunk, "last_action_channel": last,
-                                          "battery_kj": float(config.battery_kj)}}
+    maps = tuple(i for i, name in enumerate(names) if name != "last_action")
+    kwargs = {"trunk": trunk, "last_action_channel": last,
+              "battery_kj": float(config.battery_kj)}
+    if maps != DEFAULT_MAP_CHANNELS:
+        kwargs["map_channels"] = maps
+    return {"features_extractor_kwargs": kwargs}
