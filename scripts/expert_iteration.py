@@ -145,6 +145,8 @@ def table(prefix: Path, runs: list[Path]) -> None:
             update += "; expert's rollouts argmax"
         elif int(settings.get("n_rollouts") or 1) > 1:
             update += f"; expert's score a mean of {settings['n_rollouts']} rollouts"
+        if settings.get("mode") == "sequential":
+            update += "; expert sequential"
         for r in rows:
             if r.get("start") in (None, "") and int(r["iteration"]) > 0:
                 # Runs before the column: what the ratchet did (the best student so far).
