@@ -167,7 +167,7 @@ def test_hyperparams_entry_selects_the_paper_settings_and_refuses_a_missing_one(
     assert not (tmp_path / "x").exists()
 
 
-def test_a_warm_start_teacher_setting_names_the_teacher_on_record(tmp_path):
+def test_a_warm_start_teacher_setting_names_the_teacher_on_record(tmp_path, capsys):
     """``--set warm_start.teacher=greedy`` over the recipe's ``--warm-start epg``: greedy
     demonstrates, and the run's config and its card's sentence say greedy, not epg."""
     run = tmp_path / "r"
@@ -186,6 +186,8 @@ def test_a_warm_start_teacher_setting_names_the_teacher_on_record(tmp_path):
     assert record["description"].startswith("DQfD from greedy demonstrations")
     # The DQfD entry's checkpoint_freq 0: no resume pickles for its one-slot learn().
     assert config["checkpoint_freq"] == 0 and not list(run.rglob("*.pkl"))
+    assert train_script.main(["--resume", str(run)]) == 2
+    assert "trained with checkpoint_freq 0" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("setting", ["warm_start.teacher=greedy", "warm_start.pretrain_steps=2"])

@@ -292,6 +292,9 @@ def resume_run(run_dir: str | Path, progress_bar: bool = False, torch_threads: i
     if torch_threads is not None:
         torch.set_num_threads(int(torch_threads))
     found = latest_checkpoint(run / "checkpoints")
+    if found is None and record.get("checkpoint_freq") == 0:
+        raise ValueError(f"--resume: {str(run)!r} was trained with checkpoint_freq 0 (its "
+                         "recipe writes no checkpoints): train it again")
     if found is None:
         raise ValueError(f"--resume: {str(run)!r} has no complete checkpoint under "
                          "checkpoints/ (a run killed before its first checkpoint restarts "
