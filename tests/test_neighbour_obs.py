@@ -93,6 +93,6 @@ def test_a_student_reads_the_neighbour_channels(student):
     other[0, names.index("neighbours"), 4, 5] = 0.5
     other[0, names.index("neighbour_battery"), 4, 5] = 0.8
     with th.no_grad():
-        a, b = policy.extract_features(obs, policy.features_extractor), \
-            policy.extract_features(other, policy.features_extractor)
+        a = policy.extract_features(obs, policy.features_extractor)
+        b = policy.extract_features(other, policy.features_extractor)
     assert not th.allclose(a, b)

@@ -15,7 +15,6 @@ runs/exit/mlp-uniform-n4/latest.zip --card policies/mlp_exit-paper-uniform-U12-k
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import tempfile
 from pathlib import Path
@@ -34,7 +33,7 @@ def recorded(path: Path, config: ScenarioConfig, card: Path | None):
             raise SystemExit(f"--policies: {path} has no card; pass --card")
         tmp = Path(tempfile.mkdtemp())
         shutil.copy(path, tmp / "policy.zip")
-        (tmp / "policy.json").write_text(json.dumps(json.loads(card.read_text())))
+        shutil.copy(card, tmp / "policy.json")
         path = tmp / "policy.zip"
     scheduler = load_policy(path, config)
     seen: list[np.ndarray] = []
