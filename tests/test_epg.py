@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from uavsb3 import ScenarioConfig
 from uavsb3.core.sim import CHARGE, N_ACTIONS, REST, SERVE, UAVSim
 from uavsb3.evaluation import evaluate
-from uavsb3.schedulers import EPGScheduler, RandomScheduler
+from uavsb3.schedulers import EPGScheduler, RandomScheduler, make_scheduler
 
 
 def random_state(seed: int, rows: int = 5, cols: int = 5, n_uavs: int = 4,
@@ -210,3 +210,40 @@ def test_bad_params_and_random_interop():
     with pytest.raises(ValueError, match="config"):
         EPGScheduler().reset(1)
     assert "EPGScheduler" in repr(EPGScheduler()) and repr(RandomScheduler())
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_raster_order_lets_the_upper_left_uav_take_the_cell(seed):
+    """One cell of demand 1 between two full UAVs: the first to best-respond serves it and
+    the other, finding it covered, rests. In turn order that is whoever the slot's random
+    order puts first; in raster order it is always the UAV in the earlier row-major cell."""
+    demand = np.zeros((10, 10), dtype=np.int64)
+    demand[2, 3] = 1
+    cfg = ScenarioConfig(n_uavs=2, stations=((9, 9, 1),), initial_positions=((2, 4), (2, 2)),
+                         initial_battery=1.0, demand=demand, horizon=10)
+    sim = UAVSim(cfg, 1)
+    sim.reset(seeds=[seed])
+    for order, server in (("turn", int(np.argmin(sim.turn_rank()[0]))), ("raster", 1)):
+        epg = EPGScheduler(decision_order=order)
+        epg.reset(1, config=cfg)
+        a = epg.act(None, sim)
+        assert a[0, server] == SERVE and a[0, 1 - server] == REST, (order, a)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_raster_order_never_causes_a_charging_failure(seed):
+    """A UAV that decides later but comes earlier in the env's turn order must not take a
+    committed charger's slot: every CHARGE the round picks gets a slot."""
+    sim = random_state(seed, rows=6, cols=6, n_uavs=7)
+    epg = EPGScheduler(decision_order="raster")
+    epg.reset(2, config=sim.config)
+    for _ in range(10):
+        actions = epg.act(None, sim)
+        assert sim.step(actions).charge_fail.sum() == 0
+
+
+def test_decision_order_is_checked_and_named():
+    with pytest.raises(ValueError, match="decision_order"):
+        EPGScheduler(decision_order="random")
+    assert "decision_order='raster'" in repr(make_scheduler("epg-raster"))
+    assert "decision_order" not in repr(make_scheduler("epg"))

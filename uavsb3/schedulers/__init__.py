@@ -10,12 +10,17 @@ __all__ = ["Scheduler", "SB3Scheduler", "EPGScheduler", "GreedyScheduler", "Rand
 
 def make_scheduler(name: str, **kwargs) -> Scheduler:
     """Build a baseline by its CLI name: ``epg``, ``epg-simultaneous`` (EPG whose UAVs
-    best-respond at once, not in turn order), ``greedy``, ``random``, ``serve``."""
+    best-respond at once, not in turn order), ``epg-raster`` (EPG whose UAVs best-respond in
+    row-major order of their cells, a convention a UAV can see), ``greedy``, ``random``,
+    ``serve``."""
     table = {"epg": EPGScheduler, "greedy": GreedyScheduler, "random": RandomScheduler,
              "serve": AlwaysServeScheduler}
     if name == "epg-simultaneous":
         return EPGScheduler(simultaneous=True, **kwargs)
+    if name == "epg-raster":
+        return EPGScheduler(decision_order="raster", **kwargs)
     if name not in table:
-        raise ValueError(f"scheduler: expected one of {sorted([*table, 'epg-simultaneous'])}, "
+        names = sorted([*table, "epg-simultaneous", "epg-raster"])
+        raise ValueError(f"scheduler: expected one of {names}, "
                          f"got {name!r}")
     return table[name](**kwargs)

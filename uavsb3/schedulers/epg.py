@@ -50,6 +50,7 @@ if TYPE_CHECKING:
 __all__ = ["EPGScheduler"]
 
 _TOL = 1e-9
+DECISION_ORDERS = ("turn", "raster")
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,11 +80,18 @@ class EPGScheduler:
         decentralised policy has; this variant is the simultaneous-move control
         (``make_scheduler("epg-simultaneous")``). Its choices may collide: two UAVs may take
         the last charging slot (a charging failure) or both complete the same cell.
+    :param decision_order: the order in which the UAVs best-respond. ``"turn"``: the env's
+        turn order of the slot (``UAVSim.turn_rank()``), a random draw no UAV can see.
+        ``"raster"``: by cell in row-major order (ties: fuller battery first, then UAV
+        index), a convention a UAV that sees its neighbours' positions can follow on its
+        own: those above it, or left of it in its row, decide first
+        (``make_scheduler("epg-raster")``). Either way the charging allocation and credit
+        in the utilities follow the env's turn order, as the env applies them.
     """
 
     def __init__(self, gamma: float = 0.5, margin_kj: float | None = None,
                  charge_target: float = 1.0, tie_discount: float = 0.9,
-                 simultaneous: bool = False):
+                 simultaneous: bool = False, decision_order: str = "turn"):
         if isinstance(gamma, bool) or not isinstance(gamma, (int, float)) \
                 or not 0 <= gamma < 1:
             raise ValueError(f"gamma: expected a number in [0, 1), got {gamma!r}")
@@ -101,7 +109,11 @@ class EPGScheduler:
                              f"{tie_discount!r}")
         if not isinstance(simultaneous, bool):
             raise ValueError(f"simultaneous: expected a bool, got {simultaneous!r}")
+        if decision_order not in DECISION_ORDERS:
+            raise ValueError(f"decision_order: expected one of {DECISION_ORDERS}, got "
+                             f"{decision_order!r}")
         self.simultaneous = simultaneous
+        self.decision_order = decision_order
         self.gamma = float(gamma)
         self.tie_discount = float(tie_discount)
         self.margin_kj = margin_kj
@@ -332,7 +344,7 @@ class EPGScheduler:
         E, U = sim.n_envs, sim.n_uavs
         ar = np.arange(E)
         rank = sim.turn_rank()
-        order = np.argsort(rank, axis=1)
+        order = self._decision_order(sim, rank)
         actions = (self.standing_profile(sim) if profile is None
                    else np.array(profile, dtype=np.int64, copy=True))
         n_now, m_next = self._counts(sim, actions)
@@ -357,6 +369,7 @@ class EPGScheduler:
         potentials = np.empty((U + 1, E)) if trace else None
         if potentials is not None:
             potentials[0] = self.potential(sim, actions, rank)
+        decided = np.zeros((E, U), dtype=bool)
         for k in range(U):
             u = order[:, k]
             util, gets, m_minus, cand = self._utilities(sim, actions, u, rank, n_now, m_next)
@@ -366,6 +379,11 @@ class EPGScheduler:
             allowed[:, REST] = True
             allowed[:, SERVE] = bu >= cfg.serve_kj
             allowed[:, CHARGE] = gets  # never a charging failure
+            if self.decision_order != "turn":
+                # A UAV deciding after a charger it precedes in the env's turn order would
+                # take that charger's committed slot: forbidden, so no charging failure.
+                allowed[:, CHARGE] &= ~self._bumps_decided(sim, actions, u, rank,
+                                                           decided)
             allowed[:, 3:] = fly_ok  # never off the grid, never without energy
 
             # Energy safety: the action set shrinks to the way to the station and charging.
@@ -376,7 +394,7 @@ class EPGScheduler:
                 closer = fly_ok & (tab.cheb[np.maximum(tab.target[cu], 0), st[:, None]]
                                    < du[:, None])
                 safe = np.zeros_like(allowed)
-                safe[:, CHARGE] = there & gets
+                safe[:, CHARGE] = there & allowed[:, CHARGE]
                 safe[:, 3:] = ~there[:, None] & closer
                 safe[:, REST] = ~safe.any(axis=1)  # wait for a slot / stranded
                 allowed = np.where(ret[:, None], safe, allowed)
@@ -392,9 +410,32 @@ class EPGScheduler:
             elif np.any(old != choice):
                 actions[ar, u] = choice
                 n_now, m_next = self._recount(sim, n_now, m_next, u, old, choice)
+            decided[ar, u] = True
             if potentials is not None:
                 potentials[k + 1] = self.potential(sim, final, rank)
         return final, potentials
+
+    def _bumps_decided(self, sim: UAVSim, actions: np.ndarray, u: np.ndarray,
+                       rank: np.ndarray, decided: np.ndarray) -> np.ndarray:
+        """``(E,)`` whether UAV ``u[e]`` charging would push a UAV that has already chosen
+        CHARGE this round out of the last slot it gets (it follows u in the turn order)."""
+        ar = np.arange(sim.n_envs)
+        others = actions == CHARGE
+        others[ar, u] = False
+        _, ahead_all, charged = self._allocation(sim, others, rank)
+        cu = sim.cell[ar, u]
+        slots_u = sim.slots[ar, cu]
+        pushed = (charged & decided & (sim.cell == cu[:, None]) & (rank > rank[ar, u][:, None])
+                  & (ahead_all == (slots_u - 1)[:, None]))
+        return pushed.any(axis=1)
+
+    def _decision_order(self, sim: UAVSim, rank: np.ndarray) -> np.ndarray:
+        """``(E, U)`` UAV indices in the order they best-respond (see ``decision_order``)."""
+        if self.decision_order == "turn":
+            return np.argsort(rank, axis=1)
+        # lexsort sorts by the last key first: cell, then fuller battery, then index.
+        index = np.broadcast_to(np.arange(sim.n_uavs), sim.cell.shape)
+        return np.lexsort((index, -sim.battery, sim.cell), axis=-1)
 
     def _recount(self, sim: UAVSim, n_now: np.ndarray, m_next: np.ndarray, u: np.ndarray,
                  old: np.ndarray, new: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -473,5 +514,7 @@ class EPGScheduler:
 
     def __repr__(self) -> str:
         extra = ", simultaneous=True" if self.simultaneous else ""
+        if self.decision_order != "turn":
+            extra += f", decision_order={self.decision_order!r}"
         return (f"EPGScheduler(gamma={self.gamma}, margin_kj={self.margin_kj}, "
                 f"charge_target={self.charge_target}{extra})")
