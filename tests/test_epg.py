@@ -247,3 +247,56 @@ def test_decision_order_is_checked_and_named():
         EPGScheduler(decision_order="random")
     assert "decision_order='raster'" in repr(make_scheduler("epg-raster"))
     assert "decision_order" not in repr(make_scheduler("epg"))
+
+
+def test_async_epg_holds_when_its_coin_says_so():
+    """With a coin that (almost) never comes up, a UAV repeats its last action while it can
+    take effect: a FLY keeps its direction until the edge, then the UAV rests; a server keeps
+    serving. A UAV the energy-safety rule sends to charge revises all the same."""
+    cfg = ScenarioConfig(n_uavs=3, stations=((0, 0, 2),),
+                         initial_positions=((3, 7), (5, 5), (0, 3)), initial_battery=1.0,
+                         horizon=20)
+    sim = UAVSim(cfg, 1)
+    sim.reset(seeds=[0])
+    sim.battery[0, 2] = 3.0  # three cells from the station: below trip + margin
+    epg = EPGScheduler(simultaneous=True, revise_prob=1e-12)
+    epg.reset(1, seeds=[0], config=cfg)
+    east = 3 + 2  # MOVES[2] = (0, +1)
+    epg._standing = np.array([[east, SERVE, REST]])
+    seen, far = [], []
+    for _ in range(3):
+        a = epg.act(None, sim)
+        seen.append(a[0].tolist())
+        sim.step(a)
+        far.append(int(np.abs(sim.row_col[0, 2]).max()))  # Chebyshev distance to (0, 0)
+    assert [s[0] for s in seen] == [east, east, REST]  # (3, 7) -> (3, 9), then the edge
+    assert [s[1] for s in seen] == [SERVE] * 3
+    assert far == [2, 1, 0]  # the low UAV flies to the station every slot
+
+
+def test_async_epg_is_seeded_per_env():
+    """The coins come from each env's seed: an env played alone or in a batch of two takes
+    the same actions."""
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=6, horizon=30)
+    runs = []
+    for seeds in ([7], [3, 7]):
+        sim = UAVSim(cfg, len(seeds))
+        sim.reset(seeds=seeds)
+        epg = make_scheduler("epg-async")
+        epg.reset(len(seeds), seeds=seeds, config=cfg)
+        acts = []
+        for _ in range(30):
+            a = epg.act(None, sim)
+            acts.append(a[-1].copy())
+            sim.step(a)
+        runs.append(np.stack(acts))
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert "revise_prob=0.85" in repr(make_scheduler("epg-async"))
+
+
+def test_revise_prob_is_checked():
+    for bad in (0, 1.5, True, "0.5"):
+        with pytest.raises(ValueError, match="revise_prob"):
+            EPGScheduler(simultaneous=True, revise_prob=bad)
+    with pytest.raises(ValueError, match="simultaneous"):
+        EPGScheduler(revise_prob=0.5)

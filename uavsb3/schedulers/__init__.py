@@ -8,19 +8,27 @@ __all__ = ["Scheduler", "SB3Scheduler", "EPGScheduler", "GreedyScheduler", "Rand
            "AlwaysServeScheduler", "make_scheduler"]
 
 
+# The revision probability of ``epg-async``, measured on tuning seeds 520-535 at U = 12,
+# k = 1 (docs/epg.md, "Simultaneous moves with a coin").
+ASYNC_REVISE_PROB = 0.85
+
+
 def make_scheduler(name: str, **kwargs) -> Scheduler:
     """Build a baseline by its CLI name: ``epg``, ``epg-simultaneous`` (EPG whose UAVs
     best-respond at once, not in turn order), ``epg-raster`` (EPG whose UAVs best-respond in
-    row-major order of their cells, a convention a UAV can see), ``greedy``, ``random``,
-    ``serve``."""
+    row-major order of their cells, a convention a UAV can see), ``epg-async`` (simultaneous
+    EPG whose UAVs each revise with probability :data:`ASYNC_REVISE_PROB` and otherwise
+    hold), ``greedy``, ``random``, ``serve``."""
     table = {"epg": EPGScheduler, "greedy": GreedyScheduler, "random": RandomScheduler,
              "serve": AlwaysServeScheduler}
     if name == "epg-simultaneous":
         return EPGScheduler(simultaneous=True, **kwargs)
     if name == "epg-raster":
         return EPGScheduler(decision_order="raster", **kwargs)
+    if name == "epg-async":
+        return EPGScheduler(simultaneous=True, **{"revise_prob": ASYNC_REVISE_PROB, **kwargs})
     if name not in table:
-        names = sorted([*table, "epg-simultaneous", "epg-raster"])
+        names = sorted([*table, "epg-simultaneous", "epg-raster", "epg-async"])
         raise ValueError(f"scheduler: expected one of {names}, "
                          f"got {name!r}")
     return table[name](**kwargs)

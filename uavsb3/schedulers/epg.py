@@ -42,7 +42,7 @@ import numpy as np
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.geometry import MOVES, geometry_for
 from uavsb3.core.sim import CHARGE, N_ACTIONS, REST, SERVE
-from uavsb3.schedulers.heuristics import step_toward
+from uavsb3.schedulers.heuristics import env_rngs, step_toward
 
 if TYPE_CHECKING:
     from uavsb3.core.sim import UAVSim
@@ -87,11 +87,20 @@ class EPGScheduler:
         own: those above it, or left of it in its row, decide first
         (``make_scheduler("epg-raster")``). Either way the charging allocation and credit
         in the utilities follow the env's turn order, as the env applies them.
+    :param revise_prob: with ``simultaneous``, the probability that a UAV revises its action
+        this slot (its own coin, drawn from a generator seeded by the env's seed). A UAV
+        that does not revise *holds*: it repeats its last action where that can still take
+        effect (SERVE with energy, CHARGE at a station below full, FLY onto the grid with
+        energy; otherwise REST), and the revising UAVs best-respond to that hold profile.
+        A UAV sent to charge by the energy-safety rule always revises. 1.0 (the default)
+        is the plain simultaneous variant, whose UAVs revise in lockstep; below 1 the coins
+        break the lockstep (``make_scheduler("epg-async")``, docs/epg.md).
     """
 
     def __init__(self, gamma: float = 0.5, margin_kj: float | None = None,
                  charge_target: float = 1.0, tie_discount: float = 0.9,
-                 simultaneous: bool = False, decision_order: str = "turn"):
+                 simultaneous: bool = False, decision_order: str = "turn",
+                 revise_prob: float = 1.0):
         if isinstance(gamma, bool) or not isinstance(gamma, (int, float)) \
                 or not 0 <= gamma < 1:
             raise ValueError(f"gamma: expected a number in [0, 1), got {gamma!r}")
@@ -112,6 +121,14 @@ class EPGScheduler:
         if decision_order not in DECISION_ORDERS:
             raise ValueError(f"decision_order: expected one of {DECISION_ORDERS}, got "
                              f"{decision_order!r}")
+        if isinstance(revise_prob, bool) or not isinstance(revise_prob, (int, float)) \
+                or not 0 < revise_prob <= 1:
+            raise ValueError(f"revise_prob: expected a number in (0, 1], got {revise_prob!r}")
+        if revise_prob < 1 and not simultaneous:
+            raise ValueError("revise_prob: below 1 only with simultaneous=True (in turn order "
+                             "every UAV sees the revisions before it)")
+        self.revise_prob = float(revise_prob)
+        self._rngs: list[np.random.Generator] = []
         self.simultaneous = simultaneous
         self.decision_order = decision_order
         self.gamma = float(gamma)
@@ -131,6 +148,7 @@ class EPGScheduler:
         self._setup(config)
         self._standing = np.full((n_envs, config.n_uavs), REST, dtype=np.int64)
         self._returning = np.zeros((n_envs, config.n_uavs), dtype=bool)
+        self._rngs = env_rngs(n_envs, seeds)
 
     def _setup(self, config: ScenarioConfig) -> None:
         if config is self._config:
@@ -299,9 +317,34 @@ class EPGScheduler:
         if self._standing is None or self._standing.shape != (sim.n_envs, sim.n_uavs):
             raise RuntimeError("EPGScheduler: call reset(n_envs, config=...) first")
         self._need_setup(sim)
-        actions, _ = self.play_round(sim)
+        if self.revise_prob < 1:
+            actions = self._play_async(sim)
+        else:
+            actions, _ = self.play_round(sim)
         self._standing = actions.copy()
         return actions
+
+    def _play_async(self, sim: UAVSim) -> np.ndarray:
+        """Each UAV revises with probability ``revise_prob`` (a best response to the hold
+        profile), the others hold."""
+        if len(self._rngs) != sim.n_envs:
+            raise RuntimeError("EPGScheduler: call reset(n_envs, config=...) first")
+        hold = self.hold_profile(sim)
+        best, _ = self.play_round(sim, profile=hold)
+        coins = np.stack([rng.random(sim.n_uavs) for rng in self._rngs])
+        revise = (coins < self.revise_prob) | self._returning
+        if sim.config.failures is not None:
+            revise |= sim.failed  # a UAV that is down RESTs (play_round says so)
+        return np.where(revise, best, hold)
+
+    def hold_profile(self, sim: UAVSim) -> np.ndarray:
+        """What each UAV does if it does not revise: its last action where that can still
+        take effect (a FLY keeps its direction), otherwise REST."""
+        cfg = sim.config
+        last = self._standing
+        target = self._fly_targets(sim.cell, last)
+        keep_fly = (last >= 3) & (target >= 0) & (sim.battery >= cfg.fly_kj)
+        return np.where(keep_fly, last, self.standing_profile(sim)).astype(np.int64)
 
     def observe_executed(self, actions: np.ndarray) -> None:
         """Record what was executed this slot when another executor acted (EPG only labelled,
@@ -516,5 +559,7 @@ class EPGScheduler:
         extra = ", simultaneous=True" if self.simultaneous else ""
         if self.decision_order != "turn":
             extra += f", decision_order={self.decision_order!r}"
+        if self.revise_prob < 1:
+            extra += f", revise_prob={self.revise_prob}"
         return (f"EPGScheduler(gamma={self.gamma}, margin_kj={self.margin_kj}, "
                 f"charge_target={self.charge_target}{extra})")

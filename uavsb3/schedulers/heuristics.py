@@ -28,7 +28,7 @@ __all__ = ["RandomScheduler", "AlwaysServeScheduler", "GreedyScheduler", "max_de
 _SALT = 0x5C4ED
 
 
-def _env_rngs(n_envs: int, seeds: Sequence[int | None] | None) -> list[np.random.Generator]:
+def env_rngs(n_envs: int, seeds: Sequence[int | None] | None) -> list[np.random.Generator]:
     if seeds is not None and len(seeds) != n_envs:
         raise ValueError(f"seeds: expected {n_envs} seeds (one per env), got {len(seeds)}")
     seeds = [None] * n_envs if seeds is None else list(seeds)
@@ -67,7 +67,7 @@ class RandomScheduler:
               config: ScenarioConfig | None = None) -> None:
         if seeds is None and self.seed is not None:
             seeds = [self.seed + e for e in range(n_envs)]
-        self._rngs = _env_rngs(n_envs, seeds)
+        self._rngs = env_rngs(n_envs, seeds)
 
     def act(self, obs: np.ndarray, full_state: UAVSim | None = None) -> np.ndarray:
         obs = check_obs(obs)
@@ -149,7 +149,7 @@ class GreedyScheduler:
         if config is not self._config:
             self._setup(config)
         U = config.n_uavs
-        self._rngs = _env_rngs(n_envs, seeds)
+        self._rngs = env_rngs(n_envs, seeds)
         self._charging = np.zeros((n_envs, U), dtype=bool)
         self._last_action = np.full((n_envs, U), REST, dtype=np.int64)
         self._last_battery = np.full((n_envs, U), np.nan)
