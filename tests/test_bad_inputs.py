@@ -332,7 +332,7 @@ def _api(name: str):
         "evaluate.n_episodes": lambda: evaluate(greedy, small, [0], n_episodes=0),
         "evaluate.batch_size": lambda: evaluate(greedy, small, [0], batch_size=0),
         "make_scheduler.name": lambda: make_scheduler("oracle"),
-        "make_scheduler.epg_gamma": lambda: make_scheduler("epg", gamma=1.5),
+        "make_scheduler.epg_gamma": lambda: make_scheduler("epg", gamma=-1.0),
         "parse_seeds.text": lambda: parse_seeds("a-b"),
         "parse_seeds.bool": lambda: parse_seeds([True]),
         "sim.n_envs": lambda: UAVSim(small, 0),

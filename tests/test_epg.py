@@ -202,7 +202,7 @@ def test_fig2d_trend_low_energy_small_swarm_charging_large_swarm():
 
 def test_bad_params_and_random_interop():
     with pytest.raises(ValueError, match="gamma"):
-        EPGScheduler(gamma=1.0)
+        EPGScheduler(gamma=-0.5)
     with pytest.raises(ValueError, match="margin_kj"):
         EPGScheduler(margin_kj=-1)
     with pytest.raises(ValueError, match="charge_target"):
@@ -300,3 +300,26 @@ def test_revise_prob_is_checked():
             EPGScheduler(simultaneous=True, revise_prob=bad)
     with pytest.raises(ValueError, match="simultaneous"):
         EPGScheduler(revise_prob=0.5)
+
+
+def test_a_heavier_lookahead_moves_a_uav_onto_its_partners_cell():
+    """Two full servers one cell apart on uniform demand 2 satisfy only the overlap of their
+    disks (16 of 21 cells). The first to revise weighs serving, 2 * 16 * (1 + gamma), against
+    flying onto its partner's cell, gamma * 2 * 21: with the baseline's gamma = 0.5 it stays
+    (48 > 21), with gamma = 6 it moves (224 < 252), and the partner keeps serving."""
+    demand = np.full((10, 10), 2, dtype=np.int64)
+    cfg = ScenarioConfig(n_uavs=2, stations=((9, 9, 1),), initial_positions=((4, 4), (4, 5)),
+                         initial_battery=1.0, demand=demand, horizon=10)
+    sim = UAVSim(cfg, 1)
+    sim.reset(seeds=[0])
+    overlap = int((sim.geometry.serve_table[44] * sim.geometry.serve_table[45]).sum())
+    assert overlap == 16
+    first = int(np.argmin(sim.turn_rank()[0]))
+    toward = 3 + (2 if first == 0 else 6)  # MOVES[2] = (0, +1), MOVES[6] = (0, -1)
+    for gamma, want in ((0.5, SERVE), (6.0, toward)):
+        epg = EPGScheduler(gamma=gamma)
+        epg.reset(1, config=cfg)
+        epg._standing = np.array([[SERVE, SERVE]])
+        a = epg.act(None, sim)
+        assert a[0, first] == want and a[0, 1 - first] == SERVE, (gamma, a)
+    assert "gamma=6.0" in repr(make_scheduler("epg-lookahead"))

@@ -5,12 +5,18 @@ from uavsb3.schedulers.epg import EPGScheduler
 from uavsb3.schedulers.heuristics import AlwaysServeScheduler, GreedyScheduler, RandomScheduler
 
 __all__ = ["Scheduler", "SB3Scheduler", "EPGScheduler", "GreedyScheduler", "RandomScheduler",
+           "ASYNC_REVISE_PROB", "LOOKAHEAD_GAMMA", "VARIANTS",
            "AlwaysServeScheduler", "make_scheduler"]
 
 
 # The revision probability of ``epg-async``, measured on tuning seeds 520-535 at U = 12,
 # k = 1 (docs/epg.md, "Simultaneous moves with a coin").
 ASYNC_REVISE_PROB = 0.85
+# The lookahead weight of ``epg-lookahead``, measured on tuning seeds 520-535 at U = 12, k = 1
+# on both presets (docs/epg.md §7).
+LOOKAHEAD_GAMMA = 6.0
+#: EPG variants by CLI name (complete information all).
+VARIANTS = ("epg-simultaneous", "epg-raster", "epg-async", "epg-lookahead")
 
 
 def make_scheduler(name: str, **kwargs) -> Scheduler:
@@ -18,17 +24,20 @@ def make_scheduler(name: str, **kwargs) -> Scheduler:
     best-respond at once, not in turn order), ``epg-raster`` (EPG whose UAVs best-respond in
     row-major order of their cells, a convention a UAV can see), ``epg-async`` (simultaneous
     EPG whose UAVs each revise with probability :data:`ASYNC_REVISE_PROB` and otherwise
-    hold), ``greedy``, ``random``, ``serve``."""
+    hold), ``epg-lookahead`` (EPG weighing the next slot's projected coverage by
+    :data:`LOOKAHEAD_GAMMA`), ``greedy``, ``random``, ``serve``."""
     table = {"epg": EPGScheduler, "greedy": GreedyScheduler, "random": RandomScheduler,
              "serve": AlwaysServeScheduler}
     if name == "epg-simultaneous":
         return EPGScheduler(simultaneous=True, **kwargs)
     if name == "epg-raster":
         return EPGScheduler(decision_order="raster", **kwargs)
+    if name == "epg-lookahead":
+        return EPGScheduler(**{"gamma": LOOKAHEAD_GAMMA, **kwargs})
     if name == "epg-async":
         return EPGScheduler(simultaneous=True, **{"revise_prob": ASYNC_REVISE_PROB, **kwargs})
     if name not in table:
-        names = sorted([*table, "epg-simultaneous", "epg-raster", "epg-async"])
+        names = sorted([*table, *VARIANTS])
         raise ValueError(f"scheduler: expected one of {names}, "
                          f"got {name!r}")
     return table[name](**kwargs)

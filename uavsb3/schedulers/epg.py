@@ -67,8 +67,11 @@ class _Tables:
 class EPGScheduler:
     """Complete-information exact-potential-game baseline (see the module docstring).
 
-    :param gamma: weight of the one-step lookahead term Phi_next in the potential, in
-        [0, 1); also the per-cell discount of the tie-break's multi-step prospect.
+    :param gamma: weight of the one-step lookahead term Phi_next in the potential, >= 0.
+        Below 1 (the baseline's 0.5) it discounts the next slot; above 1 it values the
+        projected formation as one that will persist for several slots, so a UAV gives up
+        a slot of service to move onto a partner's cell (``make_scheduler("epg-lookahead")``,
+        docs/epg.md §7). The tie-break has its own discount, ``tie_discount``.
     :param margin_kj: energy-safety margin on top of the trip cost ``fly_kj * distance``;
         None means 5 % of b_max (10 kJ with the paper's 200 kJ battery).
     :param charge_target: a UAV sent to charge by the safety rule charges until
@@ -102,8 +105,8 @@ class EPGScheduler:
                  simultaneous: bool = False, decision_order: str = "turn",
                  revise_prob: float = 1.0):
         if isinstance(gamma, bool) or not isinstance(gamma, (int, float)) \
-                or not 0 <= gamma < 1:
-            raise ValueError(f"gamma: expected a number in [0, 1), got {gamma!r}")
+                or not 0 <= gamma < float("inf"):
+            raise ValueError(f"gamma: expected a finite number >= 0, got {gamma!r}")
         if margin_kj is not None and (isinstance(margin_kj, bool)
                                       or not isinstance(margin_kj, (int, float))
                                       or margin_kj < 0):

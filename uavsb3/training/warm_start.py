@@ -47,7 +47,7 @@ __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_pa
            "dagger", "make_teacher", "memory_off", "refresh_states", "round_parts", "train_bc",
            "TEACHERS"]
 
-TEACHERS = ("greedy", "epg", "epg-raster", "epg-async")
+TEACHERS = ("greedy", "epg", "epg-raster", "epg-async", "epg-lookahead")
 
 
 @dataclass(frozen=True)
