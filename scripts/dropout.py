@@ -30,7 +30,7 @@ import numpy as np
 from uavsb3 import PRESETS, ScenarioConfig
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
-from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers import VARIANTS, make_scheduler
 
 
 def _fractions(text: str) -> list[float]:
@@ -85,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="slot at which they fail (default: T // 2)")
     parser.add_argument("--policies", type=Path, default=Path("policies"))
     parser.add_argument("--baselines", nargs="*", default=["epg", "greedy"],
-                        choices=["epg", "epg-simultaneous", "greedy", "random", "serve"])
+                        choices=["epg", *VARIANTS, "greedy", "random", "serve"])
     parser.add_argument("--out", type=Path, default=Path("results/dropout"),
                         help="writes <out>.md and <out>.csv")
     args = parser.parse_args(argv)

@@ -101,6 +101,18 @@ def test_scheduler_mode_at_several_sizes(tmp_path, capsys):
         assert rows[0]["n_uavs"] == str(u) and "simultaneous=True" in rows[0]["scheduler"]
 
 
+@pytest.mark.parametrize("name, shown", [("epg-raster", "decision_order='raster'"),
+                                         ("epg-async", "revise_prob=0.85"),
+                                         ("epg-lookahead", "gamma=6.0"),
+                                         ("epg-lookahead-raster", "gamma=6.0")])
+def test_every_epg_variant_is_a_cli_scheduler(tmp_path, name, shown):
+    out = tmp_path / "v.csv"
+    assert cli.main(["--scheduler", name, "--n-uavs", "4", "--seeds", "0-1", "--horizon",
+                     "10", "--no-bound", "--csv", str(out)]) == 0
+    rows = _rows(out)
+    assert len(rows) == 2 and shown in rows[0]["scheduler"]
+
+
 def test_a_policy_trained_with_the_own_action_channels_evaluates_on_the_plain_preset(tmp_path):
     # The card's training scenario had obs_own_action: the CLI gives the policy those channels
     # (they change what a UAV sees, not the field or the metrics) instead of refusing it.

@@ -39,10 +39,11 @@ from uavsb3.core.config import PRESETS, ScenarioConfig
 from uavsb3.evaluation import EvaluationResult, evaluate, mean_ci, parse_seeds
 from uavsb3.evaluation.bound import coverage_upper_bound
 from uavsb3.experiments.figures import write_csv
-from uavsb3.schedulers import SB3Scheduler, Scheduler, make_scheduler
+from uavsb3.schedulers import VARIANTS, SB3Scheduler, Scheduler, make_scheduler
 from uavsb3.schedulers.card import load_policy, read_card
 
-SCHEDULERS = ("epg", "epg-simultaneous", "greedy", "random", "serve", "model")
+BASELINES = ("epg", *VARIANTS, "greedy", "random", "serve")
+SCHEDULERS = (*BASELINES, "model")
 
 
 def build_config(preset: str, n_uavs: int, charge_kj: float, horizon: int | None
@@ -127,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
                       help="shipped policy .zip (with its card .json): evaluate it beside "
                            "EPG, greedy and the bound at each --n-uavs")
     parser.add_argument("--baselines", nargs="*", default=["epg", "greedy"],
-                        choices=["epg", "epg-simultaneous", "greedy", "random", "serve"],
+                        choices=BASELINES,
                         help="with --policy: the baselines beside it (default epg greedy)")
     parser.add_argument("--model", help="saved SB3 .zip (with --scheduler model)")
     parser.add_argument("--algo", choices=sorted(ALGOS),

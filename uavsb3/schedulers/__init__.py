@@ -16,7 +16,8 @@ ASYNC_REVISE_PROB = 0.85
 # on both presets (docs/epg.md §7).
 LOOKAHEAD_GAMMA = 6.0
 #: EPG variants by CLI name (complete information all).
-VARIANTS = ("epg-simultaneous", "epg-raster", "epg-async", "epg-lookahead")
+VARIANTS = ("epg-simultaneous", "epg-raster", "epg-async", "epg-lookahead",
+            "epg-lookahead-raster")
 
 
 def make_scheduler(name: str, **kwargs) -> Scheduler:
@@ -25,7 +26,8 @@ def make_scheduler(name: str, **kwargs) -> Scheduler:
     row-major order of their cells, a convention a UAV can see), ``epg-async`` (simultaneous
     EPG whose UAVs each revise with probability :data:`ASYNC_REVISE_PROB` and otherwise
     hold), ``epg-lookahead`` (EPG weighing the next slot's projected coverage by
-    :data:`LOOKAHEAD_GAMMA`), ``greedy``, ``random``, ``serve``."""
+    :data:`LOOKAHEAD_GAMMA`), ``epg-lookahead-raster`` (both), ``greedy``, ``random``,
+    ``serve``."""
     table = {"epg": EPGScheduler, "greedy": GreedyScheduler, "random": RandomScheduler,
              "serve": AlwaysServeScheduler}
     if name == "epg-simultaneous":
@@ -34,6 +36,8 @@ def make_scheduler(name: str, **kwargs) -> Scheduler:
         return EPGScheduler(decision_order="raster", **kwargs)
     if name == "epg-lookahead":
         return EPGScheduler(**{"gamma": LOOKAHEAD_GAMMA, **kwargs})
+    if name == "epg-lookahead-raster":
+        return EPGScheduler(**{"gamma": LOOKAHEAD_GAMMA, "decision_order": "raster", **kwargs})
     if name == "epg-async":
         return EPGScheduler(simultaneous=True, **{"revise_prob": ASYNC_REVISE_PROB, **kwargs})
     if name not in table:

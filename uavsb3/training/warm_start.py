@@ -47,7 +47,8 @@ __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_pa
            "dagger", "make_teacher", "memory_off", "refresh_states", "round_parts", "train_bc",
            "TEACHERS"]
 
-TEACHERS = ("greedy", "epg", "epg-raster", "epg-async", "epg-lookahead")
+TEACHERS = ("greedy", "epg", "epg-raster", "epg-async", "epg-lookahead",
+            "epg-lookahead-raster")
 
 
 @dataclass(frozen=True)
