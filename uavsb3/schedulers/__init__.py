@@ -10,14 +10,21 @@ __all__ = ["Scheduler", "SB3Scheduler", "EPGScheduler", "GreedyScheduler", "Rand
 
 
 # The revision probability of ``epg-async``, measured on tuning seeds 520-535 at U = 12,
-# k = 1 (docs/epg.md, "Simultaneous moves with a coin").
+# k = 1 on both presets (docs/epg.md §7).
 ASYNC_REVISE_PROB = 0.85
 # The lookahead weight of ``epg-lookahead``, measured on tuning seeds 520-535 at U = 12, k = 1
 # on both presets (docs/epg.md §7).
 LOOKAHEAD_GAMMA = 6.0
+# Each EPG variant's settings; keyword arguments of make_scheduler override them.
+_VARIANT_SETTINGS: dict[str, dict] = {
+    "epg-simultaneous": {"simultaneous": True},
+    "epg-raster": {"decision_order": "raster"},
+    "epg-async": {"simultaneous": True, "revise_prob": ASYNC_REVISE_PROB},
+    "epg-lookahead": {"gamma": LOOKAHEAD_GAMMA},
+    "epg-lookahead-raster": {"gamma": LOOKAHEAD_GAMMA, "decision_order": "raster"},
+}
 #: EPG variants by CLI name (complete information all).
-VARIANTS = ("epg-simultaneous", "epg-raster", "epg-async", "epg-lookahead",
-            "epg-lookahead-raster")
+VARIANTS = tuple(_VARIANT_SETTINGS)
 
 
 def make_scheduler(name: str, **kwargs) -> Scheduler:
@@ -30,18 +37,9 @@ def make_scheduler(name: str, **kwargs) -> Scheduler:
     ``serve``."""
     table = {"epg": EPGScheduler, "greedy": GreedyScheduler, "random": RandomScheduler,
              "serve": AlwaysServeScheduler}
-    if name == "epg-simultaneous":
-        return EPGScheduler(simultaneous=True, **kwargs)
-    if name == "epg-raster":
-        return EPGScheduler(decision_order="raster", **kwargs)
-    if name == "epg-lookahead":
-        return EPGScheduler(**{"gamma": LOOKAHEAD_GAMMA, **kwargs})
-    if name == "epg-lookahead-raster":
-        return EPGScheduler(**{"gamma": LOOKAHEAD_GAMMA, "decision_order": "raster", **kwargs})
-    if name == "epg-async":
-        return EPGScheduler(simultaneous=True, **{"revise_prob": ASYNC_REVISE_PROB, **kwargs})
+    if name in _VARIANT_SETTINGS:
+        return EPGScheduler(**{**_VARIANT_SETTINGS[name], **kwargs})
     if name not in table:
-        names = sorted([*table, *VARIANTS])
-        raise ValueError(f"scheduler: expected one of {names}, "
+        raise ValueError(f"scheduler: expected one of {sorted([*table, *VARIANTS])}, "
                          f"got {name!r}")
     return table[name](**kwargs)

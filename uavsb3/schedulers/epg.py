@@ -251,9 +251,10 @@ class EPGScheduler:
 
     def _utilities(self, sim: UAVSim, actions: np.ndarray, uav: np.ndarray,
                    rank: np.ndarray, n_now: np.ndarray, m_next: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Utilities ``(E, 11)``, whether CHARGE gets a slot ``(E,)``, and u's counts-free
-        ``m_next`` and candidate cells (for the tie-break)."""
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Utilities ``(E, 11)``, whether CHARGE gets a slot ``(E,)``, u's counts-free
+        ``m_next`` and candidate cells (for the tie-break), and the chargers ``(E, U)`` that
+        u's CHARGE would push out of the last slot they get."""
         tab, cfg = self._tables, sim.config
         E = sim.n_envs
         ar = np.arange(E)
@@ -292,7 +293,7 @@ class EPGScheduler:
                   & (ahead_all == (slots_u - 1)[:, None]))
         values = self._charge_values(sim)
         util[:, CHARGE] = gets * (values[ar, uav] - (bumped * values).sum(axis=1))
-        return util, gets, m_minus, cand
+        return util, gets, m_minus, cand, bumped
 
     # ------------------------------------------------------------------ energy safety
     def _station_targets(self, sim: UAVSim) -> tuple[np.ndarray, np.ndarray]:
@@ -418,7 +419,8 @@ class EPGScheduler:
         decided = np.zeros((E, U), dtype=bool)
         for k in range(U):
             u = order[:, k]
-            util, gets, m_minus, cand = self._utilities(sim, actions, u, rank, n_now, m_next)
+            util, gets, m_minus, cand, bumped = self._utilities(sim, actions, u, rank, n_now,
+                                                                m_next)
             cu, bu = cell[ar, u], b[ar, u]
             fly_ok = (bu >= cfg.fly_kj)[:, None] & (tab.target[cu] >= 0)
             allowed = np.zeros((E, N_ACTIONS), dtype=bool)
@@ -428,8 +430,7 @@ class EPGScheduler:
             if self.decision_order != "turn":
                 # A UAV deciding after a charger it precedes in the env's turn order would
                 # take that charger's committed slot: forbidden, so no charging failure.
-                allowed[:, CHARGE] &= ~self._bumps_decided(sim, actions, u, rank,
-                                                           decided)
+                allowed[:, CHARGE] &= ~(bumped & decided).any(axis=1)
             allowed[:, 3:] = fly_ok  # never off the grid, never without energy
 
             # Energy safety: the action set shrinks to the way to the station and charging.
@@ -460,20 +461,6 @@ class EPGScheduler:
             if potentials is not None:
                 potentials[k + 1] = self.potential(sim, final, rank)
         return final, potentials
-
-    def _bumps_decided(self, sim: UAVSim, actions: np.ndarray, u: np.ndarray,
-                       rank: np.ndarray, decided: np.ndarray) -> np.ndarray:
-        """``(E,)`` whether UAV ``u[e]`` charging would push a UAV that has already chosen
-        CHARGE this round out of the last slot it gets (it follows u in the turn order)."""
-        ar = np.arange(sim.n_envs)
-        others = actions == CHARGE
-        others[ar, u] = False
-        _, ahead_all, charged = self._allocation(sim, others, rank)
-        cu = sim.cell[ar, u]
-        slots_u = sim.slots[ar, cu]
-        pushed = (charged & decided & (sim.cell == cu[:, None]) & (rank > rank[ar, u][:, None])
-                  & (ahead_all == (slots_u - 1)[:, None]))
-        return pushed.any(axis=1)
 
     def _decision_order(self, sim: UAVSim, rank: np.ndarray) -> np.ndarray:
         """``(E, U)`` UAV indices in the order they best-respond (see ``decision_order``)."""
