@@ -2,9 +2,11 @@
 
 The rollout planner over the shipped MLP student beats EPG on seeds 9000-9007 on both presets
 (measured on 9000-9039: +0.027 a field on each, paired, 33 and 35 of 40 fields above EPG);
-the students improved by expert iteration cover at least 0.93 x EPG on 9000-9009 (their
-cards: 0.969 x and 1.000 x on 9000-9039; measured on 9000-9009: 0.4026 against EPG's 0.4243,
-0.949 x, and 0.2329 against 0.2290). Slow (``make test-slow``): about 3 minutes.
+the students improved by expert iteration reach their floors on 9000-9009: the MLP cards
+0.93 x EPG (their cards: 0.969 x and 1.000 x on 9000-9039; measured on 9000-9009: 0.4026
+against EPG's 0.4243, 0.949 x, and 0.2329 against 0.2290), the dual CNN-LSTM cards 0.95 x EPG
+on uniform demand and EPG itself on clustered demand (`EXIT_FLOORS`). Slow (``make
+test-slow``): about 5 minutes.
 """
 
 from __future__ import annotations
@@ -42,10 +44,21 @@ def test_the_rollout_planner_beats_epg_paired(preset):
     assert diff.mean() > 0
 
 
+# (family, preset, floor as a multiple of EPG on 9000-9009, measured there). The MLP cards:
+# 0.949 x and 1.017 x; the dual cards: 0.988 x (0.4193 against 0.4243) and 1.105 x (0.2529
+# against 0.2290), measured in the ninth session. On clustered demand the dual's floor is EPG.
+EXIT_FLOORS = [
+    ("mlp_exit", "paper-uniform", 0.93),
+    ("mlp_exit", "paper-clustered", 0.93),
+    ("dual_exit", "paper-uniform", 0.95),
+    ("dual_exit", "paper-clustered", 1.0),
+]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("preset", PRESETS)
-def test_expert_iteration_students_reach_0_93_epg(preset):
-    path = POLICIES / f"mlp_exit-{preset}-U12-k1.zip"
+@pytest.mark.parametrize(("family", "preset", "floor"), EXIT_FLOORS)
+def test_expert_iteration_students_reach_their_floor(family, preset, floor):
+    path = POLICIES / f"{family}-{preset}-U12-k1.zip"
     if not path.exists():
         pytest.skip(f"{path.name} not shipped")
     config = _config(preset)
@@ -53,5 +66,5 @@ def test_expert_iteration_students_reach_0_93_epg(preset):
     ours = float(np.mean(evaluate(load_policy(path, config), config, seeds)
                          .values("coverage_ratio")))
     epg = float(np.mean(evaluate(EPGScheduler(), config, seeds).values("coverage_ratio")))
-    print(f"{path.stem}: {ours:.4f} vs EPG {epg:.4f}")
-    assert ours >= 0.93 * epg
+    print(f"{path.stem}: {ours:.4f} vs EPG {epg:.4f} ({ours / epg:.3f} x)")
+    assert ours >= floor * epg
