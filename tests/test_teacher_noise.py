@@ -1,0 +1,93 @@
+"""scripts/research/teacher_noise.py: the error-injecting wrapper does what its doc says."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uavsb3 import ScenarioConfig, evaluate
+from uavsb3.schedulers import EPGScheduler
+
+PATH = Path(__file__).resolve().parents[1] / "scripts" / "research" / "teacher_noise.py"
+
+
+def _module():
+    spec = importlib.util.spec_from_file_location("teacher_noise_script", PATH)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+class _Constant:
+    """A teacher that always chooses ``action``."""
+
+    def __init__(self, action: int) -> None:
+        self.action = action
+
+    def reset(self, n_envs, seeds=None, config=None):
+        self.n_envs = n_envs
+
+    def act(self, obs, full_state):
+        return np.full(full_state.masks.shape[:2], self.action)
+
+
+class _Sim:
+    """Only what the wrapper reads: the action masks."""
+
+    def __init__(self, masks: np.ndarray) -> None:
+        self.masks = masks
+
+    def action_masks(self) -> np.ndarray:
+        return self.masks
+
+
+def _masks(n_envs=2, n_uavs=3) -> np.ndarray:
+    masks = np.zeros((n_envs, n_uavs, 11), dtype=bool)
+    masks[..., [0, 1, 3]] = True  # REST, SERVE, one FLY
+    masks[0, 0, [1, 3]] = False  # UAV 0 of env 0 can only REST
+    return masks
+
+
+def test_without_errors_the_teacher_is_unchanged():
+    config = ScenarioConfig.preset("paper-uniform", n_uavs=4, charge_kj=1.0).replace(horizon=60)
+    noisy = _module().NoisyTeacher(EPGScheduler(), 0.0, "random")
+    clean = evaluate(EPGScheduler(), config, [3, 4]).values("coverage_ratio")
+    assert np.array_equal(evaluate(noisy, config, [3, 4]).values("coverage_ratio"), clean)
+    assert noisy.errors == 0 and noisy.decisions == 2 * 4 * 60
+
+
+def test_a_random_error_is_another_allowed_action():
+    mod = _module()
+    noisy = mod.NoisyTeacher(_Constant(0), 1.0, "random")
+    noisy.reset(2, seeds=[1, 2])
+    sim = _Sim(_masks())
+    actions = noisy.act(None, sim)
+    assert actions[0, 0] == 0  # nothing else is allowed: no error, and none counted
+    rest = np.ones_like(actions, dtype=bool)
+    rest[0, 0] = False
+    assert np.all(actions[rest] != 0) and np.all(sim.masks[np.arange(2)[:, None],
+                                                            np.arange(3), actions])
+    assert noisy.errors == 5
+
+
+def test_a_stale_error_repeats_the_previous_allowed_action():
+    mod = _module()
+    noisy = mod.NoisyTeacher(_Constant(1), 1.0, "stale")
+    noisy.reset(2, seeds=[1, 2])
+    masks = _masks()
+    first = noisy.act(None, _Sim(masks))  # no previous action yet: the teacher's stands
+    assert np.all(first[masks[..., 1]] == 1) and noisy.errors == 0
+    noisy.previous = np.full((2, 3), 3)
+    masks[1, 2, 3] = False  # that UAV's previous FLY no longer allowed: the teacher's stands
+    second = noisy.act(None, _Sim(masks))
+    assert second[1, 2] == 1 and second[1, 0] == 3 and second[0, 1] == 3
+
+
+@pytest.mark.parametrize(("eps", "noise", "field"), [(1.5, "random", "eps"),
+                                                      (0.1, "other", "noise")])
+def test_bad_settings_name_the_field(eps, noise, field):
+    with pytest.raises(ValueError, match=field):
+        _module().NoisyTeacher(_Constant(0), eps, noise)
