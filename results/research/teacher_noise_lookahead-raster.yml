@@ -4,6 +4,8 @@ n_uavs: 12
 charge_kj: 1.0
 seeds: 520-551
 clean_coverage: 0.4805
+clean_share_serve: 0.5498
+clean_share_fly: 0.0244
 rows:
 - noise: random
   eps: 0.001
@@ -17,7 +19,11 @@ rows:
   - -0.0057
   - 0.0053
   changed_share: 0.00104
-  wall_s: 14.9
+  share_serve: 0.5469
+  share_charge: 0.4247
+  share_fly: 0.0283
+  share_rest: 0.0002
+  wall_s: 16.3
 - noise: random
   eps: 0.003
   coverage: 0.4746
@@ -30,7 +36,11 @@ rows:
   - -0.0129
   - 0.0011
   changed_share: 0.00308
-  wall_s: 15.9
+  share_serve: 0.5378
+  share_charge: 0.4233
+  share_fly: 0.0385
+  share_rest: 0.0003
+  wall_s: 26.2
 - noise: random
   eps: 0.01
   coverage: 0.4634
@@ -43,7 +53,11 @@ rows:
   - -0.0236
   - -0.0106
   changed_share: 0.01008
-  wall_s: 21.5
+  share_serve: 0.5191
+  share_charge: 0.4173
+  share_fly: 0.0625
+  share_rest: 0.0011
+  wall_s: 35.8
 - noise: random
   eps: 0.03
   coverage: 0.4064
@@ -56,4 +70,8 @@ rows:
   - -0.0814
   - -0.0668
   changed_share: 0.03013
-  wall_s: 35.0
+  share_serve: 0.4661
+  share_charge: 0.4094
+  share_fly: 0.1211
+  share_rest: 0.0034
+  wall_s: 28.3

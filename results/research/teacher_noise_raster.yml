@@ -4,6 +4,8 @@ n_uavs: 12
 charge_kj: 1.0
 seeds: 520-551
 clean_coverage: 0.4438
+clean_share_serve: 0.5561
+clean_share_fly: 0.0178
 rows:
 - noise: random
   eps: 0.001
@@ -17,7 +19,11 @@ rows:
   - -0.0206
   - 0.0014
   changed_share: 0.00104
-  wall_s: 14.1
+  share_serve: 0.5589
+  share_charge: 0.4256
+  share_fly: 0.0154
+  share_rest: 0.0002
+  wall_s: 15.0
 - noise: random
   eps: 0.003
   coverage: 0.4158
@@ -30,7 +36,11 @@ rows:
   - -0.0383
   - -0.0177
   changed_share: 0.00308
-  wall_s: 15.7
+  share_serve: 0.5582
+  share_charge: 0.4238
+  share_fly: 0.0175
+  share_rest: 0.0004
+  wall_s: 15.5
 - noise: random
   eps: 0.01
   coverage: 0.4096
@@ -43,7 +53,11 @@ rows:
   - -0.0454
   - -0.0232
   changed_share: 0.01008
-  wall_s: 16.0
+  share_serve: 0.5535
+  share_charge: 0.4185
+  share_fly: 0.0269
+  share_rest: 0.0011
+  wall_s: 24.1
 - noise: random
   eps: 0.03
   coverage: 0.3948
@@ -56,4 +70,8 @@ rows:
   - -0.0588
   - -0.0392
   changed_share: 0.03013
-  wall_s: 17.0
+  share_serve: 0.5368
+  share_charge: 0.4087
+  share_fly: 0.051
+  share_rest: 0.0035
+  wall_s: 34.0

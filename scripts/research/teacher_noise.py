@@ -112,12 +112,14 @@ def main() -> None:
     config = ScenarioConfig.preset(args.preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)
     seeds = parse_seeds(args.seeds)
     rows = []
-    clean = evaluate(build(args.teacher, config), config, seeds).values("coverage_ratio")
+    clean_result = evaluate(build(args.teacher, config), config, seeds)
+    clean = clean_result.values("coverage_ratio")
     for noise in args.noise:
         for eps in args.eps:
             start = time.time()
             noisy = NoisyTeacher(build(args.teacher, config), eps, noise)
-            cov = evaluate(noisy, config, seeds).values("coverage_ratio")
+            result = evaluate(noisy, config, seeds)
+            cov = result.values("coverage_ratio")
             mean, lo, hi = mean_ci(cov)
             diff, dlo, dhi = mean_ci(cov - clean)
             rows.append({"noise": noise, "eps": eps, "coverage": round(float(mean), 4),
@@ -126,12 +128,20 @@ def main() -> None:
                          "paired_diff": round(float(diff), 4),
                          "paired_ci95": [round(float(dlo), 4), round(float(dhi), 4)],
                          "changed_share": round(float(noisy.errors) / max(noisy.decisions, 1), 5),
+                         # what the UAVs do: the errors barely change it (see docs/rollout.md)
+                         **{share: round(float(result.values(share).mean()), 4)
+                            for share in ("share_serve", "share_charge", "share_fly",
+                                          "share_rest")},
                          "wall_s": round(time.time() - start, 1)})
             print(rows[-1], flush=True)
     atomic_write_yaml(args.out, {"teacher": args.teacher, "preset": args.preset,
                                  "n_uavs": args.n_uavs, "charge_kj": args.charge_kj,
                                  "seeds": args.seeds,
                                  "clean_coverage": round(float(clean.mean()), 4),
+                                 "clean_share_serve": round(float(
+                                     clean_result.values("share_serve").mean()), 4),
+                                 "clean_share_fly": round(float(
+                                     clean_result.values("share_fly").mean()), 4),
                                  "rows": rows})
 
 
