@@ -1,4 +1,4 @@
-"""scripts/research/teacher_noise.py: the error-injecting wrapper does what its doc says."""
+"""scripts/research/teacher_noise.py and clone_disagreement.py do what their docs say."""
 
 from __future__ import annotations
 
@@ -91,3 +91,19 @@ def test_a_stale_error_repeats_the_previous_allowed_action():
 def test_bad_settings_name_the_field(eps, noise, field):
     with pytest.raises(ValueError, match=field):
         _module().NoisyTeacher(_Constant(0), eps, noise)
+
+
+def test_clone_disagreement_adds_up():
+    path = Path(__file__).resolve().parents[1] / "scripts" / "research" / "clone_disagreement.py"
+    spec = importlib.util.spec_from_file_location("clone_disagreement_script", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    card = str(PATH.parents[2] / "policies" / "mlp_dagger-paper-uniform-U12-k1.zip")
+    config = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0).replace(horizon=40)
+    row = module.disagreement(card, "epg", config, [5, 6])
+    switch = row["switch_share"]
+    split = (1 - switch) * row["on_hold_labels"] + switch * row["on_switch_labels"]
+    assert row["disagreement"] == pytest.approx(split, abs=1e-4)
+    # kinds that differ account for every disagreement but a FLY in another direction
+    assert sum(row["by_kind"].values()) <= row["disagreement"] + 1e-4
+    assert 0 < row["disagreement"] < 1
