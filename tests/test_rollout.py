@@ -319,3 +319,49 @@ def test_max_improved_caps_the_uavs_given_rollouts_per_env_and_slot():
         planner(UNIFORM, max_improved=-1)
     with pytest.raises(ValueError, match="max_improved"):
         planner(UNIFORM, max_improved=1.5)
+
+
+class ConstantHint:
+    """A hint that always proposes ``action`` and records what it is told was executed."""
+
+    def __init__(self, action: int) -> None:
+        self.action, self.told = action, []
+
+    def reset(self, n_envs, seeds=None, config=None):
+        self.n_envs = n_envs
+
+    def act(self, obs, full_state):
+        return np.full((full_state.n_envs, full_state.n_uavs), self.action)
+
+    def observe_executed(self, actions):
+        self.told.append(np.array(actions))
+
+
+def test_a_hint_gets_rollouts_where_the_sure_base_would_not_try_it():
+    # The lone centre UAV of a 7x7 field with d = 1, a base sure to REST (p_sure 0.99): no
+    # rollout runs. A hint of SERVE gives it both candidates, and SERVE's 21 cells beat REST's
+    # kJ (c = 1), so it serves; only REST and SERVE are candidates; the hint is told.
+    sim = hand_sim([(3, 3)], {(r, c): 1 for r in range(7) for c in range(7)})
+    sure = planner(rest_or_serve(0.001), p_sure=0.99, battery_value=1.0)
+    sure.reset(1, seeds=[0])
+    assert sure.act(sim.observe(), sim).tolist() == [[REST]]
+    hint = ConstantHint(SERVE)
+    ro = planner(rest_or_serve(0.001), p_sure=0.99, battery_value=1.0, hint=hint)
+    ro.reset(1, seeds=[0])
+    assert ro.act(sim.observe(), sim).tolist() == [[SERVE]]
+    assert ro.last_improved.tolist() == [[True]]
+    cand = ~np.isnan(ro.last_advantages[0])
+    assert np.flatnonzero(cand).tolist() == [REST, SERVE]
+    assert (ro.stats.hinted, ro.stats.hint_taken) == (1, 1)
+    assert [t.tolist() for t in hint.told] == [[[SERVE]]]
+
+
+def test_a_hint_that_agrees_with_the_base_changes_nothing():
+    sim = hand_sim([(3, 3)], {(r, c): 1 for r in range(7) for c in range(7)})
+    ro = planner(rest_or_serve(0.001), p_sure=0.99, battery_value=1.0, hint=ConstantHint(REST))
+    ro.reset(1, seeds=[0])
+    assert ro.act(sim.observe(), sim).tolist() == [[REST]]
+    assert not ro.last_improved.any() and np.isnan(ro.last_advantages).all()
+    assert ro.stats.hinted == 0
+    with pytest.raises(ValueError, match="hint"):
+        planner(UNIFORM, hint="epg")

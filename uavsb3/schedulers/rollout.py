@@ -122,6 +122,8 @@ class RolloutStats:
     changed: int = 0  # UAV-slots whose chosen action differs from the base draw
     rollouts: int = 0  # candidate rollouts simulated
     sim_slots: int = 0  # simulated env-slots (rollouts x their length)
+    hinted: int = 0  # UAV-slots whose hint differed from the base's most probable action
+    hint_taken: int = 0  # of those, UAV-slots that took the hint's action
     per_slot: list[int] = field(default_factory=list)
 
 
@@ -153,6 +155,11 @@ class RolloutScheduler:
         candidates times U (each copy simulates the whole swarm), so about as U² without a
         cap and as U with one: the cap is what makes large swarms affordable to label.
     :param seed: seeds the random numbers (combined with each reset's seeds).
+    :param hint: optional complete-information scheduler (e.g. ``EPGScheduler()``) asked
+        every slot: where its action differs from the base's most probable one, the UAV gets
+        rollouts for both (besides its usual candidates), so the lookahead also tries the
+        moves the base is sure not to make. It is told the executed actions
+        (``observe_executed``), as DAgger tells a teacher.
     """
 
     def __init__(self, base: PolicyScheduler, horizon: int = 20, top_k: int = 4,
@@ -160,7 +167,7 @@ class RolloutScheduler:
                  value_fn: ValueFn | None = None, mode: str = "independent",
                  sharpen: float = 0.05, max_batch: int = 4096, n_rollouts: int = 1,
                  greedy_rollouts: bool = False, max_improved: int = 0, seed: int = 0,
-                 name: str | None = None):
+                 name: str | None = None, hint: Any = None):
         if not isinstance(base, PolicyScheduler) or base.q_policy:
             raise ValueError(f"base: expected an actor-critic PolicyScheduler (e.g. "
                              f"load_policy(...)), got {type(base).__name__}")
@@ -201,6 +208,11 @@ class RolloutScheduler:
                              f"n_rollouts must be 1 with greedy_rollouts=True, got {n_rollouts}")
         self.greedy_rollouts = greedy_rollouts
         self.max_improved = max_improved
+        if hint is not None and not (callable(getattr(hint, "act", None))
+                                     and callable(getattr(hint, "reset", None))):
+            raise ValueError(f"hint: expected a scheduler (reset and act) or None, got "
+                             f"{type(hint).__name__}")
+        self.hint = hint
         self.seed = int(seed)
         self.name = name or f"rollout[{getattr(base, 'name', type(base.policy).__name__)}]"
         self._rng = np.random.default_rng(self.seed)
@@ -223,6 +235,8 @@ class RolloutScheduler:
     def reset(self, n_envs: int, seeds: Sequence[int | None] | None = None,
               config: ScenarioConfig | None = None) -> None:
         self.base.reset(n_envs, seeds, config)
+        if self.hint is not None:
+            self.hint.reset(n_envs, seeds, config)
         entropy = [self.seed, 7] + [int(s) for s in (seeds or []) if s is not None]
         self._rng = np.random.default_rng(entropy)
         self.stats = RolloutStats()
@@ -241,7 +255,8 @@ class RolloutScheduler:
         # One uniform per (repeat, env, slot ahead, UAV), shared by all candidates of an env.
         steps = int(min(self.horizon, sim.config.horizon - sim.t.max()))
         crn = self._rng.random((self.n_rollouts, E, max(steps - 1, 0), U))
-        envs, uavs, acts = self._candidates(p)
+        hint = None if self.hint is None else np.asarray(self.hint.act(obs, sim), dtype=np.int64)
+        envs, uavs, acts = self._candidates(p, masks, hint)
         improved = np.zeros((E, U), dtype=bool)
         scores = np.zeros(envs.size)
         if envs.size:
@@ -258,21 +273,56 @@ class RolloutScheduler:
         self._tally(E * U, improved, actions != base_actions, envs.size * self.n_rollouts,
                     steps)
         self.last_improved = improved
+        if hint is not None:
+            self._tally_hint(p, hint, masks, actions)
+            tell = getattr(self.hint, "observe_executed", None)
+            if callable(tell):
+                tell(actions)
         self.last_advantages = self._advantages(E * U, envs * U + uavs, acts, scores)
         self.last_logits = self._target_logits(p, actions, improved)
         return actions.astype(np.int64)
 
     # ------------------------------------------------------------------ the lookahead
-    def _candidates(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Flat ``(env, uav, action)`` of every candidate, UAV-major within each env."""
+    def _candidates(self, p: np.ndarray, masks: np.ndarray | None = None,
+                    hint: np.ndarray | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Flat ``(env, uav, action)`` of every candidate, UAV-major within each env, each
+        UAV's candidates from the most probable under the base."""
         order = np.argsort(-p, axis=-1, kind="stable")[..., :self.top_k]
         ok = np.take_along_axis(p, order, axis=-1) >= max(self.p_min, 1e-12)
         uncertain = (p.max(-1) < self.p_sure) & (ok.sum(-1) >= 2)
-        if self.max_improved and (uncertain.sum(-1) > self.max_improved).any():
-            uncertain &= self._draw_capped(uncertain)
+        hinted = np.zeros_like(uncertain) if hint is None else self._hinted(p, masks, hint)
+        wanted = uncertain | hinted
+        if self.max_improved and (wanted.sum(-1) > self.max_improved).any():
+            keep = self._draw_capped(wanted)
+            uncertain &= keep
+            hinted &= keep
         ok &= uncertain[..., None]
-        e, u, j = np.nonzero(ok)
-        return e, u, order[e, u, j]
+        if hint is None:
+            e, u, j = np.nonzero(ok)
+            return e, u, order[e, u, j]
+        table = np.zeros(p.shape, dtype=bool)
+        np.put_along_axis(table, order, ok, axis=-1)
+        e, u = np.nonzero(hinted)
+        table[e, u, p[e, u].argmax(-1)] = True
+        table[e, u, hint[e, u]] = True
+        e, u, a = np.nonzero(table)
+        listing = np.lexsort((-p[e, u, a], u, e))
+        return e[listing], u[listing], a[listing]
+
+    @staticmethod
+    def _hinted(p: np.ndarray, masks: np.ndarray, hint: np.ndarray) -> np.ndarray:
+        """``(E, U)`` bool: the hint's action is allowed and not the base's most probable."""
+        if hint.shape != p.shape[:2]:
+            raise ValueError(f"hint: expected actions of shape {p.shape[:2]}, got {hint.shape}")
+        allowed = np.take_along_axis(masks, hint[..., None], axis=-1)[..., 0]
+        return allowed & (hint != p.argmax(-1))
+
+    def _tally_hint(self, p: np.ndarray, hint: np.ndarray, masks: np.ndarray,
+                    actions: np.ndarray) -> None:
+        hinted = self._hinted(p, masks, hint)
+        self.stats.hinted += int(hinted.sum())
+        self.stats.hint_taken += int((hinted & (actions == hint)).sum())
 
     def _draw_capped(self, uncertain: np.ndarray) -> np.ndarray:
         """``(E, U)`` bool: ``max_improved`` of each env's uncertain UAVs, drawn uniformly."""
