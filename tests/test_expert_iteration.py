@@ -13,13 +13,14 @@ import torch as th
 import yaml
 
 from uavsb3 import ScenarioConfig
+from uavsb3.schedulers.epg import EPGScheduler
 from uavsb3.training.expert_iteration import (
     ExpertIterationSettings,
     expert_iteration,
     make_expert,
 )
 from uavsb3.training.imitation import build_student, student_config
-from uavsb3.training.warm_start import collect
+from uavsb3.training.warm_start import collect, tell_teacher
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = student_config(ScenarioConfig.preset("paper-uniform", n_uavs=3, horizon=50,
@@ -58,10 +59,24 @@ def test_the_expert_is_a_frozen_copy_and_its_labels_are_distributions():
     assert np.take_along_axis(data.masks, data.labels[..., None], -1).all()
 
 
+def test_a_hinted_expert_asks_epg_and_epg_follows_the_executed_actions():
+    policy = build_student("mlp", TINY, seed=0).policy
+    expert = make_expert(policy, TINY, ExpertIterationSettings(**FAST, hint="epg"))
+    assert isinstance(expert.hint, EPGScheduler)
+    collect(policy, expert, TINY, [11], beta=0.0, chunk=50)
+    assert expert.stats.hinted > 0
+    # On the student's fields DAgger tells the expert what was executed; the expert passes
+    # it on, so EPG's next standing profile is the executed one, not the planner's choice.
+    executed = np.zeros((1, TINY.n_uavs), dtype=np.int64)  # everyone RESTs
+    tell_teacher(expert, executed)
+    assert np.array_equal(expert.hint._standing, executed)
+
+
 @pytest.mark.parametrize("field, value, match", [
     ("iterations", 0, "iterations"), ("teacher_fields", -1, "teacher_fields"),
     ("mode", "joint", "mode"), ("learning_rate", 0.0, "learning_rate"),
-    ("max_improved", -2, "max_improved"), ("monitor_expert", "no", "monitor_expert")])
+    ("max_improved", -2, "max_improved"), ("monitor_expert", "no", "monitor_expert"),
+    ("hint", "oracle", "hint")])
 def test_bad_settings_name_the_field(field, value, match):
     with pytest.raises(ValueError, match=match):
         ExpertIterationSettings(**{field: value})

@@ -49,8 +49,8 @@ def main() -> None:
         coverage[label] = evaluate(planner, config, seeds).values("coverage_ratio")
         mean, lo, hi = mean_ci(coverage[label])
         s = planner.stats
-        rows.append({"planner": label, "coverage": round(mean, 4),
-                     "ci95": [round(lo, 4), round(hi, 4)],
+        rows.append({"planner": label, "coverage": round(float(mean), 4),
+                     "ci95": [round(float(lo), 4), round(float(hi), 4)],
                      "improved_share": round(s.improved / max(s.decisions, 1), 4),
                      "hinted_share": round(s.hinted / max(s.decisions, 1), 4),
                      "hint_taken_of_hinted": round(s.hint_taken / max(s.hinted, 1), 4),

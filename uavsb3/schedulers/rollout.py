@@ -282,6 +282,13 @@ class RolloutScheduler:
         self.last_logits = self._target_logits(p, actions, improved)
         return actions.astype(np.int64)
 
+    def observe_executed(self, actions: np.ndarray) -> None:
+        """Another executor acted (DAgger's student-executed fields): the hint's next slot
+        starts from what was executed, not from the planner's choice."""
+        tell = getattr(self.hint, "observe_executed", None)
+        if callable(tell):
+            tell(actions)
+
     # ------------------------------------------------------------------ the lookahead
     def _candidates(self, p: np.ndarray, masks: np.ndarray | None = None,
                     hint: np.ndarray | None = None

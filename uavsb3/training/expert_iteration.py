@@ -36,6 +36,7 @@ import torch as th
 
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.evaluation import evaluate
+from uavsb3.schedulers import VARIANTS, make_scheduler
 from uavsb3.schedulers.epg import EPGScheduler
 from uavsb3.schedulers.policy import PolicyScheduler, copy_policy
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
@@ -63,6 +64,9 @@ class ExpertIterationSettings:
     :param ratchet: start each iteration from the best student measured so far.
     :param horizon, top_k, p_sure, p_min, mode, sharpen, n_rollouts, greedy_rollouts,
         max_improved: the expert's (:class:`~uavsb3.schedulers.rollout.RolloutScheduler`).
+    :param hint: None, or the name of a complete-information teacher (``epg`` or one of
+        :data:`~uavsb3.schedulers.VARIANTS`) whose action, where it differs from the
+        student's most probable one, the expert also tries (``RolloutScheduler(hint=...)``).
     :param battery_value: the expert's terminal value per kJ; None: measured on the current
         student every iteration (:func:`battery_value_of` on ``calib_seeds``).
     :param calib_seeds: episodes ``battery_value`` is measured on.
@@ -101,6 +105,7 @@ class ExpertIterationSettings:
     n_rollouts: int = 1
     greedy_rollouts: bool = False
     max_improved: int = 0
+    hint: str | None = None
     battery_value: float | None = None
     calib_seeds: tuple[int, ...] = (700, 701)
     update: str = "imitation"
@@ -122,6 +127,9 @@ class ExpertIterationSettings:
                 or self.epoch_samples < 0):
             raise ValueError(f"epoch_samples: expected an integer >= 0, "
                              f"got {self.epoch_samples!r}")
+        if self.hint is not None and self.hint not in ("epg", *VARIANTS):
+            raise ValueError(f"hint: expected None, 'epg' or one of {VARIANTS}, got "
+                             f"{self.hint!r}")
         if not isinstance(self.monitor_expert, bool):
             raise ValueError(f"monitor_expert: expected true or false, got {self.monitor_expert!r}")
         if self.teacher_fields + self.student_fields == 0:
@@ -166,7 +174,8 @@ def make_expert(policy: Any, config: ScenarioConfig, settings: ExpertIterationSe
                             mode=settings.mode, sharpen=settings.sharpen,
                             n_rollouts=settings.n_rollouts,
                             greedy_rollouts=settings.greedy_rollouts,
-                            max_improved=settings.max_improved)
+                            max_improved=settings.max_improved,
+                            hint=None if settings.hint is None else make_scheduler(settings.hint))
 
 
 def _show(coverage: float | None) -> str:

@@ -210,7 +210,11 @@ def _concat_optional(parts: list[np.ndarray | None]) -> np.ndarray | None:
 
 def tell_teacher(teacher: object, executed: np.ndarray) -> None:
     """Make a stateful teacher believe the executed (possibly the student's) actions were its
-    own: EPG's standing profile, the greedy rule's last action."""
+    own: EPG's standing profile, the greedy rule's last action, a rollout expert's hint."""
+    tell = getattr(teacher, "observe_executed", None)
+    if callable(tell):
+        tell(executed)
+        return
     for attr in ("_standing", "_last_action"):
         if getattr(teacher, attr, None) is not None:
             setattr(teacher, attr, executed.copy())
