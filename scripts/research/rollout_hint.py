@@ -23,7 +23,7 @@ from uavsb3.core.io import atomic_write_yaml
 from uavsb3.evaluation import mean_ci, paired_difference, parse_seeds
 from uavsb3.schedulers import VARIANTS, make_scheduler
 from uavsb3.schedulers.base import observed_config
-from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
+from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
 
 
 def main() -> None:
@@ -35,6 +35,7 @@ def main() -> None:
     p.add_argument("--charge-kj", type=float, default=1.0)
     p.add_argument("--seeds", default="500-507")
     p.add_argument("--calib-seeds", default="700-703")
+    p.add_argument("--mode", choices=ROLLOUT_MODES, default="independent")
     p.add_argument("--out", type=Path, required=True)
     args = p.parse_args()
     config = ScenarioConfig.preset(args.preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)
@@ -44,7 +45,7 @@ def main() -> None:
     rows, coverage = [], {}
     for label, hint in (("no hint", None), (f"hint {args.hint}", make_scheduler(args.hint))):
         planner = RolloutScheduler(load_policy(args.base, config, deterministic=False),
-                                   battery_value=c, hint=hint)
+                                   battery_value=c, hint=hint, mode=args.mode)
         start = time.time()
         coverage[label] = evaluate(planner, config, seeds).values("coverage_ratio")
         mean, lo, hi = mean_ci(coverage[label])
@@ -60,7 +61,8 @@ def main() -> None:
     diff = paired_difference(coverage[rows[1]["planner"]], coverage["no hint"])
     atomic_write_yaml(args.out, {"base": args.base, "preset": args.preset,
                                  "n_uavs": args.n_uavs, "charge_kj": args.charge_kj,
-                                 "seeds": args.seeds, "battery_value": round(c, 3),
+                                 "seeds": args.seeds, "mode": args.mode,
+                                 "battery_value": round(float(c), 3),
                                  "rows": rows,
                                  "hint_minus_no_hint": {k: float(v) for k, v in diff.items()}})
 
