@@ -255,8 +255,11 @@ class RolloutScheduler:
         # One uniform per (repeat, env, slot ahead, UAV), shared by all candidates of an env.
         steps = int(min(self.horizon, sim.config.horizon - sim.t.max()))
         crn = self._rng.random((self.n_rollouts, E, max(steps - 1, 0), U))
-        hint = None if self.hint is None else np.asarray(self.hint.act(obs, sim), dtype=np.int64)
-        envs, uavs, acts = self._candidates(p, masks, hint)
+        hint = hinted = None
+        if self.hint is not None:
+            hint = np.asarray(self.hint.act(obs, sim), dtype=np.int64)
+            hinted = self._hinted(p, masks, hint)
+        envs, uavs, acts = self._candidates(p, hint, hinted)
         improved = np.zeros((E, U), dtype=bool)
         scores = np.zeros(envs.size)
         if envs.size:
@@ -274,10 +277,9 @@ class RolloutScheduler:
                     steps)
         self.last_improved = improved
         if hint is not None:
-            self._tally_hint(p, hint, masks, actions)
-            tell = getattr(self.hint, "observe_executed", None)
-            if callable(tell):
-                tell(actions)
+            self.stats.hinted += int(hinted.sum())
+            self.stats.hint_taken += int((hinted & (actions == hint)).sum())
+            self.observe_executed(actions)
         self.last_advantages = self._advantages(E * U, envs * U + uavs, acts, scores)
         self.last_logits = self._target_logits(p, actions, improved)
         return actions.astype(np.int64)
@@ -290,15 +292,16 @@ class RolloutScheduler:
             tell(actions)
 
     # ------------------------------------------------------------------ the lookahead
-    def _candidates(self, p: np.ndarray, masks: np.ndarray | None = None,
-                    hint: np.ndarray | None = None
+    def _candidates(self, p: np.ndarray, hint: np.ndarray | None = None,
+                    hinted: np.ndarray | None = None
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Flat ``(env, uav, action)`` of every candidate, UAV-major within each env, each
-        UAV's candidates from the most probable under the base."""
+        UAV's candidates from the most probable under the base (``hinted``: where ``hint``
+        also gets a candidate, :meth:`_hinted`)."""
         order = np.argsort(-p, axis=-1, kind="stable")[..., :self.top_k]
         ok = np.take_along_axis(p, order, axis=-1) >= max(self.p_min, 1e-12)
         uncertain = (p.max(-1) < self.p_sure) & (ok.sum(-1) >= 2)
-        hinted = np.zeros_like(uncertain) if hint is None else self._hinted(p, masks, hint)
+        hinted = np.zeros_like(uncertain) if hint is None else hinted.copy()
         wanted = uncertain | hinted
         if self.max_improved and (wanted.sum(-1) > self.max_improved).any():
             keep = self._draw_capped(wanted)
@@ -324,12 +327,6 @@ class RolloutScheduler:
             raise ValueError(f"hint: expected actions of shape {p.shape[:2]}, got {hint.shape}")
         allowed = np.take_along_axis(masks, hint[..., None], axis=-1)[..., 0]
         return allowed & (hint != p.argmax(-1))
-
-    def _tally_hint(self, p: np.ndarray, hint: np.ndarray, masks: np.ndarray,
-                    actions: np.ndarray) -> None:
-        hinted = self._hinted(p, masks, hint)
-        self.stats.hinted += int(hinted.sum())
-        self.stats.hint_taken += int((hinted & (actions == hint)).sum())
 
     def _draw_capped(self, uncertain: np.ndarray) -> np.ndarray:
         """``(E, U)`` bool: ``max_improved`` of each env's uncertain UAVs, drawn uniformly."""
