@@ -25,6 +25,7 @@ from uavsb3.schedulers.card import (
     load_policy,
     read_card,
     read_weights,
+    with_card_window,
     write_card,
 )
 
@@ -287,6 +288,15 @@ def test_evaluate_cli_loads_through_the_card(shipped, tmp_path, capsys):
     assert "--trust-pickle" in capsys.readouterr().err
     assert cli.main(["--scheduler", "model", "--model", str(bare), "--trust-pickle",
                      "--algo", "a2c_lstm", *common]) == 0
+
+
+def test_with_card_window_takes_the_cards_radius_and_nothing_else():
+    wide = {"scenario": {"preset": "paper-uniform", "config": {"obs_radius_m": 237.5,
+                                                               "n_uavs": 99}}}
+    assert with_card_window(wide, CONFIG) == CONFIG.replace(obs_radius_m=237.5)
+    assert with_card_window({"scenario": {"config": None}}, CONFIG) is CONFIG
+    assert with_card_window({"scenario": {"config": {"obs_radius_m": CONFIG.obs_radius_m}}},
+                            CONFIG) is CONFIG
 
 
 def test_card_preset_config_rebuilds_the_preset_and_names_a_missing_field():

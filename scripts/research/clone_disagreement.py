@@ -27,7 +27,7 @@ from uavsb3.core.sim import UAVSim
 from uavsb3.evaluation.runner import parse_seeds
 from uavsb3.schedulers import VARIANTS, make_scheduler
 from uavsb3.schedulers.base import observed_config
-from uavsb3.schedulers.card import read_card
+from uavsb3.schedulers.card import read_card, with_card_window
 from uavsb3.training.warm_start import tell_teacher
 
 KINDS = ("REST", "SERVE", "CHARGE", "FLY")  # action ids 0, 1, 2 and 3-10
@@ -36,11 +36,8 @@ KINDS = ("REST", "SERVE", "CHARGE", "FLY")  # action ids 0, 1, 2 and 3-10
 def disagreement(card: str, teacher_name: str, config: ScenarioConfig,
                  seeds: list[int]) -> dict:
     """The clone's closed-loop disagreement with its teacher on ``seeds`` (see the doc)."""
-    # A card trained with a wider window is measured with it: only what a UAV sees changes,
-    # never the field or the rules (as in paired_policies.py).
-    radius = read_card(card)["scenario"].get("config", {}).get("obs_radius_m")
-    if radius is not None and radius != config.obs_radius_m:
-        config = config.replace(obs_radius_m=radius)
+    # A card trained with a wider window is measured with it (same fields, same rules).
+    config = with_card_window(read_card(card), config)
     student = load_policy(card, config)
     config = observed_config(student, config)
     teacher = make_scheduler(teacher_name)

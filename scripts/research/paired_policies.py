@@ -18,17 +18,14 @@ from pathlib import Path
 from uavsb3 import evaluate, load_policy
 from uavsb3.core.io import atomic_write_yaml
 from uavsb3.evaluation import mean_ci, paired_difference, parse_seeds
-from uavsb3.schedulers.card import card_preset_config, read_card
+from uavsb3.schedulers.card import card_preset_config, read_card, with_card_window
 
 
 def coverage(path: Path, seeds: list[int]):
     card = read_card(path)
     config, s = card_preset_config(card), card["scenario"]
-    # A wider window (obs_radius_m) changes only what a UAV sees, never the field or the
-    # rules, so both policies still play the same fields (issue 20's window probe).
-    radius = s.get("config", {}).get("obs_radius_m", config.obs_radius_m)
-    if radius != config.obs_radius_m:
-        config = config.replace(obs_radius_m=radius)
+    # A card trained with a wider window is measured with it (same fields, same rules).
+    config = with_card_window(card, config)
     return evaluate(load_policy(path, config), config, seeds).values("coverage_ratio"), s
 
 

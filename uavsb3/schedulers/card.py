@@ -62,7 +62,8 @@ if TYPE_CHECKING:
     from uavsb3.core.sim import UAVSim
 
 __all__ = ["write_card", "read_card", "load_policy", "card_for", "check_compatible",
-           "with_card_observation", "card_observation_options", "find_policy", "load_shipped",
+           "with_card_observation", "with_card_window", "card_observation_options",
+           "find_policy", "load_shipped",
            "policy_misfit", "card_train_uavs", "card_preset_config", "policy_name_fits",
            "CardPolicyScheduler", "POLICY_CLASSES", "OBS_CHANNELS", "CARD_VERSION"]
 
@@ -396,6 +397,19 @@ def with_card_observation(card: dict[str, Any], config: ScenarioConfig) -> Scena
     changed = {k: v for k, v in card_observation_options(card).items()
                if getattr(config, k) != v}
     return config.replace(**changed) if changed else config
+
+
+def with_card_window(card: dict[str, Any], config: ScenarioConfig) -> ScenarioConfig:
+    """``config`` with the observation window (``obs_radius_m``) the card's policy was trained
+    with, where its ``scenario.config`` sets one. The window changes only what a UAV sees,
+    never the field or the rules, so a wide-window clone still plays the same fields as every
+    other method (issue 20's window probe). It is not an observation option
+    (:data:`~uavsb3.core.config.OBSERVATION_OPTIONS`) because it sets the observation's
+    shape: :func:`load_policy` refuses a card whose window differs from ``config``'s."""
+    radius = (_card_scenario(card).get("config") or {}).get("obs_radius_m")
+    if radius is None or radius == config.obs_radius_m:
+        return config
+    return config.replace(obs_radius_m=radius)
 
 
 def check_compatible(card: dict[str, Any], config: ScenarioConfig | None = None) -> None:
