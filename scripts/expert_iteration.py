@@ -11,6 +11,9 @@ Run mode writes a run folder that ``scripts/ship_policy.py`` ships: ``config.yml
 Table mode renders the iterations of run folders into ``<table>.{csv,md,png}``::
 
     python scripts/expert_iteration.py --table results/expert_iteration runs/exit/mlp-uniform ...
+
+``--keep-rows`` keeps the table's rows of runs whose folders are gone (``runs/`` is not
+committed) and adds or replaces those of the folders given.
 """
 
 from __future__ import annotations
@@ -126,7 +129,36 @@ def write_rows(path: Path, rows: list[dict]) -> None:
     atomic_write_csv(path, rows, list(dict.fromkeys(k for r in rows for k in r)))
 
 
-def table(prefix: Path, runs: list[Path]) -> None:
+def _earlier_rows(prefix: Path) -> list[dict]:
+    """The rows of an existing ``TABLE.csv`` (strings; ``iteration`` an int), for
+    ``--keep-rows``: run folders live in the ignored ``runs/`` and do not outlive a checkout,
+    while the table's rows, written by this script from them, do."""
+    path = prefix.with_suffix(".csv")
+    if not path.is_file():
+        return []
+    with path.open() as f:
+        rows = list(csv.DictReader(f))
+    missing = sorted(set(COLUMNS) - set(rows[0])) if rows else []
+    if missing:
+        raise ValueError(f"--keep-rows: {path} lacks the columns {missing}; it was not "
+                         "written by this script's table mode")
+    return [{**r, "iteration": int(r["iteration"])} for r in rows]
+
+
+def _merge_rows(earlier: list[dict], fresh: list[dict]) -> list[dict]:
+    """``earlier``'s runs in their order, each replaced by its ``fresh`` rows where the run
+    was rendered again; then the fresh runs that are new."""
+    by_run: dict[str, list[dict]] = {}
+    for r in fresh:
+        by_run.setdefault(r["run"], []).append(r)
+    merged, done = [], set()
+    for name in dict.fromkeys(r["run"] for r in earlier):
+        merged += by_run.get(name) or [r for r in earlier if r["run"] == name]
+        done.add(name)
+    return merged + [r for r in fresh if r["run"] not in done]
+
+
+def table(prefix: Path, runs: list[Path], keep_rows: bool = False) -> None:
     out_rows = []
     skipped = [f for f in runs if not (f / "iterations.csv").is_file()]
     if skipped:  # e.g. a distillation run or a log file beside the runs of a glob
@@ -147,6 +179,8 @@ def table(prefix: Path, runs: list[Path]) -> None:
             update += f"; expert's score a mean of {settings['n_rollouts']} rollouts"
         if settings.get("mode") == "sequential":
             update += "; expert sequential"
+        if settings.get("hint"):
+            update += f"; hint {settings['hint']}"
         for r in rows:
             if r.get("start") in (None, "") and int(r["iteration"]) > 0:
                 # Runs before the column: what the ratchet did (the best student so far).
@@ -172,6 +206,8 @@ def table(prefix: Path, runs: list[Path]) -> None:
                 "samples": r.get("samples", ""), "labels_per_s": num("labels_per_s", 0),
                 "rollout_share": num("rollout_share"), "label_s": num("label_s", 0),
                 "iteration_s": num("iteration_s", 0), "accuracy": num("accuracy")})
+    if keep_rows:
+        out_rows = _merge_rows(_earlier_rows(prefix), out_rows)
     prefix.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_csv(prefix.with_suffix(".csv"), out_rows, COLUMNS)
     md = ["# Expert iteration: the rollout planner over the current student, into the student",
@@ -227,10 +263,11 @@ def plot(path: Path, rows: list[dict]) -> None:
     for ax, name in zip(axes.flat, names):
         mine = [r for r in rows if r["run"] == name]
         it = [r["iteration"] for r in mine]
-        ax.plot(it, [r["student_coverage"] for r in mine], "o-", label="student (decentralised)")
-        ax.plot(it, [r["expert_coverage"] if r["expert_coverage"] != "" else float("nan")
+        ax.plot(it, [float(r["student_coverage"]) for r in mine], "o-",
+                label="student (decentralised)")
+        ax.plot(it, [float(r["expert_coverage"]) if r["expert_coverage"] != "" else float("nan")
                      for r in mine], "s--", label="its rollout expert")
-        ax.axhline(mine[0]["epg_coverage"], color="k", lw=1, label="EPG")
+        ax.axhline(float(mine[0]["epg_coverage"]), color="k", lw=1, label="EPG")
         ax.set_title(f"{name} ({mine[0]['update']})", fontsize=9)
         ax.set_xlabel("iteration")
         ax.set_ylabel("coverage ratio (seeds 500-507)")
@@ -256,12 +293,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, help="the run folder")
     p.add_argument("--table", type=Path, default=None,
                    help="render the iteration table of the RUNS into TABLE.{csv,md,png}")
+    p.add_argument("--keep-rows", action="store_true",
+                   help="with --table: keep TABLE.csv's rows of the runs not given (their "
+                        "folders may be gone), replacing those of the runs given")
     p.add_argument("runs", nargs="*", type=Path)
     args = p.parse_args(argv)
     th.set_num_threads(1)
     try:
         if args.table is not None:
-            table(args.table, args.runs)
+            table(args.table, args.runs, keep_rows=args.keep_rows)
             return 0
         if args.base is None or args.out is None:
             p.error("--base and --out are required (or --table)")

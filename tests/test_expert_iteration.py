@@ -133,6 +133,16 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
     at = f"U = {' / '.join(map(str, sizes))}" if sizes else f"U = {TINY.n_uavs}"
     assert md.count(f"| {at}, k = {TINY.charge_kj:g} |") == 3
     assert (tmp_path / "table.png").stat().st_size > 0
+    # --keep-rows: a run whose folder is gone keeps its rows; a run given again is replaced.
+    gone = tmp_path / "table.csv"
+    text = gone.read_text()
+    gone.write_text(text + "".join(line.replace("run,", "gone-run,", 1) + "\n"
+                                   for line in text.splitlines()[1:]))
+    assert script.main(["--table", str(tmp_path / "table"), "--keep-rows", str(out)]) == 0
+    rows = list(csv.DictReader((tmp_path / "table.csv").open()))
+    assert [r["run"] for r in rows] == ["run"] * 3 + ["gone-run"] * 3
+    assert script.main(["--table", str(tmp_path / "table"), str(out)]) == 0
+    assert len(list(csv.DictReader((tmp_path / "table.csv").open()))) == 3
 
 
 def test_a_fixed_expert_base_is_learned_by_dagger_rounds():
