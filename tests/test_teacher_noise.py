@@ -107,3 +107,26 @@ def test_clone_disagreement_adds_up():
     # kinds that differ account for every disagreement but a FLY in another direction
     assert sum(row["by_kind"].values()) <= row["disagreement"] + 1e-4
     assert 0 < row["disagreement"] < 1
+
+
+def test_switch_learnability_rows_add_up():
+    path = PATH.parent / "switch_learnability.py"
+    spec = importlib.util.spec_from_file_location("switch_learnability_script", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    card = str(PATH.parents[2] / "policies" / "mlp_dagger-paper-uniform-U12-k1.zip")
+    config = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0).replace(
+        horizon=20, obs_last_action=True)
+    rows = module.learning_curve(card, "epg", config, [5, 6], [7], [1, 2], width=16,
+                                 epochs=1, log=lambda row: None)
+    assert [(r["fields"], r["samples"], r["epoch"]) for r in rows] == [(1, 240, 1),
+                                                                      (2, 480, 1)]
+    for r in rows:
+        for part in ("train_first_block", "held_out"):
+            a = r[part]
+            # where the label repeats, a wrong action is a change of action, and back
+            assert a["false_switch"] == pytest.approx(1 - a["hold"], abs=2e-4)
+            # at a switch, keeping the previous action is never the right answer
+            assert a["switch"] + a["switch_kept_prev"] <= 1 + 1e-9
+    with pytest.raises(ValueError, match="sizes"):
+        module.learning_curve(card, "epg", config, [5, 6], [7], [2, 1], 16, 1)
