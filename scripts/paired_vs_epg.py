@@ -23,7 +23,7 @@ import torch as th
 
 from uavsb3 import evaluate, load_policy
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
-from uavsb3.evaluation import mean_ci, paired_difference, parse_seeds
+from uavsb3.evaluation import mean_ci, paired_columns_vs_epg, parse_seeds
 from uavsb3.schedulers import EPGScheduler
 from uavsb3.schedulers.card import card_preset_config, read_card
 
@@ -41,15 +41,11 @@ def row(path: Path, seeds: list[int], epg_cache: dict[tuple, np.ndarray]) -> dic
         epg_cache[key] = evaluate(EPGScheduler(), config, seeds).values("coverage_ratio")
     epg = epg_cache[key]
     (m, lo, hi), (em, elo, ehi) = mean_ci(policy), mean_ci(epg)
-    paired = paired_difference(policy, epg)
     return {"policy": path.stem, "preset": key[0], "n_uavs": key[1], "charge_kj": key[2],
             "seeds": f"{seeds[0]}-{seeds[-1]}", "coverage": round(m, 4), "ci_lo": round(lo, 4),
             "ci_hi": round(hi, 4), "epg_coverage": round(em, 4), "epg_ci_lo": round(elo, 4),
             "epg_ci_hi": round(ehi, 4), "ratio_vs_epg": round(m / em, 3),
-            "diff_vs_epg": round(paired["mean"], 4), "diff_ci_lo": round(paired["ci_lo"], 4),
-            "diff_ci_hi": round(paired["ci_hi"], 4),
-            "wilcoxon_p": float(f"{paired['wilcoxon_p']:.2g}"),
-            "seeds_above_epg": f"{paired['above']}/{paired['n']}"}
+            **paired_columns_vs_epg(policy, epg)}
 
 
 def markdown(rows: list[dict[str, object]], command: str) -> str:

@@ -25,7 +25,7 @@ import torch as th
 
 from uavsb3 import ScenarioConfig, evaluate, load_policy
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
-from uavsb3.evaluation import mean_ci, paired_difference, parse_seeds
+from uavsb3.evaluation import mean_ci, paired_columns_vs_epg, parse_seeds
 from uavsb3.schedulers import EPGScheduler
 from uavsb3.schedulers.base import observed_config
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
@@ -72,7 +72,6 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
     epg = epg_cache[preset]
     r_mean, r_lo, r_hi = mean_ci(rollout)
     e_mean, e_lo, e_hi = mean_ci(epg)
-    paired = paired_difference(rollout, epg)
     return {"preset": preset, "n_uavs": args.n_uavs, "charge_kj": args.charge_kj,
             "base": Path(base_path).stem, "seeds": args.seeds, "mode": args.mode,
             "horizon": args.horizon, "top_k": args.top_k, "p_sure": args.p_sure,
@@ -82,10 +81,7 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
             "rollout_coverage": round(r_mean, 4), "rollout_ci_lo": round(r_lo, 4),
             "rollout_ci_hi": round(r_hi, 4), "epg_coverage": round(e_mean, 4),
             "epg_ci_lo": round(e_lo, 4), "epg_ci_hi": round(e_hi, 4),
-            "diff_vs_epg": round(paired["mean"], 4), "diff_ci_lo": round(paired["ci_lo"], 4),
-            "diff_ci_hi": round(paired["ci_hi"], 4),
-            "wilcoxon_p": float(f"{paired['wilcoxon_p']:.2g}"),
-            "seeds_above_epg": f"{paired['above']}/{paired['n']}",
+            **paired_columns_vs_epg(rollout, epg),
             "ratio_vs_epg": round(r_mean / e_mean, 3), "s_per_episode": round(seconds, 1),
             "rollouts_per_episode": round(stats.rollouts / len(seeds)),
             "share_changed": round(stats.changed / max(stats.decisions, 1), 4)}

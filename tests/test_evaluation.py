@@ -14,6 +14,7 @@ from uavsb3.evaluation import (
     EvaluationResult,
     evaluate,
     mean_ci,
+    paired_columns_vs_epg,
     paired_difference,
     parse_seeds,
 )
@@ -254,3 +255,13 @@ def test_paired_difference_by_hand():
     assert paired_difference([1.0, 2.0], [1.0, 2.0])["wilcoxon_p"] == 1.0
     with pytest.raises(ValueError, match="equally long"):
         paired_difference([1.0, 2.0], [1.0])
+
+
+def test_paired_columns_vs_epg_round_as_the_tables_print():
+    cols = paired_columns_vs_epg([0.5, 0.7, 0.9, 1.1], [0.4, 0.5, 0.6, 0.7])
+    mean, lo, hi = mean_ci([0.1, 0.2, 0.3, 0.4])
+    assert list(cols) == ["diff_vs_epg", "diff_ci_lo", "diff_ci_hi", "wilcoxon_p",
+                          "seeds_above_epg"]
+    assert cols["diff_vs_epg"] == round(mean, 4) and cols["diff_ci_lo"] == round(lo, 4)
+    assert cols["diff_ci_hi"] == round(hi, 4)
+    assert cols["wilcoxon_p"] == 0.12 and cols["seeds_above_epg"] == "4/4"

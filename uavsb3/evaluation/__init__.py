@@ -8,9 +8,11 @@ from uavsb3.evaluation.runner import (
     EvaluationResult,
     evaluate,
     mean_ci,
+    paired_columns_vs_epg,
     paired_difference,
     parse_seeds,
 )
 
 __all__ = ["evaluate", "EvaluationResult", "EpisodeRecord", "mean_ci", "paired_difference",
-           "METRICS", "parse_seeds", "Bound", "coverage_upper_bound", "max_satisfied_demand"]
+           "paired_columns_vs_epg", "METRICS", "parse_seeds", "Bound", "coverage_upper_bound",
+           "max_satisfied_demand"]

@@ -25,7 +25,7 @@ from uavsb3.core.sim import UAVSim
 from uavsb3.schedulers.base import Scheduler, observed_config
 
 __all__ = ["evaluate", "EvaluationResult", "EpisodeRecord", "mean_ci", "METRICS",
-           "parse_seeds"]
+           "paired_columns_vs_epg", "parse_seeds"]
 
 #: The per-episode metrics of docs/model.md §10, in table order (keys of ``episode_metrics``).
 METRICS = ("coverage_ratio", "residual_energy_ratio", "share_rest", "share_serve",
@@ -67,6 +67,17 @@ def paired_difference(a: Iterable[float], b: Iterable[float]) -> dict[str, float
     p = float(stats.wilcoxon(diff).pvalue) if np.any(diff) else 1.0
     return {"mean": mean, "ci_lo": lo, "ci_hi": hi, "wilcoxon_p": p,
             "above": int((diff > 0).sum()), "n": int(diff.size)}
+
+
+def paired_columns_vs_epg(values: Iterable[float], epg: Iterable[float]) -> dict[str, object]:
+    """The paired columns of a results-table row against EPG, rounded as the tables print
+    them: ``diff_vs_epg`` with its 95 % interval (``diff_ci_lo``, ``diff_ci_hi``; 4 places),
+    ``wilcoxon_p`` (two significant digits: a tiny p rounded to 4 places would read 0) and
+    ``seeds_above_epg`` (``"k/n"``). See :func:`paired_difference`."""
+    d = paired_difference(values, epg)
+    return {"diff_vs_epg": round(d["mean"], 4), "diff_ci_lo": round(d["ci_lo"], 4),
+            "diff_ci_hi": round(d["ci_hi"], 4), "wilcoxon_p": float(f"{d['wilcoxon_p']:.2g}"),
+            "seeds_above_epg": f"{d['above']}/{d['n']}"}
 
 
 @dataclass
