@@ -130,3 +130,22 @@ def test_switch_learnability_rows_add_up():
             assert a["switch"] + a["switch_kept_prev"] <= 1 + 1e-9
     with pytest.raises(ValueError, match="sizes"):
         module.learning_curve(card, "epg", config, [5, 6], [7], [2, 1], 16, 1)
+    with pytest.raises(ValueError, match="lags"):
+        module.learning_curve(card, "epg", config, [5, 6], [7], [1], 16, 1, lags=(0,))
+    lagged = module.learning_curve(card, "epg", config, [5, 6], [7], [1], width=16, epochs=1,
+                                   log=lambda row: None, lags=(1, 4))
+    assert [(r["fields"], r["samples"]) for r in lagged] == [(1, 240)]
+
+
+def test_switch_learnability_lags_look_back_inside_each_trajectory():
+    path = PATH.parent / "switch_learnability.py"
+    spec = importlib.util.spec_from_file_location("switch_learnability_script", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    obs = np.arange(2 * 5 * 1).reshape(2, 5, 1)  # trajectory n, slot t: 5 n + t
+    out = module.with_lags(obs, (1, 3))
+    assert out.shape == (2, 5, 3)
+    # slot 4 of trajectory 1 sees slots 4, 3 and 1 of its own trajectory
+    assert out[1, 4].tolist() == [9, 8, 6]
+    # before the episode is old enough, the lag shows slot 0
+    assert out[0, 1].tolist() == [1, 0, 0]

@@ -19,6 +19,11 @@ A switch accuracy that is high on the training fields and low on held-out ones, 
 little with the number of fields, says that the switch states the observation shows do not
 carry over from one field to another: more of the same data does not teach them.
 
+``--lags 1 2 4 8`` asks the same of the UAV's own history: the net's input is then the
+observation of this slot and of the slots ``lag`` before it (the first slot's where the
+episode is younger), all of it what the UAV saw itself. A memory (the dual's LSTM, switched
+off in the shipped students) could at best learn what these lags show.
+
 Run: ``python scripts/research/switch_learnability.py --card
 policies/mlp_dagger-paper-uniform-U12-k1.zip --sizes 8 32 128 --epochs 8 --out
 results/research/switch_learnability_uniform.yml``
@@ -44,13 +49,25 @@ from uavsb3.training.warm_start import collect
 Samples = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # obs, masks, labels, prev
 
 
+def with_lags(obs: np.ndarray, lags: tuple[int, ...]) -> np.ndarray:
+    """``(N, T, F)`` trajectories to ``(N, T, F × (1 + len(lags)))``: each slot's observation
+    followed by those ``lag`` slots earlier (slot 0's where ``t < lag``)."""
+    T = obs.shape[1]
+    return np.concatenate([obs, *(obs[:, np.maximum(np.arange(T) - lag, 0)] for lag in lags)],
+                          axis=-1)
+
+
 def labelled(policy, teacher: str, config: ScenarioConfig, seeds: list[int],
-             batch: int = 16) -> Samples:
-    """Every UAV-slot of ``seeds``, executed by ``policy``, labelled by ``teacher``."""
+             batch: int = 16, lags: tuple[int, ...] = ()) -> Samples:
+    """Every UAV-slot of ``seeds``, executed by ``policy``, labelled by ``teacher``; with
+    ``lags``, the observation carries the UAV's earlier ones (:func:`with_lags`)."""
     parts = []
     for i in range(0, len(seeds), batch):
-        d = collect(policy, teacher, config, seeds[i:i + batch], beta=0.0, chunk=1)
-        parts.append((d.obs.reshape(len(d), -1), d.masks.reshape(-1, d.masks.shape[-1]),
+        # whole episodes as chunks: chunk k is UAV trajectory k, so the lags stay in it
+        d = collect(policy, teacher, config, seeds[i:i + batch], beta=0.0,
+                    chunk=config.horizon)
+        obs = with_lags(d.obs.reshape(*d.labels.shape, -1), lags)
+        parts.append((obs.reshape(d.labels.size, -1), d.masks.reshape(-1, d.masks.shape[-1]),
                       d.labels.reshape(-1), d.prev.reshape(-1)))
     return tuple(np.concatenate([p[k] for p in parts]) for k in range(4))
 
@@ -102,7 +119,7 @@ def train(data: Samples, width: int, epochs: int, seed: int = 0,
 
 def learning_curve(card: str, teacher: str, config: ScenarioConfig, train_seeds: list[int],
                    test_seeds: list[int], sizes: list[int], width: int, epochs: int,
-                   log=print) -> list[dict]:
+                   log=print, lags: tuple[int, ...] = ()) -> list[dict]:
     """One row per (training size, reported epoch); see the module doc."""
     if sorted(sizes) != sizes or sizes[-1] > len(train_seeds) or sizes[0] < 1:
         raise ValueError(f"sizes: expected increasing field counts in 1..{len(train_seeds)}, "
@@ -110,10 +127,12 @@ def learning_curve(card: str, teacher: str, config: ScenarioConfig, train_seeds:
     card_data = read_card(card)
     config = with_card_observation(card_data, with_card_window(card_data, config))
     policy = load_policy(card, config).policy
-    test = labelled(policy, teacher, config, test_seeds)
+    if any(lag < 1 for lag in lags):
+        raise ValueError(f"lags: expected slot counts >= 1, got {list(lags)}")
+    test = labelled(policy, teacher, config, test_seeds, lags=lags)
     blocks, done = [], 0
     for n in sizes:
-        blocks.append(labelled(policy, teacher, config, train_seeds[done:n]))
+        blocks.append(labelled(policy, teacher, config, train_seeds[done:n], lags=lags))
         done = n
     rows = []
     for j, n in enumerate(sizes):
@@ -142,6 +161,8 @@ def main() -> None:
     p.add_argument("--sizes", type=int, nargs="+", default=[8, 32, 128])
     p.add_argument("--width", type=int, default=256)
     p.add_argument("--epochs", type=int, default=8)
+    p.add_argument("--lags", type=int, nargs="*", default=[],
+                   help="also show the UAV its observations this many slots back")
     p.add_argument("--out", type=Path, required=True)
     args = p.parse_args()
     th.set_num_threads(1)
@@ -152,12 +173,12 @@ def main() -> None:
         p.error("--train-fields and --test-fields overlap")
     start = time.time()
     rows = learning_curve(args.card, args.teacher, config, train_seeds, test_seeds,
-                          args.sizes, args.width, args.epochs)
+                          args.sizes, args.width, args.epochs, lags=tuple(args.lags))
     atomic_write_yaml(args.out, {"card": args.card, "teacher": args.teacher,
                                  "preset": args.preset, "n_uavs": args.n_uavs,
                                  "charge_kj": args.charge_kj, "train_fields": args.train_fields,
                                  "test_fields": args.test_fields, "width": args.width,
-                                 "epochs": args.epochs, "rows": rows,
+                                 "epochs": args.epochs, "lags": args.lags, "rows": rows,
                                  "wall_s": round(time.time() - start, 1)})
 
 
