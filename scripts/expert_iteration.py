@@ -212,9 +212,10 @@ def table(prefix: Path, runs: list[Path], keep_rows: bool = False) -> None:
     atomic_write_csv(prefix.with_suffix(".csv"), out_rows, COLUMNS)
     md = ["# Expert iteration: the rollout planner over the current student, into the student",
           "", "Written by `scripts/expert_iteration.py --table` from the run folders' "
-          "`iterations.csv`. Closed-loop coverage on the monitor seeds (500-507, never the "
-          "card seeds 9000-9039): the student (decentralised, sampled), its expert (the "
-          "rollout planner over it: complete information) and EPG (complete information). "
+          "`iterations.csv`. Closed-loop coverage on the monitor seeds (500-507 unless "
+          "`monitored at` names others; never the card seeds 9000-9039): the student "
+          "(decentralised, sampled), its expert (the rollout planner over it: complete "
+          "information) and EPG (complete information). "
           "Iteration 0 is the starting student; `from`: the student an iteration started from "
           "(the best one so far: the ratchet); `kept`: the student the run ends with; `by "
           "rollout`: share of the labels a rollout decided (the UAV was uncertain); `update`: "
@@ -222,7 +223,8 @@ def table(prefix: Path, runs: list[Path], keep_rows: bool = False) -> None:
           "on the rollout advantages, with its KL trust region's weight), and how the expert "
           "scored its candidates where not by one sampled rollout each.", "",
           "`monitored at`: the swarm sizes and k of the monitor fields (a mixed-U run: the "
-          "mean over its smallest, middle and largest training size).", "",
+          "mean over its smallest, middle and largest training size), and their seeds where "
+          "they are not 500-507.", "",
           "| run | monitored at | update | iteration | from | student | expert | EPG | "
           "student / EPG | expert / EPG | kept | samples | labels / s | by rollout | label s | "
           "iteration s |",
@@ -238,14 +240,28 @@ def table(prefix: Path, runs: list[Path], keep_rows: bool = False) -> None:
     plot(prefix.with_suffix(".png"), out_rows)
 
 
+#: The monitor seeds of the table's runs unless a row names others.
+DEFAULT_MONITOR = list(range(500, 508))
+
+
+def _seed_text(seeds: list[int]) -> str:
+    """``500-515`` for a run of consecutive seeds, else the seeds comma-separated."""
+    if len(seeds) > 1 and seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ", ".join(map(str, seeds))
+
+
 def _monitored_at(record: dict, settings: dict) -> str:
-    """``U = 12, k = 1`` or, for a mixed-U run, ``U = 4 / 24 / 40, k = 1``."""
+    """``U = 12, k = 1`` or, for a mixed-U run, ``U = 4 / 24 / 40, k = 1``; then ``; seeds
+    500-515`` where the run was monitored on other seeds than :data:`DEFAULT_MONITOR`."""
     scenario = record.get("scenario") or {}
     sizes = settings.get("n_uavs") or []
     at = (" / ".join(map(str, monitor_sizes(tuple(sizes)))) if sizes
           else str(scenario.get("n_uavs", "?")))
     k = scenario.get("charge_kj")
-    return f"U = {at}, k = {k:g}" if isinstance(k, (int, float)) else f"U = {at}"
+    text = f"U = {at}, k = {k:g}" if isinstance(k, (int, float)) else f"U = {at}"
+    seeds = [int(x) for x in record.get("monitor_seeds") or DEFAULT_MONITOR]
+    return text if seeds == DEFAULT_MONITOR else f"{text}; seeds {_seed_text(seeds)}"
 
 
 def plot(path: Path, rows: list[dict]) -> None:

@@ -131,7 +131,8 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
     md = (tmp_path / "table.md").read_text()
     assert md.count("| run | monitored at | update | iteration |") == 1
     at = f"U = {' / '.join(map(str, sizes))}" if sizes else f"U = {TINY.n_uavs}"
-    assert md.count(f"| {at}, k = {TINY.charge_kj:g} |") == 3
+    # monitored on 1-2, not the table's default seeds: the rows say so
+    assert md.count(f"| {at}, k = {TINY.charge_kj:g}; seeds 1-2 |") == 3
     assert (tmp_path / "table.png").stat().st_size > 0
     # --keep-rows: a run whose folder is gone keeps its rows; a run given again is replaced.
     gone = tmp_path / "table.csv"
@@ -173,6 +174,21 @@ def test_mixed_u_labels_fields_of_every_size_with_its_own_expert(monkeypatch):
     assert len({s for _, seeds, _, _ in calls for s in seeds}) == 4  # four distinct fields
     assert len({e for *_, e in calls}) == 2  # one expert a size
     assert rows[1]["samples"] == 2 * 50 * 2 + 2 * 50 * 3  # every UAV-slot of the four fields
+
+
+def test_monitored_at_names_seeds_other_than_the_default():
+    spec = importlib.util.spec_from_file_location("expert_iteration_script",
+                                                  ROOT / "scripts" / "expert_iteration.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    record = {"scenario": {"n_uavs": 12, "charge_kj": 1.0}}
+    assert script._monitored_at(record, {}) == "U = 12, k = 1"  # runs before the field
+    record["monitor_seeds"] = list(range(500, 508))
+    assert script._monitored_at(record, {}) == "U = 12, k = 1"
+    record["monitor_seeds"] = list(range(500, 516))
+    assert script._monitored_at(record, {}) == "U = 12, k = 1; seeds 500-515"
+    record["monitor_seeds"] = [3, 7]
+    assert script._monitored_at(record, {}) == "U = 12, k = 1; seeds 3, 7"
 
 
 @pytest.mark.parametrize("sizes, match", [((0, 4), "n_uavs"), ((4, 4), "distinct"),
