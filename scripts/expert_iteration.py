@@ -109,11 +109,12 @@ def run(args: argparse.Namespace, argv: list[str]) -> Path:
                         f"{settings.p_sure}"
                         + (f", {settings.n_rollouts} rollouts a candidate"
                            if settings.n_rollouts > 1 else "")
+                        + (f", {settings.hint}'s action as a hint" if settings.hint else "")
                         + (f", at most {settings.max_improved} UAVs of a field improved a "
                            "slot" if settings.max_improved else "")
                         + (f"; fields at U = {', '.join(map(str, settings.n_uavs))}"
                            if settings.n_uavs else "")
-                        + f"), iteration {kept} kept on seeds "
+                        + f"; {_update_text(settings)}), iteration {kept} kept on seeds "
                         f"{args.monitor_seeds}"
                         + (f" at U = {', '.join(map(str, monitor_sizes(settings.n_uavs)))}"
                            if settings.n_uavs else "")),
@@ -238,6 +239,14 @@ def table(prefix: Path, runs: list[Path], keep_rows: bool = False) -> None:
                   f"{r['rollout_share']} | {r['label_s']} | {r['iteration_s']} |")
     atomic_write_text(prefix.with_suffix(".md"), "\n".join(md) + "\n")
     plot(prefix.with_suffix(".png"), out_rows)
+
+
+def _update_text(settings: ExpertIterationSettings) -> str:
+    """How the student learnt from the expert, for the card's warm start."""
+    if settings.update == "advantage":
+        return ("the actor update on the rollout advantages"
+                + (f", KL {settings.kl_coef:g}" if settings.kl_coef else ""))
+    return "imitation of the expert's targets"
 
 
 #: The monitor seeds of the table's runs unless a row names others.

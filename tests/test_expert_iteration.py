@@ -118,8 +118,10 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
 
     shipped = ship_run(out, "exit", tmp_path / "policies", eval_seeds=[1, 2])
     assert shipped.get("train_n_uavs") == sizes
+    warm = yaml.safe_load((out / "warm_start.yml").read_text())["description"]
+    # the card says how the student learnt from its expert
+    assert "; imitation of the expert's targets)" in warm and "as a hint" not in warm
     if sizes:
-        warm = yaml.safe_load((out / "warm_start.yml").read_text())["description"]
         assert "fields at U = 2, 3" in warm and "at U = 2, 3" in warm.split("kept")[1]
         assert "at most 1 UAVs of a field improved a slot" in warm
     assert script.main(["--table", str(tmp_path / "table"), str(out)]) == 0
@@ -174,6 +176,19 @@ def test_mixed_u_labels_fields_of_every_size_with_its_own_expert(monkeypatch):
     assert len({s for _, seeds, _, _ in calls for s in seeds}) == 4  # four distinct fields
     assert len({e for *_, e in calls}) == 2  # one expert a size
     assert rows[1]["samples"] == 2 * 50 * 2 + 2 * 50 * 3  # every UAV-slot of the four fields
+
+
+def test_the_warm_start_names_the_update_and_its_trust_region():
+    spec = importlib.util.spec_from_file_location("expert_iteration_script",
+                                                  ROOT / "scripts" / "expert_iteration.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    text = script._update_text
+    assert text(ExpertIterationSettings()) == "imitation of the expert's targets"
+    assert (text(ExpertIterationSettings(update="advantage", kl_coef=1.0))
+            == "the actor update on the rollout advantages, KL 1")
+    assert (text(ExpertIterationSettings(update="advantage", kl_coef=0.0))
+            == "the actor update on the rollout advantages")
 
 
 def test_monitored_at_names_seeds_other_than_the_default():
