@@ -293,9 +293,9 @@ def plot(path: Path, rows: list[dict]) -> None:
         ax.plot(it, [float(r["expert_coverage"]) if r["expert_coverage"] != "" else float("nan")
                      for r in mine], "s--", label="its rollout expert")
         ax.axhline(float(mine[0]["epg_coverage"]), color="k", lw=1, label="EPG")
-        ax.set_title(f"{name} ({mine[0]['update']})", fontsize=9)
+        ax.set_title(f"{name} ({mine[0]['update']}; {mine[0]['monitored_at']})", fontsize=9)
         ax.set_xlabel("iteration")
-        ax.set_ylabel("coverage ratio (seeds 500-507)")
+        ax.set_ylabel("coverage ratio, monitor seeds")
         ax.set_xticks(it)
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=8)
@@ -309,7 +309,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--preset", default="paper-uniform")
     p.add_argument("--n-uavs", type=int, default=12)
     p.add_argument("--charge-kj", type=float, default=1.0)
-    p.add_argument("--monitor-seeds", default="500-507")
+    p.add_argument("--monitor-seeds", default=_seed_text(DEFAULT_MONITOR))
     p.add_argument("--expert-base", type=Path, default=None,
                    help="a shipped policy's .zip the expert plans over, fixed (default: the "
                         "current student, i.e. expert iteration proper)")

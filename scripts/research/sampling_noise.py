@@ -43,16 +43,9 @@ from uavsb3.core.io import atomic_write_yaml
 from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.evaluation.runner import mean_ci, paired_difference, parse_seeds
 from uavsb3.schedulers.card import card_preset_config, read_card
-from uavsb3.schedulers.policy import check_obs
+from uavsb3.schedulers.policy import check_obs, draw_at
 
 Uniforms = Callable[[np.random.Generator, UAVSim], np.ndarray]  # -> (E, U) numbers in [0, 1)
-
-
-def draw(logits: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Inverse-CDF draw of each row of ``logits`` at its number ``u`` (as the card's)."""
-    p = np.exp(logits - logits.max(axis=1, keepdims=True))
-    cdf = np.cumsum(p, axis=1)
-    return np.minimum((cdf <= u[:, None] * cdf[:, -1:]).sum(axis=1), N_ACTIONS - 1)
 
 
 def cells(sim: UAVSim) -> np.ndarray:
@@ -127,7 +120,7 @@ def with_sampler(path: str, config, name: str):
         masks = sim.action_masks().reshape(E * U, N_ACTIONS)
         logits = scheduler.logits(obs, masks).numpy()
         scheduler.last_logits = logits
-        return draw(logits, uniforms(scheduler._rng, sim).reshape(-1)).reshape(E, U)
+        return draw_at(logits, uniforms(scheduler._rng, sim).reshape(-1)).reshape(E, U)
 
     scheduler.reset, scheduler.act = fresh_reset, act
     return scheduler

@@ -145,7 +145,14 @@ def sample_actions(logits: np.ndarray, deterministic: bool,
     """Argmax or one categorical draw per row of ``logits`` (inverse CDF on ``rng``)."""
     if deterministic:
         return logits.argmax(axis=1).astype(np.int64)
+    return draw_at(logits, rng.random(len(logits)))
+
+
+def draw_at(logits: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """The categorical draw of each row of ``logits`` at its uniform number ``u`` in
+    ``[0, 1)`` (inverse CDF): the draw :func:`sample_actions` makes, for a caller that
+    chooses the numbers itself."""
     p = np.exp(logits - logits.max(axis=1, keepdims=True))
     cdf = np.cumsum(p, axis=1)
-    u = rng.random((len(p), 1)) * cdf[:, -1:]
-    return np.minimum((cdf <= u).sum(axis=1), logits.shape[1] - 1).astype(np.int64)
+    scaled = np.asarray(u, dtype=np.float64).reshape(-1, 1) * cdf[:, -1:]
+    return np.minimum((cdf <= scaled).sum(axis=1), logits.shape[1] - 1).astype(np.int64)
