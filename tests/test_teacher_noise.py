@@ -135,6 +135,9 @@ def test_switch_learnability_rows_add_up():
     lagged = module.learning_curve(card, "epg", config, [5, 6], [7], [1], width=16, epochs=1,
                                    log=lambda row: None, lags=(1, 4))
     assert [(r["fields"], r["samples"]) for r in lagged] == [(1, 240)]
+    ranked = module.learning_curve(card, "epg", config, [5, 6], [7], [1], width=16, epochs=1,
+                                   log=lambda row: None, rank=True)
+    assert [(r["fields"], r["samples"]) for r in ranked] == [(1, 240)]
 
 
 def test_switch_learnability_lags_look_back_inside_each_trajectory():
@@ -149,3 +152,27 @@ def test_switch_learnability_lags_look_back_inside_each_trajectory():
     assert out[1, 4].tolist() == [9, 8, 6]
     # before the episode is old enough, the lag shows slot 0
     assert out[0, 1].tolist() == [1, 0, 0]
+
+
+def test_switch_learnability_turn_ranks_are_the_episodes_order():
+    path = PATH.parent / "switch_learnability.py"
+    spec = importlib.util.spec_from_file_location("switch_learnability_script", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    from uavsb3.core.sim import UAVSim
+    config = ScenarioConfig.preset("paper-uniform", n_uavs=5, charge_kj=1.0).replace(horizon=6)
+    seeds = [3, 4]
+    ranks = module.turn_ranks(config, seeds)
+    assert ranks.shape == (2 * 5, 6)
+    # the order the env uses while its UAVs act at random, trajectory n = env × U + UAV
+    sim, rng = UAVSim(config, n_envs=2), np.random.default_rng(0)
+    sim.reset(seeds=seeds)
+    for t in range(6):
+        assert np.allclose(ranks[:, t], sim.turn_rank().ravel() / 4)
+        masks = sim.action_masks()
+        sim.step(np.array([[rng.choice(np.flatnonzero(m)) for m in env] for env in masks]))
+    # each slot of each env is a permutation of 0 … U − 1, scaled to [0, 1]
+    per_env = np.sort(ranks.reshape(2, 5, 6) * 4, axis=1)
+    assert np.allclose(per_env, np.arange(5)[None, :, None])
+    # and the order changes from slot to slot
+    assert not np.allclose(ranks[:, 0], ranks[:, 1])

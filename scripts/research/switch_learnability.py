@@ -24,6 +24,13 @@ observation of this slot and of the slots ``lag`` before it (the first slot's wh
 episode is younger), all of it what the UAV saw itself. A memory (the dual's LSTM, switched
 off in the shipped students) could at best learn what these lags show.
 
+``--rank`` asks it of a convention: the net's input also holds the UAV's position in this
+slot's turn order (``UAVSim.turn_rank()`` / (U − 1), 0 acts first). The order is a pure
+function of the episode's key, the slot and the UAV's index (docs/model.md §4), so a UAV
+that shares the key with its swarm could know it without communicating; EPG revises in that
+order, and the env's credit and charging rules use it. The paper's observation does not
+hold it.
+
 Run: ``python scripts/research/switch_learnability.py --card
 policies/mlp_dagger-paper-uniform-U12-k1.zip --sizes 8 32 128 --epochs 8 --out
 results/research/switch_learnability_uniform.yml``
@@ -40,6 +47,7 @@ import torch as th
 
 from uavsb3 import ScenarioConfig, load_policy
 from uavsb3.core.io import atomic_write_yaml
+from uavsb3.core.sim import UAVSim
 from uavsb3.evaluation.runner import parse_seeds
 from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers.card import read_card, with_card_observation, with_card_window
@@ -57,16 +65,33 @@ def with_lags(obs: np.ndarray, lags: tuple[int, ...]) -> np.ndarray:
                           axis=-1)
 
 
+def turn_ranks(config: ScenarioConfig, seeds: list[int]) -> np.ndarray:
+    """``(len(seeds) × U, T)`` each UAV's turn rank / (U − 1) at every slot of the episodes
+    of ``seeds``, env-major like :func:`collect`'s trajectories. The order does not depend
+    on the actions, so an idle copy of the sim at each slot index gives the episode's."""
+    sim = UAVSim(config, n_envs=len(seeds))
+    sim.reset(seeds=list(seeds))
+    ranks = np.empty((config.horizon, len(seeds) * config.n_uavs), dtype=np.float32)
+    for t in range(config.horizon):
+        sim.t[:] = t
+        ranks[t] = sim.turn_rank().ravel() / max(config.n_uavs - 1, 1)
+    return ranks.T
+
+
 def labelled(policy, teacher: str, config: ScenarioConfig, seeds: list[int],
-             batch: int = 16, lags: tuple[int, ...] = ()) -> Samples:
+             batch: int = 16, lags: tuple[int, ...] = (), rank: bool = False) -> Samples:
     """Every UAV-slot of ``seeds``, executed by ``policy``, labelled by ``teacher``; with
-    ``lags``, the observation carries the UAV's earlier ones (:func:`with_lags`)."""
+    ``lags``, the observation carries the UAV's earlier ones (:func:`with_lags`), with
+    ``rank`` its turn rank in the slot (:func:`turn_ranks`) as a last feature."""
     parts = []
     for i in range(0, len(seeds), batch):
         # whole episodes as chunks: chunk k is UAV trajectory k, so the lags stay in it
         d = collect(policy, teacher, config, seeds[i:i + batch], beta=0.0,
                     chunk=config.horizon)
         obs = with_lags(d.obs.reshape(*d.labels.shape, -1), lags)
+        if rank:
+            obs = np.concatenate([obs, turn_ranks(config, seeds[i:i + batch])[..., None]
+                                  .astype(obs.dtype)], axis=-1)
         parts.append((obs.reshape(d.labels.size, -1), d.masks.reshape(-1, d.masks.shape[-1]),
                       d.labels.reshape(-1), d.prev.reshape(-1)))
     return tuple(np.concatenate([p[k] for p in parts]) for k in range(4))
@@ -119,7 +144,7 @@ def train(data: Samples, width: int, epochs: int, seed: int = 0,
 
 def learning_curve(card: str, teacher: str, config: ScenarioConfig, train_seeds: list[int],
                    test_seeds: list[int], sizes: list[int], width: int, epochs: int,
-                   log=print, lags: tuple[int, ...] = ()) -> list[dict]:
+                   log=print, lags: tuple[int, ...] = (), rank: bool = False) -> list[dict]:
     """One row per (training size, reported epoch); see the module doc."""
     if sorted(sizes) != sizes or sizes[-1] > len(train_seeds) or sizes[0] < 1:
         raise ValueError(f"sizes: expected increasing field counts in 1..{len(train_seeds)}, "
@@ -129,10 +154,11 @@ def learning_curve(card: str, teacher: str, config: ScenarioConfig, train_seeds:
     policy = load_policy(card, config).policy
     if any(lag < 1 for lag in lags):
         raise ValueError(f"lags: expected slot counts >= 1, got {list(lags)}")
-    test = labelled(policy, teacher, config, test_seeds, lags=lags)
+    test = labelled(policy, teacher, config, test_seeds, lags=lags, rank=rank)
     blocks, done = [], 0
     for n in sizes:
-        blocks.append(labelled(policy, teacher, config, train_seeds[done:n], lags=lags))
+        blocks.append(labelled(policy, teacher, config, train_seeds[done:n], lags=lags,
+                               rank=rank))
         done = n
     rows = []
     for j, n in enumerate(sizes):
@@ -163,6 +189,8 @@ def main() -> None:
     p.add_argument("--epochs", type=int, default=8)
     p.add_argument("--lags", type=int, nargs="*", default=[],
                    help="also show the UAV its observations this many slots back")
+    p.add_argument("--rank", action="store_true",
+                   help="also show the UAV its position in the slot's turn order")
     p.add_argument("--out", type=Path, required=True)
     args = p.parse_args()
     th.set_num_threads(1)
@@ -173,12 +201,14 @@ def main() -> None:
         p.error("--train-fields and --test-fields overlap")
     start = time.time()
     rows = learning_curve(args.card, args.teacher, config, train_seeds, test_seeds,
-                          args.sizes, args.width, args.epochs, lags=tuple(args.lags))
+                          args.sizes, args.width, args.epochs, lags=tuple(args.lags),
+                          rank=args.rank)
     atomic_write_yaml(args.out, {"card": args.card, "teacher": args.teacher,
                                  "preset": args.preset, "n_uavs": args.n_uavs,
                                  "charge_kj": args.charge_kj, "train_fields": args.train_fields,
                                  "test_fields": args.test_fields, "width": args.width,
-                                 "epochs": args.epochs, "lags": args.lags, "rows": rows,
+                                 "epochs": args.epochs, "lags": args.lags, "rank": args.rank,
+                                 "rows": rows,
                                  "wall_s": round(time.time() - start, 1)})
 
 
