@@ -239,3 +239,23 @@ def test_ship_policy_adds_size_rows_to_a_shipped_card(tmp_path):
     assert 0 < row["coverage"] < 1 and (tmp_path / "p.zip").read_bytes() == before
     with pytest.raises(SystemExit):  # --policy without sizes is refused by name
         mod.main(["--policy", str(tmp_path / "p.zip")])
+
+
+def test_a_failed_evaluation_leaves_the_shipped_policy_as_it_was(shipped, tmp_path,
+                                                                  monkeypatch):
+    """ship_run measures in a scratch folder: the zip and card already shipped under the name
+    stay byte for byte until the new card has its numbers."""
+    _, tmp = shipped
+    (run,) = (tmp / "runs").iterdir()
+    name = "a2c_lstm-paper-uniform-U12-k1"
+    out = tmp_path / "policies"
+    shutil.copytree(tmp / "policies", out)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("evaluation crashed")
+
+    monkeypatch.setattr(ship, "evaluate", broken)
+    with pytest.raises(RuntimeError, match="evaluation crashed"):
+        ship.ship_run(run, name, out, eval_seeds="9000-9001")
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # no scratch left either

@@ -148,10 +148,12 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
              log: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Ship ``run/model_file`` as ``out/<name>.zip`` + ``out/<name>.json``; return the card.
 
-    The card is written first without measurements (the policy is loadable from then on), the
-    policy evaluated through :func:`~uavsb3.schedulers.card.load_policy` beside EPG and greedy
-    on ``eval_seeds`` (and at the swarm sizes ``n_uavs`` beside EPG on ``size_seeds``), and
-    the card rewritten with the numbers. Every file is written atomically.
+    The policy and a card without measurements go to a scratch folder inside ``out`` (so it
+    is loadable), it is evaluated from there through
+    :func:`~uavsb3.schedulers.card.load_policy` beside EPG and greedy on ``eval_seeds`` (and at
+    the swarm sizes ``n_uavs`` beside EPG on ``size_seeds``), and only then are the zip and the
+    measured card written to ``out``, each atomically: an evaluation that fails leaves a policy
+    already shipped under ``name`` as it was.
 
     :param run: a run folder (``config.yml``, ``summary.yml``, the model; ``warm_start.yml``
         when the run was warm-started; its ``wall_s`` already spans the warm start).
@@ -169,8 +171,7 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
     model = algo_class(record["algo"]).load(run / model_file, device="cpu")
     seeds = parse_seeds(eval_seeds)
     out.mkdir(parents=True, exist_ok=True)
-    zip_path = out / f"{name}.zip"
-    atomic_write_bytes(zip_path, (run / model_file).read_bytes())
+    blob = (run / model_file).read_bytes()
     command = " ".join(str(part) for part in record["command"])
 
     def card(**extra: Any) -> dict[str, Any]:
@@ -180,13 +181,17 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
                         train_n_uavs=_train_sizes(record),
                         **extra)
 
-    write_card(out / f"{name}.json", card())  # loadable before it is measured
-    policy = load_policy(zip_path, config)
-    coverage = coverage_stats(evaluate(policy, config, seeds), seeds)
-    baselines = {method: coverage_stats(evaluate(make_scheduler(method), config, seeds), seeds)
-                 for method in ("epg", "greedy")}
-    rows = size_rows(zip_path, config, n_uavs, size_seeds, log)
+    with tempfile.TemporaryDirectory(dir=out, prefix=f".{name}-") as scratch:
+        staged = Path(scratch) / f"{name}.zip"
+        staged.write_bytes(blob)
+        write_card(staged.with_suffix(".json"), card())  # loadable, not yet measured
+        policy = load_policy(staged, config)
+        coverage = coverage_stats(evaluate(policy, config, seeds), seeds)
+        baselines = {method: coverage_stats(evaluate(make_scheduler(method), config, seeds),
+                                            seeds) for method in ("epg", "greedy")}
+        rows = size_rows(staged, config, n_uavs, size_seeds, log)
     final = card(coverage=coverage, baselines=baselines, coverage_by_n_uavs=rows or None)
+    atomic_write_bytes(out / f"{name}.zip", blob)
     write_card(out / f"{name}.json", final)
     return final
 
