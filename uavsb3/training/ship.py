@@ -183,7 +183,7 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
 
     with tempfile.TemporaryDirectory(dir=out, prefix=f".{name}-") as scratch:
         staged = Path(scratch) / f"{name}.zip"
-        staged.write_bytes(blob)
+        atomic_write_bytes(staged, blob)
         write_card(staged.with_suffix(".json"), card())  # loadable, not yet measured
         policy = load_policy(staged, config)
         coverage = coverage_stats(evaluate(policy, config, seeds), seeds)
