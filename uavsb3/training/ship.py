@@ -148,8 +148,9 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
              log: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Ship ``run/model_file`` as ``out/<name>.zip`` + ``out/<name>.json``; return the card.
 
-    The policy and a card without measurements go to a scratch folder inside ``out`` (so it
-    is loadable), it is evaluated from there through
+    The policy and a card without measurements go to a temporary folder (so it is loadable
+    without touching ``out``; a killed run leaves nothing in ``out``), it is evaluated from
+    there through
     :func:`~uavsb3.schedulers.card.load_policy` beside EPG and greedy on ``eval_seeds`` (and at
     the swarm sizes ``n_uavs`` beside EPG on ``size_seeds``), and only then are the zip and the
     measured card written to ``out``, each atomically: an evaluation that fails leaves a policy
@@ -181,7 +182,7 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
                         train_n_uavs=_train_sizes(record),
                         **extra)
 
-    with tempfile.TemporaryDirectory(dir=out, prefix=f".{name}-") as scratch:
+    with tempfile.TemporaryDirectory(prefix=f"uavsb3-ship-{name}-") as scratch:
         staged = Path(scratch) / f"{name}.zip"
         atomic_write_bytes(staged, blob)
         write_card(staged.with_suffix(".json"), card())  # loadable, not yet measured
