@@ -9,7 +9,8 @@ then evaluated beside EPG (complete information) and ``--other`` on ``--seeds``.
 
 Run: ``python scripts/research/paired_run.py --run runs/exit/dual-uniform-adv-hint-kl1
 --other policies/dual_exit-paper-uniform-U12-k1.zip --seeds 9000-9039 --out
-results/research/paired_hint_kl1_it3_uniform.yml``
+results/research/paired_hint_kl1_it3_uniform.yml``; ``--n-uavs 40`` measures a mixed-U run's
+student at U = 40.
 """
 
 from __future__ import annotations
@@ -31,10 +32,13 @@ from uavsb3.schedulers.card import card_for, write_card
 from uavsb3.training.ship import eval_config
 
 
-def run_student(run: Path, model_file: str, folder: Path):
-    """``run/model_file`` with a card in ``folder``, and the scenario it is measured in."""
+def run_student(run: Path, model_file: str, folder: Path, n_uavs: int | None = None):
+    """``run/model_file`` with a card in ``folder``, and the scenario it is measured in (at
+    ``n_uavs`` UAVs if given: a mixed-U student is measured at each size it trained at)."""
     record = yaml.safe_load((run / "config.yml").read_text())
     config = eval_config(record["scenario"])
+    if n_uavs is not None:
+        config = config.replace(n_uavs=n_uavs)
     model = algo_class(record["algo"]).load(run / model_file, device="cpu")
     (folder / "student.zip").write_bytes((run / model_file).read_bytes())
     write_card(folder / "student.json", card_for(
@@ -62,12 +66,14 @@ def main() -> None:
     p.add_argument("--model-file", default="latest.zip")
     p.add_argument("--other", required=True, help="a shipped policy's .zip")
     p.add_argument("--seeds", default="9000-9039")
+    p.add_argument("--n-uavs", type=int, default=None,
+                   help="the swarm size to measure at (default: the run's scenario's)")
     p.add_argument("--out", type=Path, required=True)
     args = p.parse_args()
     seeds = parse_seeds(args.seeds)
     start = time.time()
     with tempfile.TemporaryDirectory() as tmp:
-        student, config = run_student(args.run, args.model_file, Path(tmp))
+        student, config = run_student(args.run, args.model_file, Path(tmp), args.n_uavs)
         def cov(scheduler) -> np.ndarray:
             return np.asarray(evaluate(scheduler, config, seeds).values("coverage_ratio"))
         a = cov(student)
@@ -75,7 +81,8 @@ def main() -> None:
     e = cov(make_scheduler("epg"))
     atomic_write_yaml(args.out, {
         "run": str(args.run), "model_file": args.model_file, "other": args.other,
-        "seeds": args.seeds, "student": summary(a), "other_coverage": summary(b),
+        "seeds": args.seeds, "n_uavs": config.n_uavs, "student": summary(a),
+        "other_coverage": summary(b),
         "epg": summary(e), "student_vs_epg": round(float(a.mean() / e.mean()), 3),
         "other_vs_epg": round(float(b.mean() / e.mean()), 3),
         "student_minus_epg": paired(a, e), "student_minus_other": paired(a, b),
