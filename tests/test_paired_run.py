@@ -3,7 +3,6 @@ at the run's swarm size or at the one ``--n-uavs`` names."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 from pathlib import Path
@@ -11,19 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from helpers import load_script
 
 from uavsb3 import evaluate, load_policy
 
 ROOT = Path(__file__).resolve().parents[1]
 CARD = ROOT / "policies" / "mlp_dagger-paper-uniform-U4-40-k1"
-
-
-def _module():
-    spec = importlib.util.spec_from_file_location(
-        "paired_run_script", ROOT / "scripts" / "research" / "paired_run.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture()
@@ -41,7 +33,8 @@ def run_folder(tmp_path: Path) -> Path:
 
 @pytest.mark.parametrize("n_uavs", [None, 4])
 def test_the_students_scenario_is_the_runs_at_the_size_asked(run_folder, tmp_path, n_uavs):
-    student, config = _module().run_student(run_folder, "model.zip", tmp_path, n_uavs)
+    paired_run = load_script("research/paired_run")
+    student, config = paired_run.run_student(run_folder, "model.zip", tmp_path, n_uavs)
     record = yaml.safe_load((run_folder / "config.yml").read_text())
     assert config.n_uavs == (record["scenario"]["n_uavs"] if n_uavs is None else n_uavs)
     # The student is the card's policy, sampled as the card says, at that size.
