@@ -259,3 +259,7 @@ def test_a_failed_evaluation_leaves_the_shipped_policy_as_it_was(shipped, tmp_pa
     with pytest.raises(RuntimeError, match="evaluation crashed"):
         ship.ship_run(run, name, out, eval_seeds="9000-9001")
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # no scratch left either
+    fresh = tmp_path / "not-yet"
+    with pytest.raises(RuntimeError, match="evaluation crashed"):
+        ship.ship_run(run, name, fresh, eval_seeds="9000-9001")
+    assert not fresh.exists()  # the policy folder appears only with a measured card

@@ -150,11 +150,10 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
 
     The policy and a card without measurements go to a temporary folder (so it is loadable
     without touching ``out``; a killed run leaves nothing in ``out``), it is evaluated from
-    there through
-    :func:`~uavsb3.schedulers.card.load_policy` beside EPG and greedy on ``eval_seeds`` (and at
-    the swarm sizes ``n_uavs`` beside EPG on ``size_seeds``), and only then are the zip and the
-    measured card written to ``out``, each atomically: an evaluation that fails leaves a policy
-    already shipped under ``name`` as it was.
+    there through :func:`~uavsb3.schedulers.card.load_policy` beside EPG and greedy on
+    ``eval_seeds`` (and at the swarm sizes ``n_uavs`` beside EPG on ``size_seeds``), and only
+    then are the zip and the measured card written to ``out``, each atomically: an evaluation
+    that fails leaves a policy already shipped under ``name`` as it was.
 
     :param run: a run folder (``config.yml``, ``summary.yml``, the model; ``warm_start.yml``
         when the run was warm-started; its ``wall_s`` already spans the warm start).
@@ -171,7 +170,6 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
         deterministic = record["algo"] == "drqn"
     model = algo_class(record["algo"]).load(run / model_file, device="cpu")
     seeds = parse_seeds(eval_seeds)
-    out.mkdir(parents=True, exist_ok=True)
     blob = (run / model_file).read_bytes()
     command = " ".join(str(part) for part in record["command"])
 
@@ -192,6 +190,7 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
                                             seeds) for method in ("epg", "greedy")}
         rows = size_rows(staged, config, n_uavs, size_seeds, log)
     final = card(coverage=coverage, baselines=baselines, coverage_by_n_uavs=rows or None)
+    out.mkdir(parents=True, exist_ok=True)  # only now: a failed evaluation creates nothing
     atomic_write_bytes(out / f"{name}.zip", blob)
     write_card(out / f"{name}.json", final)
     return final
