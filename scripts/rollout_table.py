@@ -26,13 +26,14 @@ import torch as th
 from uavsb3 import ScenarioConfig, evaluate, load_policy
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.evaluation import mean_ci, paired_columns_vs_epg, parse_seeds
-from uavsb3.schedulers import EPGScheduler
+from uavsb3.schedulers import VARIANTS, EPGScheduler, make_scheduler
 from uavsb3.schedulers.base import observed_config
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
 from uavsb3.training.rollout_value import fit_team_value
 
 FIELDS = ["preset", "n_uavs", "charge_kj", "base", "seeds", "mode", "horizon", "top_k",
-          "p_sure", "continuation", "terminal", "battery_value", "base_coverage",
+          "p_sure", "continuation", "terminal", "max_improved", "hint", "battery_value",
+          "base_coverage",
           "rollout_coverage",
           "rollout_ci_lo", "rollout_ci_hi", "epg_coverage", "epg_ci_lo", "epg_ci_hi", "diff_vs_epg",
           "diff_ci_lo", "diff_ci_hi", "wilcoxon_p", "seeds_above_epg", "ratio_vs_epg",
@@ -60,7 +61,9 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
     planner = RolloutScheduler(base, horizon=args.horizon, top_k=args.top_k,
                                p_sure=args.p_sure, battery_value=c, value_fn=value_fn,
                                mode=args.mode, n_rollouts=args.n_rollouts,
-                               greedy_rollouts=args.greedy_rollouts)
+                               greedy_rollouts=args.greedy_rollouts,
+                               max_improved=args.max_improved,
+                               hint=make_scheduler(args.hint) if args.hint else None)
     t0 = time.perf_counter()
     rollout = evaluate(planner, config, seeds).values("coverage_ratio")
     seconds = (time.perf_counter() - t0) / len(seeds)
@@ -76,7 +79,8 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
             "base": Path(base_path).stem, "seeds": args.seeds, "mode": args.mode,
             "horizon": args.horizon, "top_k": args.top_k, "p_sure": args.p_sure,
             "continuation": continuation(args),
-            "terminal": args.terminal, "battery_value": round(c, 3),
+            "terminal": args.terminal, "max_improved": args.max_improved,
+            "hint": args.hint or "none", "battery_value": round(c, 3),
             "base_coverage": round(float(base_cov.mean()), 4),
             "rollout_coverage": round(r_mean, 4), "rollout_ci_lo": round(r_lo, 4),
             "rollout_ci_hi": round(r_hi, 4), "epg_coverage": round(e_mean, 4),
@@ -97,8 +101,8 @@ def continuation(args: argparse.Namespace) -> str:
 
 def append_row(csv_path: Path, row: dict[str, object]) -> None:
     """Append ``row``; rows of an older layout are rewritten in :data:`FIELDS` (a column they
-    lack: ``terminal`` is ``battery``, ``continuation`` is ``sampled``: the only ones there
-    were)."""
+    lack: ``terminal`` is ``battery``, ``continuation`` is ``sampled``, ``max_improved`` is
+    0 and ``hint`` is ``none``: the only ones there were)."""
     old: list[dict[str, str]] = []
     if csv_path.exists():
         with csv_path.open() as f:
@@ -106,6 +110,8 @@ def append_row(csv_path: Path, row: dict[str, object]) -> None:
     for r in old:
         r.setdefault("terminal", "battery")
         r.setdefault("continuation", "sampled")
+        r.setdefault("max_improved", "0")
+        r.setdefault("hint", "none")
     atomic_write_csv(csv_path, [*old, row], FIELDS)
 
 
@@ -118,16 +124,17 @@ def write_markdown(csv_path: Path, md_path: Path) -> None:
              "t-interval, Wilcoxon signed-rank p). `c` is the terminal value per kJ, measured "
              "on calibration seeds 700-703 (the base's SSL per kJ spent) unless set.", "",
              "| preset | U | k | base | seeds | mode | H | top k | p_sure | continuation | "
-             "terminal | c | base | "
+             "terminal | cap | hint | c | base | "
              "rollout [95 % CI] | EPG [95 % CI] | rollout − EPG [95 % CI] | p | seeds above EPG | "
              "× EPG | s / episode | rollouts / episode |",
-             "|---|---:|---:|---|---|---|---:|---:|---:|---|---|---:|---:|---|---|---|---:|---:|---:|"
-             "---:|---:|"]
+             "|---|---:|---:|---|---|---|---:|---:|---:|---|---|---:|---|"
+             "---:|---:|---|---|---|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(
             f"| {r['preset']} | {r['n_uavs']} | {float(r['charge_kj']):g} | `{r['base']}` | "
             f"{r['seeds']} | {r['mode']} | {r['horizon']} | {r['top_k']} | {r['p_sure']} | "
             f"{r.get('continuation') or 'sampled'} | {r.get('terminal') or 'battery'} | "
+            f"{r.get('max_improved') or 0} | {r.get('hint') or 'none'} | "
             f"{r['battery_value']} | {r['base_coverage']} | "
             f"**{r['rollout_coverage']}** "
             f"[{r['rollout_ci_lo']}, {r['rollout_ci_hi']}] | {r['epg_coverage']} "
@@ -160,6 +167,12 @@ def main(argv: list[str] | None = None) -> int:
                    help="terminal value: c x battery, a critic fitted on the base's returns "
                         "(training/rollout_value.py, on --value-seeds), or their sum")
     p.add_argument("--value-seeds", default="710-717")
+    p.add_argument("--max-improved", type=int, default=0,
+                   help="at most this many uncertain UAVs of a field get rollouts a slot "
+                        "(0: all; what makes large swarms affordable)")
+    p.add_argument("--hint", choices=("epg", *VARIANTS), default=None,
+                   help="a complete-information scheduler whose action, where it differs "
+                        "from the base's most probable one, is also tried")
     p.add_argument("--out", type=Path, default=Path("results/rollout"))
     args = p.parse_args(argv)
     th.set_num_threads(1)
