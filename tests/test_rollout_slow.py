@@ -45,8 +45,9 @@ def test_the_rollout_planner_beats_epg_paired(preset):
 
 
 # (family, preset, floor as a multiple of EPG on 9000-9009, measured there). The MLP cards:
-# 0.949 x and 1.017 x; the dual cards: 0.988 x (0.4193 against 0.4243) and 1.105 x (0.2529
-# against 0.2290), measured in the ninth session. On clustered demand the dual's floor is EPG.
+# 0.949 x and 1.017 x; the dual cards: 0.998 x (0.4233 against 0.4243, the uniform card
+# shipped in the twelfth session) and 1.105 x (0.2529 against 0.2290), their cards'
+# coverage_by_n_uavs rows. On clustered demand the dual's floor is EPG.
 EXIT_FLOORS = [
     ("mlp_exit", "paper-uniform", 0.93),
     ("mlp_exit", "paper-clustered", 0.93),
