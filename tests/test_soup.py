@@ -86,3 +86,14 @@ def test_bad_input_is_refused_by_name(soup, run_folder, tmp_path: Path, capsys, 
     assert rc == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "soup").exists()
+
+
+def test_members_of_other_networks_leave_nothing_on_disk(soup, run_folder, tmp_path: Path,
+                                                         capsys):
+    dual = ROOT / "policies" / "dual_exit-paper-uniform-U12-k1.zip"
+    out = tmp_path / "soup"
+    rc = soup.main(["--members", str(dual), str(CARD.with_suffix(".zip")),
+                    "--run", str(run_folder), "--out", str(out)])
+    assert rc == 2
+    assert "members:" in capsys.readouterr().err
+    assert not out.exists()

@@ -28,7 +28,7 @@ from pathlib import Path
 import torch as th
 import yaml
 
-from uavsb3.core.io import atomic_write_yaml
+from uavsb3.core.io import atomic_write_bytes, atomic_write_yaml
 
 #: the zip entries that hold network weights (the optimizer's state is the first member's).
 WEIGHT_ENTRIES = ("policy.pth", "policy_target.pth")
@@ -70,21 +70,22 @@ def mean_state(states: list[dict[str, th.Tensor]], weights: list[float]) -> dict
     return out
 
 
-def write_soup(members: list[Path], weights: list[float], target: Path) -> None:
-    """``target``: the first member's zip with every weight entry the members' mean."""
-    tmp = target.with_name(target.name + ".tmp")
-    with zipfile.ZipFile(members[0]) as src, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as dst:
-        for info in src.infolist():
+def soup_zip(members: list[Path], weights: list[float]) -> bytes:
+    """The first member's zip with every weight entry the members' mean, in memory (so that
+    a member that does not fit leaves nothing on disk)."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(members[0]) as src, zipfile.ZipFile(buf, "w") as dst:
+        for info in src.infolist():  # each entry keeps its own compression
             data = src.read(info)
             if info.filename in WEIGHT_ENTRIES:
                 states = [_state(m, info.filename) for m in members]
                 if any(s is None for s in states):
                     raise ValueError(f"members: every member must hold {info.filename}")
-                buf = io.BytesIO()
-                th.save(mean_state(states, weights), buf)
-                data = buf.getvalue()
+                weights_buf = io.BytesIO()
+                th.save(mean_state(states, weights), weights_buf)
+                data = weights_buf.getvalue()
             dst.writestr(info, data)
-    tmp.replace(target)  # the last good file survives a failed write
+    return buf.getvalue()
 
 
 def _wall_s(member: Path) -> float:
@@ -136,8 +137,9 @@ def main(argv: list[str] | None = None) -> int:
                              f"with a positive sum, got {weights}")
         if not (args.run / "config.yml").is_file():
             raise ValueError(f"run: no config.yml in {args.run}")
+        blob = soup_zip(args.members, weights)
         args.out.mkdir(parents=True, exist_ok=True)
-        write_soup(args.members, weights, args.out / "model.zip")
+        atomic_write_bytes(args.out / "model.zip", blob)  # the last good file survives
         write_run_record(args, weights, argv)
     except ValueError as err:
         print(f"soup.py: error: {err}", file=sys.stderr)
