@@ -38,6 +38,12 @@ def test_mean_state_is_the_weighted_mean_and_keeps_shared_tensors_shared(soup):
     assert int(out["n"]) == 3  # a counter is member 0's, not averaged
 
 
+def test_relative_distance_is_the_norm_of_the_move_over_the_start(soup):
+    a = {"x": th.tensor([3.0, 4.0]), "n": th.tensor(7)}
+    b = {"x": th.tensor([3.0, 4.5]), "n": th.tensor(1)}  # counters do not count
+    assert soup.relative_distance(a, b) == pytest.approx(0.1)
+
+
 def test_mean_state_names_the_tensor_that_differs(soup):
     a = {"x": th.zeros(2)}
     with pytest.raises(ValueError, match="'x' of member 1"):
@@ -70,6 +76,7 @@ def test_a_soup_of_one_policy_with_itself_is_that_policy_and_a_run_folder(soup, 
     record = yaml.safe_load((out / "config.yml").read_text())
     assert record["command"][0] == "scripts/research/soup.py"
     assert record["soup_weights"] == [1.0, 3.0] and record["algo"] == "maskable_ppo"
+    assert record["soup_distance_from_first"] == [0.0, 0.0]
     assert "weight average of 2 students" in (out / "warm_start.yml").read_text()
     assert yaml.safe_load((out / "summary.yml").read_text())["wall_s"] == 0.0
 

@@ -9,7 +9,8 @@ that mean as a run folder that ``paired_run.py`` and ``ship_policy.py`` read: ``
 is the first member's zip with its ``policy.pth`` and ``policy_target.pth`` replaced by the
 (weighted) mean of the members'; ``config.yml`` is ``--run``'s record (scenario, algo) with
 this command and the members; ``summary.yml`` and ``warm_start.yml`` say what it cost and
-is. The soup acts on its own observation only, like every member.
+is. It prints, and ``config.yml`` keeps, how far each member's weights are from the
+first's. The soup acts on its own observation only, like every member.
 
 Run: ``python scripts/research/soup.py --members policies/dual_exit-paper-uniform-U12-k1.zip
 runs/exit/dual-uniform-adv-hint-kl05-f16-m64-s13/model.zip
@@ -70,9 +71,18 @@ def mean_state(states: list[dict[str, th.Tensor]], weights: list[float]) -> dict
     return out
 
 
-def soup_zip(members: list[Path], weights: list[float]) -> bytes:
+def relative_distance(a: dict[str, th.Tensor], b: dict[str, th.Tensor]) -> float:
+    """``‖b − a‖ / ‖a‖`` over every floating-point tensor (how far ``b`` moved from ``a``)."""
+    keys = [k for k in a if a[k].is_floating_point()]
+    num = sum(float(((b[k] - a[k]) ** 2).sum()) for k in keys)
+    return (num / sum(float((a[k] ** 2).sum()) for k in keys)) ** 0.5
+
+
+def soup_zip(members: list[Path], weights: list[float]) -> tuple[bytes, list[float]]:
     """The first member's zip with every weight entry the members' mean, in memory (so that
-    a member that does not fit leaves nothing on disk)."""
+    a member that does not fit leaves nothing on disk), and each member's
+    :func:`relative_distance` from the first in ``policy.pth``."""
+    distances: list[float] = []
     buf = io.BytesIO()
     with zipfile.ZipFile(members[0]) as src, zipfile.ZipFile(buf, "w") as dst:
         for info in src.infolist():  # each entry keeps its own compression
@@ -81,11 +91,14 @@ def soup_zip(members: list[Path], weights: list[float]) -> bytes:
                 states = [_state(m, info.filename) for m in members]
                 if any(s is None for s in states):
                     raise ValueError(f"members: every member must hold {info.filename}")
+                mean = mean_state(states, weights)  # checks that the members fit first
+                if info.filename == "policy.pth":
+                    distances = [relative_distance(states[0], st) for st in states]
                 weights_buf = io.BytesIO()
-                th.save(mean_state(states, weights), weights_buf)
+                th.save(mean, weights_buf)
                 data = weights_buf.getvalue()
             dst.writestr(info, data)
-    return buf.getvalue()
+    return buf.getvalue(), distances
 
 
 def _wall_s(member: Path) -> float:
@@ -97,7 +110,7 @@ def _wall_s(member: Path) -> float:
     return 0.0
 
 
-def write_run_record(args: argparse.Namespace, weights: list[float],
+def write_run_record(args: argparse.Namespace, weights: list[float], distances: list[float],
                      argv: list[str] | None) -> None:
     """``config.yml`` (the ``--run``'s scenario and algo, this command), ``summary.yml`` (the
     members' training time) and ``warm_start.yml`` (what the soup is, in words), as
@@ -106,7 +119,9 @@ def write_run_record(args: argparse.Namespace, weights: list[float],
     command = ["scripts/research/soup.py", *(sys.argv[1:] if argv is None else argv)]
     atomic_write_yaml(args.out / "config.yml", {**record, "command": command,
                                                 "soup_of": [str(m) for m in args.members],
-                                                "soup_weights": weights})
+                                                "soup_weights": weights,
+                                                "soup_distance_from_first": [
+                                                    round(d, 4) for d in distances]})
     atomic_write_yaml(args.out / "summary.yml", {
         "wall_s": round(sum(_wall_s(m) for m in args.members), 1), "num_timesteps": 0})
     parts = ", ".join(f"{m} (weight {w:g})" for m, w in zip(args.members, weights, strict=True))
@@ -137,14 +152,15 @@ def main(argv: list[str] | None = None) -> int:
                              f"with a positive sum, got {weights}")
         if not (args.run / "config.yml").is_file():
             raise ValueError(f"run: no config.yml in {args.run}")
-        blob = soup_zip(args.members, weights)
+        blob, distances = soup_zip(args.members, weights)
         args.out.mkdir(parents=True, exist_ok=True)
         atomic_write_bytes(args.out / "model.zip", blob)  # the last good file survives
-        write_run_record(args, weights, argv)
+        write_run_record(args, weights, distances, argv)
     except ValueError as err:
         print(f"soup.py: error: {err}", file=sys.stderr)
         return 2
-    print(f"wrote {args.out / 'model.zip'} (mean of {len(args.members)})")
+    print(f"wrote {args.out / 'model.zip'} (mean of {len(args.members)}; relative distance "
+          f"from the first member: {', '.join(f'{d:.4f}' for d in distances)})")
     return 0
 
 
