@@ -111,6 +111,9 @@ _REQUIRED: dict[str, tuple[type, ...]] = {
 _OPTIONAL: dict[str, tuple[type, ...]] = {
     "card_version": (int,), "coverage_by_n_uavs": (list, type(None)), "action_masks": (bool,),
     "name": (str,), "notes": (str,), "train_n_uavs": (list, type(None)),
+    # how the policy was built: recipe, stage, parents by sha256, commit, each stage's wall
+    # time (uavsb3.training.recipes); cards made before recipes have none
+    "provenance": (dict,),
 }
 
 

@@ -1,0 +1,46 @@
+# Which shipped card each figure cell and the demo use (uavsb3.schedulers.manifest).
+# For a cell (family, preset, k, U) the first entry that matches serves it; sha256 is the
+# zip's, so a replaced zip fails loudly instead of changing a figure. Written by
+# uavsb3.schedulers.manifest.write_manifest; tests/test_manifest.py checks it.
+version: 1
+cards:
+- {family: mlp_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k0.5, sha256: b1954533cbcd09aaccf6ec42fe5a35795c09594ce672b48c4c5a797eb9bff239}
+- {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-uniform-U12-k1, sha256: 3f6dc43d22949cf1b83a5d54369c22c2d172007f4d0813ec0a3befb3a984244f}
+- {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k1, sha256: 036e0a93e8d870cb38bfdb1fb918bb3f4568d06f95dcf950162a44846b2b6a16}
+- {family: mlp_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k2, sha256: 98fe20fc332f2d1558069c66f2116df2d29df28a52e42f8210f29450af3d698f}
+- {family: mlp_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k0.5, sha256: 0c602434d41c9a7569d235d58edd3cb5e59a7256eaee6c8b42516943ac2caed7}
+- {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-clustered-U12-k1, sha256: b6835b42a6963ceca7f7bc0f03d337fbba501c024f9ec6a417fbc7f10e67504c}
+- {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k1, sha256: dec4b0f6c2dd3a2a6818a7d4e832e9bfcd217b26e956ff8eb8fb1b37b538af4d}
+- {family: mlp_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k2, sha256: 1d6729a670c428c9133acff6cfc286b58e6e49b368372237bd700462ca4f2188}
+- {family: mlp_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k0.5, sha256: 71e621ae0403af1ba150b5b4c755cdfeed2d50b46c5a91c61bc3ba3964951ada}
+- {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_exit-paper-uniform-U12-k1, sha256: 99435187f5ba8694fdd5fdb318d03681484a82283fda556c4a39d99a7f5fd61f}
+- {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k1, sha256: c32dfee5deb8cc654e2568f1b9e9ef87cf00be6ef416cd1d2eb148c1b773a39a}
+- {family: mlp_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k2, sha256: de429de4d629319377b5576f7a40c24adf6809b64878b205de1fba4c3e3fbdf9}
+- {family: mlp_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k0.5, sha256: c9718c941e4eb1d8a969e7d3049368569fadc87af3d94cf0d7c415030d8e183f}
+- {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_exit-paper-clustered-U12-k1, sha256: 8b94bb70eba59a9422759ea46271c99f33cd2fd104a451d66ee83c138afda7f7}
+- {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k1, sha256: 3c940118fbc842371bfdd55cd62767f705b0e1f4da58a3ed2733364a59ea7a8f}
+- {family: mlp_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k2, sha256: d08f5dbf6d066145082f80d8d59e529cec0ffb371be2e098e2e4de3097dab716}
+- {family: dual_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k0.5, sha256: 491ad7b3499ed90cbe000138f8f72c47bbd5efa32d89b74959d8a9304e2b2521}
+- {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_dagger-paper-uniform-U12-k1, sha256: 8236307be402c34a2ba1a9b5579dfa7e8a3a0cffd7193ccca72da560778e19b0}
+- {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k1, sha256: 5e45d679c810c9c811885baaefa37f050ea5f92288302e4498666ace1d0ef266}
+- {family: dual_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k2, sha256: 1c0ff6aa1bef4dba2ac74844653b4d12f0d1c75f1cacb23d7a60b85a353173ef}
+- {family: dual_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k0.5, sha256: 8d2406fbf8d6a11e5dcefacd26660310052840952180acb3774b4f960dce3441}
+- {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_dagger-paper-clustered-U12-k1, sha256: a4d61465934ed7546e7abfb1c3afc581ec234b71765c319213d7280ffdab6f5f}
+- {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k1, sha256: 16ac75239c7b42620fa13d8e937eb2f39b5598dfd4e21116cf333415579ac385}
+- {family: dual_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k2, sha256: 5eac47c47eeaca2d7f93ed29b572a9d5408c6ce563f55faa1c392c2093181c37}
+- {family: dual_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k0.5, sha256: bf91e3efd3381fcbb88595caa15b70eca244ceecd71ae7e2ac6536c446394223}
+- {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_exit-paper-uniform-U12-k1, sha256: b57cacf0d81db6c526355576a42847b088d08a9d647a7403cbb8513ae6b1abb4}
+- {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k1, sha256: f6259264a2d4a8c5eeddfec5a7fec2d0979522cf09552a0a87955eb2ad0e87b5}
+- {family: dual_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k2, sha256: c4268a1c9a29ca76df86bfcd58163e951507824ae17c94a2c9f6908a6483751a}
+- {family: dual_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k0.5, sha256: 883897f26e489bab289b695a40bc14d768c97456fb4637d9a5df7a86d80bfd1b}
+- {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_exit-paper-clustered-U12-k1, sha256: 50a21baa0f1231d34a1c9f4fe63f2cf8537c1fa8a388413ca948c77de7723400}
+- {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k1, sha256: 73451f796993ac19cc54a1ac0a40bc2677dc785be38b8b790c8d68a3801adc8e}
+- {family: dual_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k2, sha256: 6051cec1464403f3041c61facda407e995f8f4fe87044128f320bb4d25c68d59}
+- {family: a2c_lstm, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-uniform-U12-k1, sha256: 07044fcd9edb31dab791d5f16319b0c0c1e89d46c94d8235bf109efe4205536d}
+- {family: a2c_lstm, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-clustered-U12-k1, sha256: 99423ea39d52b110acf8897d5fb3beb088733b7ddeed5a447f9cab47cbc993fb}
+- {family: drqn, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: drqn-paper-uniform-U12-k0.5, sha256: e485a634e4e3987a8a1087a562a2814b0e6f92a428271cb6d64966863b70a9d3}
+- {family: drqn, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: drqn-paper-uniform-U12-k1, sha256: 0ad65a452a9b2d38c6135252e26c9faa679790b7f05e504a9c4f6f41c61901b5}
+- {family: drqn, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: drqn-paper-uniform-U12-k2, sha256: e951967dae4e219cb3ca3b51d224ae5f0a11b82f045f89ff53ec699af2ec01d8}
+- {family: drqn, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: drqn-paper-clustered-U12-k0.5, sha256: dc15498a1da6388081b66c6473f8d6aaf2c2f3cd7f8c876497abd5d5f42421f1}
+- {family: drqn, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: drqn-paper-clustered-U12-k1, sha256: 4afc419f22bc2c9757291947437a12ba3236f89086af2dac451c1bda3b1b6862}
+- {family: drqn, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: drqn-paper-clustered-U12-k2, sha256: e243289607da03535cbeb0d88e9d21e9539a472d9fe0acf54060150397fa788c}

@@ -1,0 +1,249 @@
+"""Which shipped card each figure cell and the demo use: ``policies/manifest.yml``.
+
+A card's file name does not identify its weights (one name has held several policies over
+time), and a choice made by folder position or file-name prefix changes when a file moves. So
+the choice is data: one manifest beside the cards, a list of entries, each
+
+.. code-block:: yaml
+
+    - family: dual_exit          # a learned family of the figures (or "demo")
+      preset: paper-uniform
+      k: 1                       # the charging rate k of the cells it serves
+      n_uavs: [12]               # the swarm sizes it serves: a list, or a range "4-40"
+      card: dual_exit-paper-uniform-U12-k1
+      sha256: 5b0f...            # of <card>.zip: the weights, not the name
+
+For a cell (family, preset, k, U) the *first* entry in file order that matches serves it, so a
+specialist is listed before the mixed-U card that covers the other sizes. :func:`manifest_policy`
+returns that card's zip after checking its sha256: a zip replaced without the manifest being
+updated is an error naming both hashes, never a silent change of a figure.
+:func:`manifest_problems` lists what is wrong with a manifest (missing cards, hash mismatches,
+duplicate cells, and, for cards that carry ``provenance``, parents that are missing, not in the
+manifest, or lead back to the card itself); ``tests/test_manifest.py`` asserts it is empty.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from uavsb3.core.io import atomic_write_text, file_sha256
+from uavsb3.schedulers.card import CardError, read_card
+
+__all__ = ["MANIFEST_FILE", "ManifestEntry", "read_manifest", "write_manifest",
+           "manifest_policy", "manifest_entry", "manifest_problems", "parse_sizes"]
+
+#: The manifest's file name inside a policies folder.
+MANIFEST_FILE = "manifest.yml"
+_FIELDS = ("family", "preset", "k", "n_uavs", "card", "sha256")
+
+
+def parse_sizes(value: Any, where: str = "n_uavs") -> tuple[int, ...]:
+    """``[12]``, ``[4, 8]`` or ``"4-40"`` (every U of the figures' axis in that range is served:
+    the range is kept as its two ends) -> sorted sizes; a range gives ``(lo, hi)``."""
+    if isinstance(value, str):
+        lo, sep, hi = value.partition("-")
+        if not sep or not lo.strip().isdigit() or not hi.strip().isdigit():
+            raise CardError(f"{where}: expected a list of swarm sizes or a range 'A-B', "
+                            f"got {value!r}")
+        a, b = int(lo), int(hi)
+        if not 0 < a <= b:
+            raise CardError(f"{where}: range {value!r} must be 0 < A <= B")
+        return (a, b)
+    if (not isinstance(value, list) or not value
+            or not all(isinstance(u, int) and not isinstance(u, bool) and u > 0 for u in value)):
+        raise CardError(f"{where}: expected a non-empty list of positive swarm sizes or a range "
+                        f"'A-B', got {value!r}")
+    return tuple(sorted(set(value)))
+
+
+@dataclass(frozen=True)
+class ManifestEntry:
+    """One line of the manifest (see the module docstring).
+
+    :ivar sizes: the served sizes; with ``is_range`` the two ends of a range.
+    """
+
+    family: str
+    preset: str
+    k: float
+    sizes: tuple[int, ...]
+    is_range: bool
+    card: str
+    sha256: str
+
+    def serves(self, family: str, preset: str, charge_kj: float, n_uavs: int) -> bool:
+        """Whether this entry is a candidate for the cell (family, preset, k, U)."""
+        if family != self.family or preset != self.preset:
+            return False
+        if not math.isclose(float(charge_kj), self.k):
+            return False
+        if self.is_range:
+            return self.sizes[0] <= int(n_uavs) <= self.sizes[-1]
+        return int(n_uavs) in self.sizes
+
+    def as_dict(self) -> dict[str, Any]:
+        sizes: Any = (f"{self.sizes[0]}-{self.sizes[-1]}" if self.is_range
+                      else list(self.sizes))
+        return {"family": self.family, "preset": self.preset, "k": self.k, "n_uavs": sizes,
+                "card": self.card, "sha256": self.sha256}
+
+
+def _entry(raw: Any, i: int) -> ManifestEntry:
+    where = f"manifest entry {i}"
+    if not isinstance(raw, dict):
+        raise CardError(f"{where}: expected a mapping with {list(_FIELDS)}, got {raw!r:.80}")
+    missing = [f for f in _FIELDS if f not in raw]
+    unknown = sorted(set(raw) - set(_FIELDS))
+    if missing or unknown:
+        raise CardError(f"{where}: missing {missing}, unknown {unknown}; expected exactly "
+                        f"{list(_FIELDS)}")
+    for key in ("family", "preset", "card", "sha256"):
+        if not isinstance(raw[key], str) or not raw[key]:
+            raise CardError(f"{where}: {key} must be a non-empty string, got {raw[key]!r}")
+    if isinstance(raw["k"], bool) or not isinstance(raw["k"], int | float) or raw["k"] <= 0:
+        raise CardError(f"{where}: k must be a positive number, got {raw['k']!r}")
+    if len(raw["sha256"]) != 64:
+        raise CardError(f"{where}: sha256 must be 64 hex digits, got {raw['sha256']!r}")
+    sizes = parse_sizes(raw["n_uavs"], f"{where}: n_uavs")
+    return ManifestEntry(raw["family"], raw["preset"], float(raw["k"]), sizes,
+                         isinstance(raw["n_uavs"], str), raw["card"], raw["sha256"])
+
+
+def read_manifest(policies_dir: str | Path = "policies") -> list[ManifestEntry]:
+    """The entries of ``<policies_dir>/manifest.yml`` in file order.
+
+    :raises CardError: no manifest, not YAML, or a malformed entry (naming it).
+    """
+    path = Path(policies_dir) / MANIFEST_FILE
+    if not path.is_file():
+        raise CardError(f"manifest: no such file {str(path)!r} (it says which card each figure "
+                        "cell uses; see uavsb3.schedulers.manifest)")
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as err:
+        raise CardError(f"manifest: {path} is not valid YAML ({err})") from err
+    raw = (data or {}).get("cards") if isinstance(data, dict) else None
+    if not isinstance(raw, list):
+        raise CardError(f"manifest: {path} must be a mapping with a list 'cards'")
+    return [_entry(r, i) for i, r in enumerate(raw)]
+
+
+_HEADER = """\
+# Which shipped card each figure cell and the demo use (uavsb3.schedulers.manifest).
+# For a cell (family, preset, k, U) the first entry that matches serves it; sha256 is the
+# zip's, so a replaced zip fails loudly instead of changing a figure. Written by
+# uavsb3.schedulers.manifest.write_manifest; tests/test_manifest.py checks it.
+"""
+
+
+def write_manifest(entries: Sequence[ManifestEntry], policies_dir: str | Path = "policies"
+                   ) -> Path:
+    """Write ``entries`` (in order) as ``<policies_dir>/manifest.yml``, atomically."""
+    # One entry a line, in order: the order is the choice, so a diff shows it at a glance.
+    lines = ["- " + yaml.safe_dump(e.as_dict(), sort_keys=False, default_flow_style=True,
+                                   width=10_000).strip() for e in entries]
+    body = "version: 1\ncards:\n" + "".join(f"{line}\n" for line in lines)
+    return atomic_write_text(Path(policies_dir) / MANIFEST_FILE, _HEADER + body)
+
+
+def manifest_entry(family: str, preset: str, charge_kj: float, n_uavs: int,
+                   policies_dir: str | Path = "policies") -> ManifestEntry | None:
+    """The entry that serves the cell, or None (no manifest file counts as no entry)."""
+    if not (Path(policies_dir) / MANIFEST_FILE).is_file():
+        return None
+    return next((e for e in read_manifest(policies_dir)
+                 if e.serves(family, preset, charge_kj, n_uavs)), None)
+
+
+def manifest_policy(family: str, preset: str, charge_kj: float, n_uavs: int,
+                    policies_dir: str | Path = "policies") -> Path | None:
+    """The zip of the card that serves (family, preset, k, U), checked against its sha256;
+    None when no entry serves the cell.
+
+    :raises CardError: the entry's zip is missing or holds other weights than the manifest
+        says.
+    """
+    entry = manifest_entry(family, preset, charge_kj, n_uavs, policies_dir)
+    if entry is None:
+        return None
+    zip_path = Path(policies_dir) / f"{entry.card}.zip"
+    if not zip_path.is_file():
+        raise CardError(f"manifest: card {entry.card!r} ({family}, {preset}, k {charge_kj:g}) "
+                        f"has no zip {str(zip_path)!r}")
+    actual = file_sha256(zip_path)
+    if actual != entry.sha256:
+        raise CardError(f"manifest: {zip_path} has sha256 {actual[:12]}..., the manifest says "
+                        f"{entry.sha256[:12]}...: the zip was replaced without updating "
+                        f"{MANIFEST_FILE}")
+    return zip_path
+
+
+def _parents(card: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    prov = card.get("provenance")
+    if isinstance(prov, dict):
+        for parent in prov.get("parents") or []:
+            if isinstance(parent, dict):
+                yield parent
+
+
+def manifest_problems(policies_dir: str | Path = "policies") -> list[str]:
+    """Everything wrong with the manifest of ``policies_dir`` (empty: all is well).
+
+    Checks: each entry's zip and card exist and the zip's sha256 is the entry's; no two
+    entries are identical cells; and for each card with ``provenance``: each parent (by
+    sha256) is a card of the manifest, and following parents never leads back to the card.
+    """
+    folder = Path(policies_dir)
+    try:
+        entries = read_manifest(folder)
+    except CardError as err:
+        return [str(err)]
+    problems: list[str] = []
+    by_sha: dict[str, str] = {}
+    cards: dict[str, dict[str, Any]] = {}
+    seen: set[tuple[str, str, float, tuple[int, ...], bool]] = set()
+    for e in entries:
+        cell = (e.family, e.preset, e.k, e.sizes, e.is_range)
+        if cell in seen:
+            problems.append(f"{e.card}: a second entry for the same cells {cell}")
+        seen.add(cell)
+        zip_path = folder / f"{e.card}.zip"
+        if not zip_path.is_file():
+            problems.append(f"{e.card}: no zip {zip_path}")
+            continue
+        actual = file_sha256(zip_path)
+        if actual != e.sha256:
+            problems.append(f"{e.card}: zip sha256 {actual[:12]}..., manifest {e.sha256[:12]}...")
+        try:
+            cards[e.card] = read_card(zip_path)
+        except CardError as err:
+            problems.append(f"{e.card}: {err}")
+            continue
+        by_sha[actual] = e.card
+    for name, card in cards.items():
+        for parent in _parents(card):
+            sha = str(parent.get("sha256"))
+            if sha not in by_sha:
+                problems.append(f"{name}: parent {parent.get('name')!r} (sha256 {sha[:12]}...) "
+                                "is not a card of the manifest")
+    # A cycle: walk parents from each card; meeting the card again is a loop.
+    for name in cards:
+        stack, visited = [name], set()
+        while stack:
+            current = stack.pop()
+            for parent in _parents(cards.get(current, {})):
+                nxt = by_sha.get(str(parent.get("sha256")))
+                if nxt == name:
+                    problems.append(f"{name}: its parents lead back to itself (via {current})")
+                    stack.clear()
+                    break
+                if nxt is not None and nxt not in visited:
+                    visited.add(nxt)
+                    stack.append(nxt)
+    return problems
