@@ -11,6 +11,10 @@ from typing import Any
 
 from uavsb3.core.config import PRESETS, RewardConfig, ScenarioConfig
 
+# Registers the uavsb3/<preset>-v0 ids with PettingZoo and Gymnasium (cheap: string entry
+# points, no torch; docs/marl_libraries.md).
+from uavsb3.integrations.registration import register_envs as _register_envs
+
 __version__ = "0.1.0"
 
 _LAZY = {
@@ -28,6 +32,8 @@ _LAZY = {
 }
 
 __all__ = ["PRESETS", "RewardConfig", "ScenarioConfig", *_LAZY]
+
+_register_envs()
 
 
 def __getattr__(name: str) -> Any:
