@@ -48,9 +48,49 @@ from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.envs.render import render_ansi, render_rgb
 
-__all__ = ["UAVParallelEnv", "parallel_env", "resolve_config", "uav_infos", "check_vec_actions"]
+__all__ = ["STATE_CHANNELS", "UAVParallelEnv", "check_vec_actions", "global_state",
+           "parallel_env", "resolve_config", "uav_infos"]
 
 RENDER_MODES = ("rgb_array", "ansi")
+
+#: The channels of :meth:`UAVParallelEnv.state` / :func:`global_state`, in order, each a
+#: ``(rows, cols)`` map scaled into [0, 1] (docs/environment.md, "Global state").
+STATE_CHANNELS = (
+    "demand",            # d_a / demand scale
+    "remaining_demand",  # d'_a / demand scale (after the slot just played)
+    "uav_count",         # UAVs over the cell / U
+    "uav_battery",       # sum of b / b_max of the UAVs over the cell / U
+    "station_slots",     # charging slots of the station on the cell / slot scale
+    "station_occupied",  # slots taken in the slot just played / slot scale
+    "slot",              # t / horizon, the same on every cell
+    "uav_failed",        # failed UAVs over the cell / U (config.failures; else 0)
+)
+
+
+def global_state(sim: UAVSim) -> np.ndarray:
+    """``(E, 8, rows, cols)`` float32: the global state of every env of ``sim``.
+
+    The demand and slot scales are the observation's (``sim.demand_scale``,
+    ``sim.slot_scale``: config constants), so a state and an observation agree on a cell.
+    Channel order: :data:`STATE_CHANNELS`.
+    """
+    cfg = sim.config
+    E, U, n = sim.n_envs, sim.n_uavs, cfg.n_cells
+    out = np.empty((E, len(STATE_CHANNELS), n), dtype=np.float32)
+    out[:, 0] = sim.demand / sim.demand_scale
+    out[:, 1] = sim.remaining_demand() / sim.demand_scale
+    at = (np.arange(E)[:, None] * n + sim.cell).ravel()
+
+    def per_cell(weights: np.ndarray | None) -> np.ndarray:
+        return np.bincount(at, weights=weights, minlength=E * n).reshape(E, n) / U
+
+    out[:, 2] = per_cell(None)
+    out[:, 3] = per_cell((sim.battery / cfg.battery_kj).ravel())
+    out[:, 4] = sim.slots / sim.slot_scale
+    out[:, 5] = sim.chargers_last / sim.slot_scale
+    out[:, 6] = (sim.t / cfg.horizon)[:, None]
+    out[:, 7] = per_cell(sim.failed.ravel().astype(np.float64))
+    return out.reshape(E, len(STATE_CHANNELS), *cfg.grid)
 
 
 def resolve_config(config: ScenarioConfig | str | None = None,
@@ -101,6 +141,9 @@ class UAVParallelEnv(ParallelEnv):
         w = self.sim.geometry.window
         self._obs_space = spaces.Box(0.0, 1.0, (self.sim.n_obs_channels, w, w), np.float32)
         self._act_space = spaces.Discrete(N_ACTIONS)
+        #: The space of :meth:`state` (PettingZoo's attribute; TorchRL's wrapper reads it).
+        self.state_space = spaces.Box(0.0, 1.0, (len(STATE_CHANNELS), *self.config.grid),
+                                      np.float32)
         self._last_slot = None
 
     def observation_space(self, agent: str) -> spaces.Box:
@@ -149,8 +192,19 @@ class UAVParallelEnv(ParallelEnv):
         obs = self.sim.observe()[0]
         return {agent: obs[u] for agent, u in self._index.items()}
 
-    def state(self) -> dict[str, Any]:
-        """Complete information (positions, batteries, demand, slots) of the current slot."""
+    def state(self) -> np.ndarray:
+        """The global state of the current slot, ``(8, rows, cols)`` float32 in [0, 1].
+
+        The whole field on the grid, one channel per :data:`STATE_CHANNELS` entry (layout in
+        docs/environment.md, "Global state"): what a centralised critic (MAPPO, QMIX) reads;
+        it is *not* a UAV's observation. Its space is :attr:`state_space`.
+        """
+        return global_state(self.sim)[0]
+
+    def full_state(self) -> dict[str, Any]:
+        """Complete information (positions, batteries, demand, slots) of the current slot as
+        named arrays: :meth:`UAVSim.full_state` of the one env (what ``state()`` returned
+        before 2026-12-24)."""
         return self.sim.full_state(0)
 
     def render(self):
