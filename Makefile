@@ -3,7 +3,7 @@ PYTHON ?= python3.11
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: install demo test test-slow test-long lint bench clean
+.PHONY: install demo test test-slow test-long test-research lint bench clean
 
 $(BIN)/.installed: setup.cfg pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -36,6 +36,11 @@ test-slow: $(BIN)/.installed-ray
 test-long: install
 	$(BIN)/pytest -q --hypothesis-profile=long
 	$(BIN)/pytest -q -m long
+
+# The research probes' tests (research/README.md): not part of `make test` or CI, whose
+# pytest collects tests/ only (testpaths in pyproject.toml).
+test-research: install
+	$(BIN)/pytest -q research/tests
 
 lint: install
 	$(BIN)/ruff check uavsb3 scripts tests

@@ -1,5 +1,6 @@
-"""The README's Python examples run as written (each ```python block on its own, from a
-folder where the repository's ``policies/`` is reachable, as from the repository root).
+"""The Python examples of the README and of the pages it sends a first reader to run as
+written (each ```python block on its own, from a folder where the repository's ``policies/``
+is reachable, as from the repository root).
 
 The default suite runs each block with every ``learn`` of an A2CLSTM or DRQN cut to the
 shortest budget that still trains (its ``learning_starts`` and one round of updates: the
@@ -16,25 +17,47 @@ import pytest
 from uavsb3.algorithms.recurrent.base import RecurrentOffPolicyAlgorithm
 
 ROOT = Path(__file__).resolve().parents[1]
-BLOCKS = re.findall(r"^```python\n(.*?)^```", (ROOT / "README.md").read_text(encoding="utf-8"),
-                    flags=re.M | re.S)
-IDS = [f"block{i}" for i in range(len(BLOCKS))]
+#: The files whose examples must run: the README and the guide and card pages it links.
+PAGES = ("README.md", "docs/guide.md", "docs/cards.md")
 
 
-def run_block(block: str, folder: Path, monkeypatch) -> None:
+def _blocks(page: str) -> list[str]:
+    text = (ROOT / page).read_text(encoding="utf-8")
+    return re.findall(r"^```python\n(.*?)^```", text, flags=re.M | re.S)
+
+
+BLOCKS = [(page, block) for page in PAGES for block in _blocks(page)]
+IDS = [f"{page}:{i}" for page in PAGES for i in range(len(_blocks(page)))]
+
+
+def run_block(page: str, block: str, folder: Path, monkeypatch) -> None:
     (folder / "policies").symlink_to(ROOT / "policies", target_is_directory=True)
     monkeypatch.chdir(folder)
-    exec(compile(block, "README.md", "exec"), {"__name__": "__readme__"})
+    exec(compile(block, page, "exec"), {"__name__": "__readme__"})
 
 
-def test_the_readme_has_python_examples():
-    assert BLOCKS
-    # The evaluation example is the natural line: no observation flag from the user.
-    assert any('evaluate(load_policy("policies/' in b and "obs_" not in b for b in BLOCKS)
+@pytest.mark.parametrize("page", PAGES)
+def test_each_page_has_python_examples(page):
+    assert _blocks(page), f"{page} has no ```python example"
 
 
-@pytest.mark.parametrize("block", BLOCKS, ids=IDS)
-def test_readme_block_runs_on_a_short_budget(block, tmp_path, monkeypatch):
+def test_the_readme_quick_starts():
+    blocks = _blocks("README.md")
+    # The env through PettingZoo, stepped to the end with the agents' masks.
+    assert any("parallel_env(" in b and "action_mask" in b for b in blocks)
+    # The evaluation example is the natural line: a shipped policy loaded by path, evaluated
+    # with no observation flag from the user (the card declares its channels).
+    assert any("load_policy(\"policies/" in b and "evaluate(" in b and "obs_" not in b
+               for b in blocks)
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 150, "the README is a front page: 150 lines at most"
+    for command in ("make install", "make test", "make test-slow", "uavsb3 evaluate",
+                    "uavsb3 reproduce --figure"):
+        assert command in text, f"the README lost {command!r}"
+
+
+@pytest.mark.parametrize(("page", "block"), BLOCKS, ids=IDS)
+def test_readme_block_runs_on_a_short_budget(page, block, tmp_path, monkeypatch):
     learn = RecurrentOffPolicyAlgorithm.learn
 
     def short_learn(self, total_timesteps, *args, **kwargs):
@@ -44,10 +67,10 @@ def test_readme_block_runs_on_a_short_budget(block, tmp_path, monkeypatch):
         return model
 
     monkeypatch.setattr(RecurrentOffPolicyAlgorithm, "learn", short_learn)
-    run_block(block, tmp_path, monkeypatch)
+    run_block(page, block, tmp_path, monkeypatch)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("block", BLOCKS, ids=IDS)
-def test_readme_block_runs_as_written(block, tmp_path, monkeypatch):
-    run_block(block, tmp_path, monkeypatch)
+@pytest.mark.parametrize(("page", "block"), BLOCKS, ids=IDS)
+def test_readme_block_runs_as_written(page, block, tmp_path, monkeypatch):
+    run_block(page, block, tmp_path, monkeypatch)

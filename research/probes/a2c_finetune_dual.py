@@ -7,7 +7,7 @@ UAV-steps (``MonitorCallback``: TensorBoard ``eval/coverage_ratio``, ``best_mode
 ``finetune.yml`` records the curve. The clone's observation options are kept; the reward is
 the team term of ``uavsb3.training.imitation.FINETUNE_REWARDS`` (or the paper's).
 
-    python scripts/research/a2c_finetune_dual.py --clone runs/research/dual_skip_distil_uniform \\
+    python research/probes/a2c_finetune_dual.py --clone runs/research/dual_skip_distil_uniform \\
         --timesteps 300000 --critic-warmup 100000 --out runs/research/a2c_ft_uniform
 """
 

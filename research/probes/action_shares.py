@@ -1,13 +1,13 @@
-"""What a shipped policy does with its UAV-slots, beside EPG on the same fields (issue 20).
+"""What a shipped policy does with its UAV-slots, beside EPG on the same fields.
 
 Every metric of ``uavsb3.evaluate`` (coverage, the shares of REST / SERVE / CHARGE / FLY, the
 failed charges …), mean over ``--seeds``, for the policy (decentralised, sampled as its card
 says) and EPG (complete information). It says where a policy's coverage goes: serving as often
 as EPG but covering less means serving where others already serve.
 
-Run: ``python scripts/research/action_shares.py --policy
+Run: ``python research/probes/action_shares.py --policy
 policies/dual_exit-paper-uniform-U4-40-k1.zip --n-uavs 40 --seeds 500-505 --out
-results/research/action_shares_uniform_u40.yml``
+research/results/2026-12-22/action_shares_uniform_u40.yml``
 """
 
 from __future__ import annotations

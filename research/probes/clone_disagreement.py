@@ -1,4 +1,4 @@
-"""How often does a clone, acting on its own, choose other than its teacher would? (issue 20)
+"""How often does a clone, acting on its own, choose other than its teacher would?
 
 The clone (a shipped card, sampled as its card says) executes every action; at each slot its
 complete-information teacher labels the same state, told what was executed last slot as DAgger
@@ -7,10 +7,10 @@ clone's closed-loop error rate, the ε of ``teacher_noise.py``; it is split by w
 teacher's label repeats the UAV's previous executed action (``hold``) or changes it
 (``switch``). Each card is measured on its own observation (``observed_config``).
 
-Run: ``python scripts/research/clone_disagreement.py --pairs
+Run: ``python research/probes/clone_disagreement.py --pairs
 policies/mlp_dagger-paper-uniform-U12-k1.zip=epg
 policies/compared/mlp_dagger-raster-paper-uniform-U12-k1.zip=epg-raster --seeds 520-527
---out results/research/clone_disagreement_uniform.yml``
+--out research/results/2026-12-18/clone_disagreement_uniform.yml``
 """
 
 from __future__ import annotations

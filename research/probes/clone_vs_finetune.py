@@ -1,5 +1,6 @@
 """The shipped warm-started policies, sampled and argmax, on the seeds their runs' clone was
-measured on (10000-10004; the clone's value is in results/research/run_records/*/warm_start.yml).
+measured on (10000-10004; the clone's value is in
+research/results/2026-12-15/run_records/*/warm_start.yml).
 Run from the repository root; prints one line per policy and mode."""
 import numpy as np
 import torch as th

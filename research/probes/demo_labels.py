@@ -1,7 +1,7 @@
-"""Action shares of DQfD demonstrators (issue 21): which actions each teacher's
+"""Action shares of DQfD demonstrators: which actions each teacher's
 demonstrations hold on the same fields, and the greedy DRQN's own shares in closed loop.
 
-    python scripts/research/demo_labels.py --preset paper-clustered --charge-kj 0.5 \
+    python research/probes/demo_labels.py --preset paper-clustered --charge-kj 0.5 \
         --teacher epg policies/mlp_dagger-paper-clustered-U4-40-k0.5.zip --fields 4 \
         --argmax [--drqn runs/ship_dqfd_k05c_mlp/drqn-paper-clustered-U12-k0.5.zip]
 

@@ -1,10 +1,10 @@
 #!/usr/bin/env python
-"""DQfD probe (issue 21): pre-train a DRQN on EPG demonstrations with variants of the loss and
+"""DQfD probe: pre-train a DRQN on EPG demonstrations with variants of the loss and
 print, per block of gradient steps, the greedy policy's agreement with the teacher's actions on
 the demonstrations by label class (REST / SERVE / CHARGE / FLY and the switches: a label that
 differs from the UAV's previous one) and its coverage on monitor seeds 500-507.
 
-    python scripts/research/dqfd_diag.py --variant base --fields 8 --steps 1500 --every 500
+    python research/probes/dqfd_diag.py --variant base --fields 8 --steps 1500 --every 500
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
 #!/usr/bin/env python
-"""Closed-loop trace of a DQfD-pre-trained DRQN (issue 21, probe v1 of docs/drqn.md): pre-train
+"""Closed-loop trace of a DQfD-pre-trained DRQN (probe v1, research/LOG.md): pre-train
 1000 steps on 8 EPG fields, then print its action shares by battery band on seeds 500-503.
 Ran on the ``dqfd`` entry as it was at the v1 probe, with the sets below.
 
-    python scripts/research/dqfd_trace.py
+    python research/probes/dqfd_trace.py
 """
 
 from __future__ import annotations

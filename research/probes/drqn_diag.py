@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""DRQN diagnostics on one training run (issue 13 item 5, docs/drqn.md).
+"""DRQN diagnostics on one training run (research/LOG.md).
 
 Every ``--every`` UAV-steps: the exploration rate, the shares of REST/SERVE/CHARGE/FLY among
 the actions taken since the last line, the mean reward per UAV-step, the online network's
@@ -8,7 +8,7 @@ state; FLY as the mean and the max over the 8 moves), the gradient steps so far,
 greedy policy's coverage and action shares on tuning seeds (default 10000, 10001; always-SERVE
 0.109 there on paper-uniform U = 12, k = 1).
 
-    python scripts/research/drqn_diag.py --steps 1000000 --every 200000 \\
+    python research/probes/drqn_diag.py --steps 1000000 --every 200000 \\
         --set n_step=10 scenario.rewards.energy_potential=10
 """
 

@@ -1,9 +1,9 @@
 #!/usr/bin/env python
 """EPG on 4 training fields (100000-100003, U = 12, k = 1, own- and last-action channels): the
 battery at its FLY actions and at its SERVE -> FLY switches, and whether a station is in the
-UAV's window then (issue 21, docs/drqn.md "Probes").
+UAV's window then (research/LOG.md, the DQfD probes).
 
-    python scripts/research/epg_switch_stats.py
+    python research/probes/epg_switch_stats.py
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""EPG's play rule against its coverage, and what its clones keep of it (issue 20).
+"""EPG's play rule against its coverage, and what its clones keep of it.
 
 Complete-information rows: EPG in the env's turn order (the baseline of every figure), in
 raster order (``epg-raster``), all at once (``epg-simultaneous``), all at once with a
@@ -11,9 +11,9 @@ coverage as a share of its teacher's on the same seeds. Written to ``<out>.csv``
 Tuning (seeds 520-535, no clones): ``--revise-probs 0.7 0.8 0.85 0.9 0.95 0.99 --gammas 0.9
 1.5 3 10 20 50``. Run (about 6 minutes on one core)::
 
-    python scripts/research/epg_variants.py --seeds 9000-9039 \\
+    python research/probes/epg_variants.py --seeds 9000-9039 \\
         --clones epg=policies/mlp_dagger-paper-uniform-U12-k1.zip ... \\
-        --out results/research/epg_variants
+        --out research/results/2026-12-18/epg_variants
 """
 
 from __future__ import annotations
@@ -113,7 +113,7 @@ def _markdown(rows, args) -> str:
         f"{r['coverage']} [{r['ci_lo']}, {r['ci_hi']}] | {r['x_epg']} | "
         f"{r['diff_vs_epg']:+} [{r['diff_lo']}, {r['diff_hi']}] | {r['p']:.2g} | "
         f"{r['above']} | {r['teacher']} | {r['x_teacher']} |\n" for r in rows)
-    command = " ".join(["python scripts/research/epg_variants.py", *args.argv])
+    command = " ".join(["python research/probes/epg_variants.py", *args.argv])
     return (f"# EPG's play rule and its clones\n\nWritten by `{command}` (U = {args.n_uavs}, "
             f"k = {args.charge_kj:g}). Coverage ratio; `NAME@X` sets the variant's parameter "
             "to X. `− EPG` is paired per seed with "

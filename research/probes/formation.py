@@ -1,4 +1,4 @@
-"""How a method's servers stand: co-located pairs or overlapping offsets (issue 20).
+"""How a method's servers stand: co-located pairs or overlapping offsets.
 
 On uniform demand 2 a cell is satisfied by two servers whose disks (21 cells) both hold it, so
 two servers on one cell satisfy 21 cells and two servers one cell apart only their overlap
@@ -6,9 +6,9 @@ two servers on one cell satisfy 21 cells and two servers one cell apart only the
 server, satisfied cells, and the FLY and REST shares. Methods: EPG variants by name, or
 shipped cards (each acts on its own observation). Printed and written to ``--out`` (YAML).
 
-Run: ``python scripts/research/formation.py --methods epg epg-raster epg-lookahead
+Run: ``python research/probes/formation.py --methods epg epg-raster epg-lookahead
 policies/mlp_dagger-paper-uniform-U12-k1.zip --seeds 520-523
---out results/research/formation_uniform.yml``
+--out research/results/2026-12-18/formation_uniform.yml``
 """
 
 from __future__ import annotations

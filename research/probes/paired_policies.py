@@ -1,13 +1,13 @@
-"""Two shipped policies paired on the same fields (issue 20: does a change to one help?).
+"""Two shipped policies paired on the same fields (does a change to one help?).
 
 Each policy acts as its card says, through ``uavsb3.evaluate`` on every seed of ``--seeds``;
 the per-seed difference ``a - b`` gets its mean, 95 % t-interval, Wilcoxon p and the count of
 seeds where ``a`` is above. Printed and written to ``--out`` (YAML).
 
-Run: ``python scripts/research/paired_policies.py
+Run: ``python research/probes/paired_policies.py
 --a policies/compared/mlp_exit-neigh-paper-uniform-U12-k1.zip
 --b policies/mlp_exit-paper-uniform-U12-k1.zip --seeds 9000-9039
---out results/research/paired_neigh_exit_uniform.yml``
+--out research/results/2026-12-17/paired_neigh_exit_uniform.yml``
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """A run folder's student, measured as a card would be, paired with EPG and with a shipped
-policy on the same fields (issue 20).
+policy on the same fields.
 
 ``scripts/expert_iteration.py`` writes ``latest.zip`` after every iteration but a card only
 when the run ends. This measures a student of a run that was stopped (or is still going)
@@ -7,10 +7,10 @@ the way ``ship_policy.py`` would: a card is built for it in a temporary folder f
 ``config.yml`` and it is loaded through ``load_policy`` (decentralised, sampled, masked),
 then evaluated beside EPG (complete information) and ``--other`` on ``--seeds``.
 
-Run: ``python scripts/research/paired_run.py --run runs/exit/dual-uniform-adv-hint-kl1
+Run: ``python research/probes/paired_run.py --run runs/exit/dual-uniform-adv-hint-kl1
 --other policies/dual_exit-paper-uniform-U12-k1.zip --seeds 9000-9039 --out
-results/research/paired_hint_kl1_it3_uniform.yml``; ``--n-uavs 40`` measures a mixed-U run's
-student at U = 40.
+research/results/2026-12-18/paired_hint_kl1_it3_uniform.yml``; ``--n-uavs 40`` measures a
+mixed-U run's student at U = 40.
 """
 
 from __future__ import annotations

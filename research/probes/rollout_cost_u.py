@@ -1,9 +1,10 @@
 """Cost and coverage of the rollout planner by swarm size, with and without a cap on the
 UAVs improved per slot (``RolloutScheduler(max_improved=...)``).
 
-    python scripts/research/rollout_cost_u.py \
+    python research/probes/rollout_cost_u.py \
         --base policies/mlp_dagger-paper-uniform-U4-40-k1.zip --n-uavs 40 12 --caps 2 0 \
-        --seeds 530 531 532 533 534 535 536 537 --out results/research/rollout_cost_u.yml
+        --seeds 530 531 532 533 534 535 536 537 \
+        --out research/results/2026-12-17/rollout_cost_u12.yml
 
 Prints per (U, cap): the base's and the planner's coverage on the seeds, seconds per
 episode, rollouts per slot and the share of UAV-slots improved.

@@ -1,4 +1,4 @@
-"""Do the teacher's relocations that a clone misses pay off from the clone's own states? (issue 20)
+"""Do the teacher's relocations that a clone misses pay off from the clone's own states?
 
 In closed loop the clones keep their own action at 90-93 % of the slots where EPG would
 switch (``clone_disagreement.py``), and the rollout planner never tries those switches: the
@@ -8,8 +8,8 @@ both. This probe plays the planner with and without the hint over the same base 
 seeds (paired), and counts how often the hint's action won its rollouts. Complete-information
 methods, both: the planner reads the simulator, and so does its hint.
 
-Run: ``python scripts/research/rollout_hint.py --base policies/mlp_dagger-paper-uniform-U12-k1.zip
---seeds 500-507 --out results/research/rollout_hint_uniform.yml``
+Run: ``python research/probes/rollout_hint.py --base policies/mlp_dagger-paper-uniform-U12-k1.zip
+--seeds 500-507 --out research/results/2026-12-18/rollout_hint_uniform.yml``
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""How noisy is the rollout planner's choice? (issue 20: the uniform 1.05 x goal)
+"""How noisy is the rollout planner's choice? (the uniform 1.05 x goal)
 
 The planner over a base policy runs its episodes as usual (one rollout a candidate). Every
 ``--every``-th slot its candidates of that slot are scored again with ``--repeats`` fresh
@@ -14,8 +14,9 @@ group and in total:
 - ``agree_n``: how often the best candidate of the mean of ``n`` repeats is the best of the
   mean of the other repeats (a retest: 1 when the choice is noise-free), for n = 1, 2, 4.
 
-Run: ``python scripts/research/rollout_noise.py --base policies/dual_exit-paper-uniform-U12-k1.zip
---preset paper-uniform --seeds 760-761 --out results/research/rollout_noise_dual_uniform.yml``
+Run: ``python research/probes/rollout_noise.py --base policies/dual_exit-paper-uniform-U12-k1.zip
+--preset paper-uniform --seeds 760-761
+--out research/results/2026-12-17/rollout_noise_dual_uniform.yml``
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ def retest(scores: np.ndarray, pair: np.ndarray, n: int) -> float:
 def write_summary(args, argv, c, sd, spread, adv_sd, adv_mag, agree, t) -> dict:
     """The totals so far into ``args.out`` (rewritten at every probed slot)."""
     summary = {"slots_probed_to": t,
-               "command": "python scripts/research/rollout_noise.py " + " ".join(argv or []),
+               "command": "python research/probes/rollout_noise.py " + " ".join(argv or []),
                "base": str(args.base), "preset": args.preset, "seeds": args.seeds,
                "battery_value": c, "repeats": args.repeats, "every": args.every,
                "candidates": len(sd), "score_sd_one_rollout": float(np.mean(sd)),

@@ -1,4 +1,4 @@
-"""Does a shipped sampled policy gain from another dependence of its random draws? (issue 20)
+"""Does a shipped sampled policy gain from another dependence of its random draws?
 
 A sampled policy draws each UAV's action by the inverse CDF of its masked distribution at a
 uniform number ``u``. The card's sampler takes ``u`` independent across UAVs and slots. The
@@ -23,9 +23,10 @@ change how the numbers depend on each other:
 Coverage on ``--seeds`` (tuning seeds, never the card seeds) and each sampler's paired
 difference to ``iid`` are written to ``--out``.
 
-Run: ``python scripts/research/sampling_noise.py --policy
+Run: ``python research/probes/sampling_noise.py --policy
 policies/dual_exit-paper-uniform-U12-k1.zip --seeds 520-535 --samplers iid ar1:0.5 ar1:0.9
-cell swarm swarm-strat cell-strat --out results/research/sampling_noise_dual_uniform.yml``
+cell swarm swarm-strat cell-strat
+--out research/results/2026-12-18/sampling_noise_dual_uniform.yml``
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""How sharp is a sampled student where it acts? (issue 20: does an iteration sharpen it?)
+"""How sharp is a sampled student where it acts? (does an iteration sharpen it?)
 
 Each policy plays ``--seeds`` on its own observations, sampled as its card says; at every
 UAV-slot the masked action distribution it drew from is recorded. Printed and written to
@@ -7,9 +7,9 @@ UAV-slots the rollout planner would call uncertain (top probability < ``--p-sure
 default 0.97). A policy given as a run folder's ``latest.zip`` borrows ``--card``'s card (same
 architecture; the card's numbers are not used).
 
-Run: ``python scripts/research/sharpness.py --policies policies/mlp_exit-paper-uniform-U12-k1.zip
+Run: ``python research/probes/sharpness.py --policies policies/mlp_exit-paper-uniform-U12-k1.zip
 runs/exit/mlp-uniform-n4/latest.zip --card policies/mlp_exit-paper-uniform-U12-k1.json
---seeds 500-507 --out results/research/sharpness_mlp_n4.yml``
+--seeds 500-507 --out research/results/2026-12-18/sharpness_mlp_n4.yml``
 """
 
 from __future__ import annotations

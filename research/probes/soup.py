@@ -1,7 +1,7 @@
-"""A weight average ("model soup") of students fine-tuned from one start (issue 20).
+"""A weight average ("model soup") of students fine-tuned from one start.
 
-The hinted KL 0.5 runs of the thirteenth session each moved the shipped uniform card a little
-(a KL of about 0.01 from it) and none covers more than the card on fresh fields: their gains
+The hinted KL 0.5 runs of 2026-12-22 (commit 6c5f685) each moved the shipped uniform card a
+little (a KL of about 0.01 from it) and none covers more than the card on fresh fields: their gains
 on the monitor were the noise of which fields it drew. Students that stay this close to a
 common start lie in one basin, where the mean of their weights is itself a good network and
 averages their independent errors out (Wortsman et al., 2022, "Model soups"). This writes
@@ -12,7 +12,7 @@ this command and the members; ``summary.yml`` and ``warm_start.yml`` say what it
 is. It prints, and ``config.yml`` keeps, how far each member's weights are from the
 first's. The soup acts on its own observation only, like every member.
 
-Run: ``python scripts/research/soup.py --members policies/dual_exit-paper-uniform-U12-k1.zip
+Run: ``python research/probes/soup.py --members policies/dual_exit-paper-uniform-U12-k1.zip
 runs/exit/dual-uniform-adv-hint-kl05-f16-m64-s13/model.zip
 runs/exit/dual-uniform-adv-hint-kl05-f16-m64-s14/model.zip --run
 runs/exit/dual-uniform-adv-hint-kl05-f16-m64-s13 --out runs/soup/card-s13-s14``
@@ -116,7 +116,7 @@ def write_run_record(args: argparse.Namespace, weights: list[float], distances: 
     members' training time) and ``warm_start.yml`` (what the soup is, in words), as
     ``ship_policy.py --run`` reads a run folder."""
     record = yaml.safe_load((args.run / "config.yml").read_text())
-    command = ["scripts/research/soup.py", *(sys.argv[1:] if argv is None else argv)]
+    command = ["research/probes/soup.py", *(sys.argv[1:] if argv is None else argv)]
     atomic_write_yaml(args.out / "config.yml", {**record, "command": command,
                                                 "soup_of": [str(m) for m in args.members],
                                                 "soup_weights": weights,

@@ -2,7 +2,7 @@
 imitation ladder, on the same data; label accuracy on held-out fields and the sampled clone's
 coverage on monitoring seeds. Finds the ladder step that loses before DAgger compounds it.
 
-    python scripts/research/student_bc.py [EPOCHS] [STUDENTS...]
+    python research/probes/student_bc.py [EPOCHS] [STUDENTS...]
 """
 import json
 import os

@@ -1,4 +1,4 @@
-"""Can a network learn a teacher's switches from the local observation? (issue 20)
+"""Can a network learn a teacher's switches from the local observation?
 
 The clones keep their own action at 90-93 % of the slots where their teacher would switch
 (``clone_disagreement.py``). This probe asks whether that is a matter of fitting or of what
@@ -31,9 +31,9 @@ that shares the key with its swarm could know it without communicating; EPG revi
 order, and the env's credit and charging rules use it. The paper's observation does not
 hold it.
 
-Run: ``python scripts/research/switch_learnability.py --card
+Run: ``python research/probes/switch_learnability.py --card
 policies/mlp_dagger-paper-uniform-U12-k1.zip --sizes 8 32 128 --epochs 8 --out
-results/research/switch_learnability_uniform.yml``
+research/results/2026-12-18/switch_learnability_uniform.yml``
 """
 
 from __future__ import annotations

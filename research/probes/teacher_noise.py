@@ -1,4 +1,4 @@
-"""How much coverage does a teacher lose to a clone-sized share of wrong actions? (issue 20)
+"""How much coverage does a teacher lose to a clone-sized share of wrong actions?
 
 The DAgger clones agree with their teacher on 98-99 % of their own UAV-slots, yet cover only
 0.88-0.94 of it in closed loop. This probe puts errors into the teacher itself: at every
@@ -10,8 +10,9 @@ env's seed, so a row is reproducible. The teacher is told the executed actions, 
 tells it (``warm_start.tell_teacher``). The teacher is complete-information (``schedulers/``);
 so is the noisy one: it measures the teacher, not a decentralised policy.
 
-Run: ``python scripts/research/teacher_noise.py --teacher epg-raster --preset paper-uniform
---seeds 520-527 --eps 0 0.005 0.01 0.02 0.05 --out results/research/teacher_noise_raster.yml``
+Run: ``python research/probes/teacher_noise.py --teacher epg-raster --preset paper-uniform
+--seeds 520-527 --eps 0 0.005 0.01 0.02 0.05
+--out research/results/2026-12-18/teacher_noise_raster.yml``
 """
 
 from __future__ import annotations

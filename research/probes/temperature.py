@@ -1,12 +1,12 @@
-"""Does a shipped sampled policy gain from acting at another temperature? (issue 20)
+"""Does a shipped sampled policy gain from acting at another temperature?
 
 The policy's masked logits are divided by each temperature tau before the draw (tau = 0 is
 argmax, tau = 1 the card's sampling); the policy still acts on its own observation. Coverage on
 ``--seeds`` (tuning seeds, never the card seeds 9000-9039) is printed and written to ``--out``.
 
-Run: ``python scripts/research/temperature.py --policy policies/dual_exit-paper-uniform-U12-k1.zip
+Run: ``python research/probes/temperature.py --policy policies/dual_exit-paper-uniform-U12-k1.zip
 --preset paper-uniform --seeds 520-551 --temperatures 0 0.5 0.7 1 1.1 1.2 1.3 1.4 1.5
---out results/research/temperature_dual_uniform.yml``
+--out research/results/2026-12-17/temperature_dual_uniform.yml``
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""scripts/research/paired_run.py: a run folder's student is measured as its card would be,
+"""research/probes/paired_run.py: a run folder's student is measured as its card would be,
 at the run's swarm size or at the one ``--n-uavs`` names."""
 
 from __future__ import annotations
@@ -10,11 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from helpers import load_script
+from probe import ROOT, load_probe
 
 from uavsb3 import evaluate, load_policy
 
-ROOT = Path(__file__).resolve().parents[1]
 CARD = ROOT / "policies" / "mlp_dagger-paper-uniform-U4-40-k1"
 
 
@@ -33,7 +32,7 @@ def run_folder(tmp_path: Path) -> Path:
 
 @pytest.mark.parametrize("n_uavs", [None, 4])
 def test_the_students_scenario_is_the_runs_at_the_size_asked(run_folder, tmp_path, n_uavs):
-    paired_run = load_script("research/paired_run")
+    paired_run = load_probe("paired_run")
     student, config = paired_run.run_student(run_folder, "model.zip", tmp_path, n_uavs)
     record = yaml.safe_load((run_folder / "config.yml").read_text())
     assert config.n_uavs == (record["scenario"]["n_uavs"] if n_uavs is None else n_uavs)

@@ -1,28 +1,21 @@
-"""scripts/research/sampling_noise.py: its samplers keep every number uniform, and its iid
+"""research/probes/sampling_noise.py: its samplers keep every number uniform, and its iid
 sampler is the card's own."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 import yaml
+from probe import ROOT, load_probe
 
 from uavsb3 import ScenarioConfig, evaluate, load_policy
 from uavsb3.core.sim import UAVSim
 
-ROOT = Path(__file__).resolve().parents[1]
 CARD = str(ROOT / "policies" / "mlp_dagger-paper-uniform-U12-k1.zip")
 
 
 def _module():
-    spec = importlib.util.spec_from_file_location(
-        "sampling_noise_script", ROOT / "scripts" / "research" / "sampling_noise.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_probe("sampling_noise")
 
 
 def test_iid_sampler_is_the_cards_own():

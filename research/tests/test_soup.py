@@ -1,4 +1,4 @@
-"""scripts/research/soup.py: the weight average of students, written as a run folder."""
+"""research/probes/soup.py: the weight average of students, written as a run folder."""
 
 from __future__ import annotations
 
@@ -10,17 +10,16 @@ from pathlib import Path
 import pytest
 import torch as th
 import yaml
-from helpers import load_script
+from probe import ROOT, load_probe
 
 from uavsb3.algorithms.registry import algo_class
 
-ROOT = Path(__file__).resolve().parents[1]
 CARD = ROOT / "policies" / "mlp_dagger-paper-uniform-U12-k1"
 
 
 @pytest.fixture(scope="module")
 def soup():
-    return load_script("research/soup")
+    return load_probe("soup")
 
 
 def _weights(zip_path: Path) -> dict[str, th.Tensor]:
@@ -74,7 +73,7 @@ def test_a_soup_of_one_policy_with_itself_is_that_policy_and_a_run_folder(soup, 
     assert all(th.allclose(card[k], mixed[k]) for k in card)
     algo_class("maskable_ppo").load(out / "model.zip", device="cpu")  # SB3 still reads it
     record = yaml.safe_load((out / "config.yml").read_text())
-    assert record["command"][0] == "scripts/research/soup.py"
+    assert record["command"][0] == "research/probes/soup.py"
     assert record["soup_weights"] == [1.0, 3.0] and record["algo"] == "maskable_ppo"
     assert record["soup_distance_from_first"] == [0.0, 0.0]
     assert "weight average of 2 students" in (out / "warm_start.yml").read_text()

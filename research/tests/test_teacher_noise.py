@@ -1,24 +1,19 @@
-"""scripts/research/teacher_noise.py and clone_disagreement.py do what their docs say."""
+"""research/probes/teacher_noise.py and clone_disagreement.py do what their docs say."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
+from probe import ROOT, load_probe
 
 from uavsb3 import ScenarioConfig, evaluate
 from uavsb3.schedulers import EPGScheduler
 
-PATH = Path(__file__).resolve().parents[1] / "scripts" / "research" / "teacher_noise.py"
+CARD = str(ROOT / "policies" / "mlp_dagger-paper-uniform-U12-k1.zip")
 
 
 def _module():
-    spec = importlib.util.spec_from_file_location("teacher_noise_script", PATH)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_probe("teacher_noise")
 
 
 class _Constant:
@@ -94,11 +89,8 @@ def test_bad_settings_name_the_field(eps, noise, field):
 
 
 def test_clone_disagreement_adds_up():
-    path = Path(__file__).resolve().parents[1] / "scripts" / "research" / "clone_disagreement.py"
-    spec = importlib.util.spec_from_file_location("clone_disagreement_script", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    card = str(PATH.parents[2] / "policies" / "mlp_dagger-paper-uniform-U12-k1.zip")
+    module = load_probe("clone_disagreement")
+    card = CARD
     config = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0).replace(horizon=40)
     row = module.disagreement(card, "epg", config, [5, 6])
     switch = row["switch_share"]
@@ -110,11 +102,8 @@ def test_clone_disagreement_adds_up():
 
 
 def test_switch_learnability_rows_add_up():
-    path = PATH.parent / "switch_learnability.py"
-    spec = importlib.util.spec_from_file_location("switch_learnability_script", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    card = str(PATH.parents[2] / "policies" / "mlp_dagger-paper-uniform-U12-k1.zip")
+    module = load_probe("switch_learnability")
+    card = CARD
     config = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0).replace(
         horizon=20, obs_last_action=True)
     rows = module.learning_curve(card, "epg", config, [5, 6], [7], [1, 2], width=16,
@@ -141,10 +130,7 @@ def test_switch_learnability_rows_add_up():
 
 
 def test_switch_learnability_lags_look_back_inside_each_trajectory():
-    path = PATH.parent / "switch_learnability.py"
-    spec = importlib.util.spec_from_file_location("switch_learnability_script", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = load_probe("switch_learnability")
     obs = np.arange(2 * 5 * 1).reshape(2, 5, 1)  # trajectory n, slot t: 5 n + t
     out = module.with_lags(obs, (1, 3))
     assert out.shape == (2, 5, 3)
@@ -155,10 +141,7 @@ def test_switch_learnability_lags_look_back_inside_each_trajectory():
 
 
 def test_switch_learnability_turn_ranks_are_the_episodes_order():
-    path = PATH.parent / "switch_learnability.py"
-    spec = importlib.util.spec_from_file_location("switch_learnability_script", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = load_probe("switch_learnability")
     from uavsb3.core.sim import UAVSim
     config = ScenarioConfig.preset("paper-uniform", n_uavs=5, charge_kj=1.0).replace(horizon=6)
     seeds = [3, 4]
