@@ -445,8 +445,9 @@ def test_claims_use_dual_exit_where_they_use_the_dual():
     # Which family each claim row uses, in the text.
     assert "the A2CLSTM (`a2c_lstm-…`) row against the DRQN (`drqn-…`) row" in md
     assert "A2CLSTM (`a2c_lstm-…`), dual CNN-LSTM (DAgger) (`dual_dagger-…`), dual CNN-LSTM " \
-        "(expert iteration) (`dual_exit-…`) (A2CLSTM trained by A2C as in the paper, the others " \
-        "by imitation)" in md
+        "(expert iteration) (`dual_exit-…`) (A2CLSTM trained by A2C as in the paper, dual " \
+        "CNN-LSTM (DAgger) by imitation, dual CNN-LSTM (expert iteration) by expert " \
+        "iteration (the actor update on a lookahead planner's advantages)" in md
     assert "the other families (MLP student (DAgger) (`mlp_dagger-…`), MLP student (expert " \
         "iteration) (`mlp_exit-…`), DRQN (`drqn-…`))" in md
     # (a): A2CLSTM against DRQN only (U = 4, 12: >; U = 20: <).

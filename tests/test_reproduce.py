@@ -122,7 +122,8 @@ def test_rollout_row_only_where_asked_and_other_cells_from_the_cache(tmp_path, c
 
 
 def test_resumes_from_the_cell_cache(tmp_path, monkeypatch):
-    import uavsb3.experiments.figures as ex
+    # run_cells looks run_cell up in the module that defines both (the package re-exports it)
+    import uavsb3.experiments.figures.cells as ex
 
     cells = make_cells(3, rates=(1.0,), uavs=(4, 6), methods=("serve", "greedy", "a2c_lstm"),
                        seeds=(0, 1), horizon=15, policies_dir=str(tmp_path / "none"))
