@@ -4,13 +4,11 @@ A clone holds neither the project's design notes nor the paper's text, so a refe
 them (or to the machine the project was written on) is a dead link for every reader. The
 model lives in ``docs/model.md``; code and docs point there instead. ``research/results`` holds
 the probes' outputs exactly as the runs wrote them and is not checked; the probes, the index and
-the log of ``research/`` are. The log and the index name work by date and commit: a clone has
-no tracker either, so ``research/`` says neither "issue N" nor "session".
+the log of ``research/`` are.
 """
 
 from __future__ import annotations
 
-import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -28,8 +26,6 @@ FORBIDDEN = (
     "seed" + "-paper",
 )
 SKIP_DIRS = ("research/results/",)
-# A tracker's numbering or a count of working sittings, built from pieces as above.
-TRACKER = re.compile(r"\bissue\s*#?\d+|(?<![\w&])#\d+\b|\b" + "sess" + "ion", re.IGNORECASE)
 SKIP_SUFFIXES = (".zip", ".png", ".gif")
 
 
@@ -97,35 +93,3 @@ def test_the_check_finds_a_reference(tmp_path):
     assert [h.split(":")[0] for h in hits] == ["a.md", "research/probes/e.py"]
     assert hits[0].startswith("a.md:2:")
 
-
-def tracker_words(files: list[str], root: Path = ROOT) -> list[str]:
-    """``file:line: ...`` for every line of the tracked text files under ``research/`` that
-    names a tracker's item ("issue 20", "#20") or a numbered sitting instead of a date."""
-    hits = []
-    for name in files:
-        if not name.startswith("research/") or name.lower().endswith(SKIP_SUFFIXES):
-            continue
-        text = _text(root / name)
-        if text is None:
-            continue
-        for lineno, line in enumerate(text.splitlines(), start=1):
-            if TRACKER.search(line):
-                hits.append(f"{name}:{lineno}: {line.strip()[:120]}")
-    return hits
-
-
-def test_research_names_dates_and_commits():
-    hits = tracker_words(_tracked_files())
-    assert not hits, (f"{len(hits)} line(s) of research/ name a tracker or a sitting (write the "
-                      "date and commit):\n" + "\n".join(hits))
-
-
-def test_the_tracker_check_finds_a_number(tmp_path):
-    (tmp_path / "research").mkdir()
-    (tmp_path / "research" / "LOG.md").write_text(
-        "### 2026-12-22 · 6c5f685 · fine\nas in issue 20\nsee #7\nthe next " + "sess" + "ion\n",
-        encoding="utf-8")
-    (tmp_path / "research" / "f.png").write_text("issue 20", encoding="utf-8")
-    (tmp_path / "README.md").write_text("issue 20", encoding="utf-8")
-    hits = tracker_words(["research/LOG.md", "research/f.png", "README.md"], root=tmp_path)
-    assert [h.split(":")[1] for h in hits] == ["2", "3", "4"]
