@@ -42,6 +42,9 @@ from typing import Any
 
 import numpy as np
 import torch as th
+from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
+from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.preprocessing import preprocess_obs
 
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
@@ -49,10 +52,16 @@ from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers.base import check_obs, observed_config
 from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
 
-__all__ = ["RolloutScheduler", "RolloutStats", "ROLLOUT_MODES", "base_probabilities",
-           "battery_value_of"]
+__all__ = ["RolloutScheduler", "RolloutStats", "ROLLOUT_MODES", "ROLLOUT_ENGINES",
+           "base_probabilities", "battery_value_of"]
 
 ROLLOUT_MODES = ("independent", "sequential")
+#: How the lookahead is computed (:class:`RolloutScheduler`'s ``engine``).
+ROLLOUT_ENGINES = ("fast", "reference")
+#: Fewer rows than this go through torch's matrix-vector kernels, whose sums round unlike
+#: the matrix-matrix ones: the fast engine pads a smaller batch to keep its rows' results
+#: those of the batch they would have been part of.
+_MIN_ROWS = 8
 
 #: A learned terminal value: the simulator copies after the lookahead -> ``(n_envs,)``.
 ValueFn = Callable[[UAVSim], np.ndarray]
@@ -90,6 +99,34 @@ def base_probabilities(policy: Any, obs: np.ndarray, masks: np.ndarray) -> np.nd
         return th.softmax(logits, dim=-1).numpy().reshape(*lead, N_ACTIONS)
 
 
+def _fast_probabilities(policy: Any, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
+    """:func:`base_probabilities` of ``(N, C, W, W)`` rows, computed as it computes them (bit
+    for bit) but without building the distribution object: an SB3 feed-forward actor-critic's
+    actor straight to its normalised logits (what ``Categorical`` stores), masked, softmax.
+    Any other policy goes through :func:`base_probabilities`."""
+    if (not isinstance(policy, (ActorCriticPolicy, MaskableActorCriticPolicy))
+            or is_recurrent(policy)):
+        return base_probabilities(policy, obs, masks)
+    with th.no_grad():
+        x = preprocess_obs(th.as_tensor(obs), policy.observation_space,
+                           normalize_images=policy.normalize_images)
+        latent = policy.mlp_extractor.forward_actor(policy.pi_features_extractor(x))
+        logits = policy.action_net(latent)
+        logits = logits - logits.logsumexp(dim=-1, keepdim=True)
+        logits = mask_logits(logits, masks.reshape(-1, N_ACTIONS))
+        return th.softmax(logits, dim=-1).numpy()
+
+
+def _padded_probabilities(policy: Any, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
+    """:func:`_fast_probabilities` of at least :data:`_MIN_ROWS` rows (repeating the first)."""
+    n = obs.shape[0]
+    if n >= _MIN_ROWS:
+        return _fast_probabilities(policy, obs, masks)
+    pad = np.zeros(_MIN_ROWS, dtype=np.int64)
+    pad[:n] = np.arange(n)
+    return _fast_probabilities(policy, obs[pad], masks[pad])[:n]
+
+
 def _draw(p: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Inverse-CDF draw of one action per row of ``p`` (``(..., 11)``) from uniforms ``u``."""
     cdf = np.cumsum(p, axis=-1)
@@ -122,6 +159,11 @@ class RolloutStats:
     changed: int = 0  # UAV-slots whose chosen action differs from the base draw
     rollouts: int = 0  # candidate rollouts simulated
     sim_slots: int = 0  # simulated env-slots (rollouts x their length)
+    # What was computed for them: env-slots of simulator copies stepped, and UAV rows the
+    # base policy evaluated (the fast engine shares the base rollout and the rows a candidate's
+    # copy has in common with it, so it computes fewer of both than sim_slots implies).
+    copy_slots: int = 0
+    policy_rows: int = 0
     hinted: int = 0  # UAV-slots whose hint differed from the base's most probable action
     hint_taken: int = 0  # of those, UAV-slots that took the hint's action
     per_slot: list[int] = field(default_factory=list)
@@ -160,6 +202,18 @@ class RolloutScheduler:
         rollouts for both (besides its usual candidates), so the lookahead also tries the
         moves the base is sure not to make. It is told the executed actions
         (``observe_executed``), as DAgger tells a teacher.
+    :param engine: how the scores are computed, the same scores either way (``"fast"``, the
+        default: each env's base rollout, the one of every candidate that is its UAV's base
+        action, is simulated once per repeat, and a candidate's copy asks the base policy only
+        for the UAV rows that differ from that rollout's, the others taking its actions; the
+        actor's logits without SB3's distribution object; ``"reference"``: every candidate's
+        copy simulated and evaluated in full, the computation the fast one is tested against).
+    :param torch_threads: torch's intra-op threads while :meth:`act` runs (restored after);
+        None: the process's setting (what the planner used before 2026-12-24). Its forward
+        passes are matrices of a few thousand rows: on a few cores that other jobs share, a
+        pool of several threads waits at every operation for its descheduled threads (10x
+        slower labels measured on a loaded 2-core machine, ``results/bench_rollout.md``), so
+        one thread is the default; the results do not depend on it.
     """
 
     def __init__(self, base: PolicyScheduler, horizon: int = 20, top_k: int = 4,
@@ -167,7 +221,8 @@ class RolloutScheduler:
                  value_fn: ValueFn | None = None, mode: str = "independent",
                  sharpen: float = 0.05, max_batch: int = 4096, n_rollouts: int = 1,
                  greedy_rollouts: bool = False, max_improved: int = 0, seed: int = 0,
-                 name: str | None = None, hint: Any = None):
+                 name: str | None = None, hint: Any = None, engine: str = "fast",
+                 torch_threads: int | None = 1):
         if not isinstance(base, PolicyScheduler) or base.q_policy:
             raise ValueError(f"base: expected an actor-critic PolicyScheduler (e.g. "
                              f"load_policy(...)), got {type(base).__name__}")
@@ -190,6 +245,12 @@ class RolloutScheduler:
             raise ValueError(f"mode: expected one of {ROLLOUT_MODES}, got {mode!r}")
         if not 0 <= sharpen < 1:
             raise ValueError(f"sharpen: expected a number in [0, 1), got {sharpen!r}")
+        if engine not in ROLLOUT_ENGINES:
+            raise ValueError(f"engine: expected one of {ROLLOUT_ENGINES}, got {engine!r}")
+        if torch_threads is not None and (isinstance(torch_threads, bool) or not isinstance(
+                torch_threads, int) or torch_threads < 1):
+            raise ValueError(f"torch_threads: expected None or an integer >= 1, got "
+                             f"{torch_threads!r}")
         if value_fn is not None and not callable(value_fn):
             raise ValueError(f"value_fn: expected a callable or None, got {value_fn!r}")
         self.base = base
@@ -213,6 +274,8 @@ class RolloutScheduler:
             raise ValueError(f"hint: expected a scheduler (reset and act) or None, got "
                              f"{type(hint).__name__}")
         self.hint = hint
+        self.engine = engine
+        self.torch_threads = torch_threads
         self.seed = int(seed)
         self.name = name or f"rollout[{getattr(base, 'name', type(base.policy).__name__)}]"
         self._rng = np.random.default_rng(self.seed)
@@ -242,6 +305,16 @@ class RolloutScheduler:
         self.stats = RolloutStats()
 
     def act(self, obs: np.ndarray, full_state: UAVSim) -> np.ndarray:
+        if self.torch_threads is None:
+            return self._act(obs, full_state)
+        before = th.get_num_threads()
+        th.set_num_threads(self.torch_threads)
+        try:
+            return self._act(obs, full_state)
+        finally:
+            th.set_num_threads(before)
+
+    def _act(self, obs: np.ndarray, full_state: UAVSim) -> np.ndarray:
         obs = check_obs(obs)
         if not isinstance(full_state, UAVSim):
             raise ValueError("full_state: the rollout scheduler plans on the simulator "
@@ -348,7 +421,15 @@ class RolloutScheduler:
     def _score(self, sim: UAVSim, actions: np.ndarray, envs: np.ndarray, uavs: np.ndarray,
                acts: np.ndarray, crn: np.ndarray, steps: int) -> np.ndarray:
         """Lookahead score of each candidate (the mean over its ``n_rollouts`` rollouts),
-        ``max_batch`` copies at a time."""
+        ``max_batch`` copies at a time, by the scheduler's engine."""
+        if self.engine == "fast" and self.max_batch >= 2:
+            return self._score_fast(sim, actions, envs, uavs, acts, crn, steps)
+        return self._score_reference(sim, actions, envs, uavs, acts, crn, steps)
+
+    def _score_reference(self, sim: UAVSim, actions: np.ndarray, envs: np.ndarray,
+                         uavs: np.ndarray, acts: np.ndarray, crn: np.ndarray,
+                         steps: int) -> np.ndarray:
+        """:meth:`_score` with every rollout simulated and evaluated in full."""
         n, C = self.n_rollouts, envs.size
         repeat = np.repeat(np.arange(n), C)
         envs, uavs, acts = np.tile(envs, n), np.tile(uavs, n), np.tile(acts, n)
@@ -372,11 +453,101 @@ class RolloutScheduler:
             p = base_probabilities(self.base.policy, roll.observe(), roll.action_masks())
             ahead = p.argmax(-1) if self.greedy_rollouts else _draw(p, crn[repeat, envs, h])
             score += roll.step(ahead).ssl
-        if self.battery_value:
-            score += self.battery_value * roll.battery.sum(axis=1)
-        if self.value_fn is not None:
-            score += np.asarray(self.value_fn(roll), dtype=np.float64).reshape(envs.size)
+        score += self._terminal(roll)
         self.stats.sim_slots += envs.size * steps
+        self.stats.copy_slots += envs.size * steps
+        self.stats.policy_rows += envs.size * sim.n_uavs * (steps - 1)
+        return score
+
+    def _terminal(self, roll: UAVSim) -> np.ndarray | float:
+        """The terminal value of every copy of ``roll`` after the lookahead."""
+        value: np.ndarray | float = 0.0
+        if self.battery_value:
+            value = self.battery_value * roll.battery.sum(axis=1)
+        if self.value_fn is not None:
+            value = value + np.asarray(self.value_fn(roll),
+                                       dtype=np.float64).reshape(roll.n_envs)
+        return value
+
+    def _score_fast(self, sim: UAVSim, actions: np.ndarray, envs: np.ndarray,
+                    uavs: np.ndarray, acts: np.ndarray, crn: np.ndarray,
+                    steps: int) -> np.ndarray:
+        """:meth:`_score_reference`'s scores, computing less (the ``engine`` docstring).
+
+        A candidate whose action is its UAV's current one plays its env's joint action: its
+        rollout is the env's *base rollout* (same copy, same common random numbers), simulated
+        once per repeat and env. Every other candidate's copy is stepped beside its base
+        rollout, and each slot a UAV row whose observation and mask equal the base rollout's
+        row takes the base rollout's action (the same probabilities and the same uniform give
+        the same draw): the base policy runs on the base rollouts and the rows that differ.
+        """
+        n, C = self.n_rollouts, envs.size
+        # One group per (repeat, env) holding candidates: its base copy, then its candidates
+        # that differ from the joint action, in listing order.
+        own = acts == actions[envs, uavs]
+        group_env = np.unique(envs)
+        G = group_env.size
+        slot_of_env = np.searchsorted(group_env, envs)
+        kids = np.flatnonzero(~own)
+        job_group = np.concatenate([np.arange(n * G),
+                                    (np.arange(n)[:, None] * G + slot_of_env[kids]).ravel()])
+        job_cand = np.concatenate([np.full(n * G, -1), np.tile(kids, n)])
+        order = np.lexsort((job_cand, job_group))  # group-major, its base copy (-1) first
+        job_group, job_cand = job_group[order], job_cand[order]
+        job_score = np.empty(job_group.size)
+        lo = 0
+        while lo < job_group.size:
+            hi = min(lo + self.max_batch - 1, job_group.size)  # room for a split group's base
+            idx = np.arange(lo, hi)
+            if job_cand[lo] != -1:  # a group split across batches: its base copy again
+                first_job = np.searchsorted(job_group, job_group[lo])
+                idx = np.concatenate([[first_job], idx])
+            score = self._score_batch_fast(sim, actions, group_env[job_group[idx] % G],
+                                           job_group[idx] // G, uavs, acts, job_cand[idx],
+                                           crn, steps)
+            job_score[idx] = score
+            lo = hi
+        # Every candidate's score: its own copy's, or its group's base rollout's.
+        base_job = np.searchsorted(job_group, np.arange(n * G))
+        per = job_score[base_job].reshape(n, G)[:, slot_of_env]
+        kid_job = job_cand >= 0
+        where = (job_group[kid_job] // G, job_cand[kid_job])
+        per[where] = job_score[kid_job]
+        self.stats.sim_slots += n * C * steps
+        return per.mean(axis=0)
+
+    def _score_batch_fast(self, sim: UAVSim, actions: np.ndarray, envs: np.ndarray,
+                          repeat: np.ndarray, uavs: np.ndarray, acts: np.ndarray,
+                          cand: np.ndarray, crn: np.ndarray, steps: int) -> np.ndarray:
+        """Scores of one batch of copies, group-major, each group's base copy (``cand`` -1)
+        first, then copies playing candidate ``cand`` (an index into ``uavs``/``acts``)."""
+        N, U = envs.size, sim.n_uavs
+        is_kid = cand >= 0
+        kid = np.flatnonzero(is_kid)
+        # Each copy's base copy: the latest base copy listed before it.
+        parent = np.maximum.accumulate(np.where(is_kid, 0, np.arange(N)))[kid]
+        roll = sim.select(envs, copy_rngs=False)
+        first = actions[envs].copy()
+        first[kid, uavs[cand[kid]]] = acts[cand[kid]]
+        score = roll.step(first).ssl.copy()
+        need = np.ones((N, U), dtype=bool)
+        ahead = np.empty((N, U), dtype=np.int64)
+        rows = 0
+        for h in range(steps - 1):
+            obs, masks = roll.observe(), roll.action_masks()
+            flat = obs.reshape(N, U, -1)
+            same = ((flat[kid] == flat[parent]).all(axis=-1)
+                    & (masks[kid] == masks[parent]).all(axis=-1))
+            need[kid] = ~same
+            p = _padded_probabilities(self.base.policy, obs[need], masks[need])
+            rows += p.shape[0]
+            ahead[need] = (p.argmax(-1) if self.greedy_rollouts
+                           else _draw(p, crn[repeat, envs, h][need]))
+            ahead[kid] = np.where(same, ahead[parent], ahead[kid])
+            score += roll.step(ahead).ssl
+        score += self._terminal(roll)
+        self.stats.copy_slots += N * steps
+        self.stats.policy_rows += rows
         return score
 
     @staticmethod
