@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from uavsb3 import ScenarioConfig, evaluate, load_policy
+from uavsb3.core.io import file_sha256
 from uavsb3.experiments.figures import (
     _STYLE,
     CACHE_VERSION,
@@ -41,7 +42,14 @@ from uavsb3.experiments.figures import (
     summarise,
 )
 from uavsb3.schedulers.base import observed_config
-from uavsb3.schedulers.card import card_train_uavs, find_policy, policy_name_fits, write_card
+from uavsb3.schedulers.card import (
+    CardError,
+    card_train_uavs,
+    find_policy,
+    policy_name_fits,
+    write_card,
+)
+from uavsb3.schedulers.manifest import ManifestEntry, write_manifest
 from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -220,6 +228,33 @@ def test_cell_record_names_the_policy_it_used():
     skipped = run_cell(Cell(2, "mlp_dagger", 0.75, 4, 6, (0,), str(POLICIES)))  # no k = 0.75 card
     assert skipped["status"] == "skipped"
     assert "MLP student (DAgger) card (algo maskable_ppo" in skipped["note"]
+
+
+
+def test_cell_policy_follows_the_manifest_where_there_is_one(tmp_path):
+    """With ``manifest.yml`` in the folder, the card it names serves the cell (here against the
+    folder rule: the mixed-U card at U = 12), its zip checked by sha256; without one, the folder
+    rule; on today's tree both give the same card in every claim-(b) cell of the figures."""
+    u12 = card_like(tmp_path, "dual_exit-paper-uniform-U12-k1", SOURCE["dual_exit"])
+    wide = card_like(tmp_path, "dual_exit-paper-uniform-U4-40-k1", SOURCE["dual_exit"],
+                     train_n_uavs=MIXED)
+    wide.write_bytes(b"other weights")  # each zip its own sha256
+    cell = Cell(2, "dual_exit", 1.0, 12, 10, (0,), str(tmp_path))
+    assert cell.policy() == u12  # no manifest: the specialist first
+    write_manifest([ManifestEntry("dual_exit", "paper-uniform", 1.0, (4, 40), True, wide.stem,
+                                  file_sha256(wide))], tmp_path)
+    assert cell.policy() == wide
+    assert Cell(2, "dual_exit", 2.0, 12, 10, (0,), str(tmp_path)).policy() is None
+    assert Cell(2, "dual_dagger", 1.0, 12, 10, (0,), str(tmp_path)).policy() is None
+    wide.write_bytes(b"replaced")
+    with pytest.raises(CardError, match="replaced without updating"):
+        cell.policy()
+    for fig in (2, 3):
+        for c in make_cells(fig, rates=(1.0, 2.0), uavs=range(12, 41, 4),
+                            methods=PAPER_POLICY, policies_dir=str(POLICIES)):
+            fam = c.family()
+            assert c.policy() == find_policy(fam.algo, c.config(), POLICIES, preset=c.preset,
+                                             prefix=fam.prefix), c.key()
 
 
 # ------------------------------------------------------------------------------- records

@@ -26,8 +26,11 @@ trained by a policy-gradient step, not by imitation; ``"algo": "a2c_lstm"`` too)
 ``a2c_lstm`` and ``drqn``. All are decentralised (each UAV acts on its own observation), so
 all count for the paper's claims about learned policies; claim (b), about the paper's policy,
 is counted for every family of the dual CNN-LSTM (:data:`PAPER_POLICY`). A family is a card
-``algo`` plus a file-name prefix; its policy for a cell is a *shipped* one, found by
-:func:`~uavsb3.schedulers.card.find_policy` under this rule:
+``algo`` plus a file-name prefix; its policy for a cell is a *shipped* one: the card that
+``policies/manifest.yml`` names for (family, preset, k, U), its zip checked against the
+manifest's sha256 (:func:`~uavsb3.schedulers.manifest.manifest_policy`), so a card renamed,
+moved or replaced never changes a figure silently. The manifest was written from, and in a
+folder without one :func:`~uavsb3.schedulers.card.find_policy` still applies, this rule:
 
 1. only the cards at the top of ``policies/`` count (``policies/compared/``, where a policy
    goes once compared away, is never globbed);

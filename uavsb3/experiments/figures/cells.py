@@ -24,6 +24,7 @@ from uavsb3.evaluation.bound import coverage_upper_bound
 from uavsb3.schedulers import make_scheduler
 from uavsb3.schedulers.base import observed_config
 from uavsb3.schedulers.card import find_policy, load_policy, load_shipped, policy_name_fits
+from uavsb3.schedulers.manifest import MANIFEST_FILE, manifest_policy
 from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
 
 __all__ = ["Cell", "Family", "FAMILIES", "LEARNED", "PAPER_POLICY", "METHODS", "FIGURES",
@@ -55,7 +56,19 @@ class Family:
 
     def find(self, config: ScenarioConfig, policies_dir: str | Path, preset: str
              ) -> Path | None:
-        """The family's shipped policy for one cell (the module docstring's rule)."""
+        """The family's shipped policy for one cell: the card ``<policies_dir>/manifest.yml``
+        names for (family, preset, k, U), its zip checked against the manifest's sha256
+        (:func:`~uavsb3.schedulers.manifest.manifest_policy`); in a folder without a
+        manifest, the folder rule of the package docstring
+        (:func:`~uavsb3.schedulers.card.find_policy`), which the shipped manifest was
+        written from.
+
+        :raises CardError: the manifest is malformed, or a zip it names is missing or holds
+            other weights.
+        """
+        if (Path(policies_dir) / MANIFEST_FILE).is_file():
+            return manifest_policy(self.method, preset, config.charge_kj, config.n_uavs,
+                                   policies_dir)
         return find_policy(self.algo, config, policies_dir, preset=preset, prefix=self.prefix)
 
     def owns(self, name: str, card: dict[str, Any]) -> bool:
