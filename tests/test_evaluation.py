@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import load_script
 from scipy import stats
 
 from uavsb3 import ScenarioConfig
+from uavsb3.cli import evaluate as evaluate_cli
 from uavsb3.core.sim import SERVE, UAVSim
 from uavsb3.evaluation import (
     METRICS,
@@ -18,6 +18,7 @@ from uavsb3.evaluation import (
     paired_difference,
     parse_seeds,
 )
+from uavsb3.experiments import baseline_table
 from uavsb3.schedulers import (
     AlwaysServeScheduler,
     EPGScheduler,
@@ -220,7 +221,7 @@ def test_adapter_evaluates_a_model_in_the_form_it_was_trained_in():
 
 
 def test_evaluate_cli_writes_csv_and_rejects_bad_input(tmp_path, capsys):
-    cli = load_script("evaluate")
+    cli = evaluate_cli
     out = tmp_path / "rows.csv"
     assert cli.main(["--scheduler", "epg", "--preset", "paper-clustered", "--n-uavs", "3",
                      "--seeds", "0-1", "--horizon", "6", "--no-bound", "--csv", str(out)]) == 0
@@ -234,7 +235,7 @@ def test_evaluate_cli_writes_csv_and_rejects_bad_input(tmp_path, capsys):
 
 
 def test_baseline_table_script(tmp_path):
-    script = load_script("baseline_table")
+    script = baseline_table
     assert script.main(["--seeds", "0-1", "--horizon", "5", "--uavs", "3", "--no-bound",
                         "--out", str(tmp_path)]) == 0
     md = (tmp_path / "baselines.md").read_text()

@@ -1,4 +1,5 @@
-"""scripts/paired_vs_epg.py on a shipped MLP card and two fields."""
+"""uavsb3 table paired-vs-epg (uavsb3.experiments.paired_vs_epg) on a shipped MLP card and two
+fields."""
 
 from __future__ import annotations
 
@@ -6,14 +7,15 @@ import csv
 from pathlib import Path
 
 import pytest
-from helpers import load_script
+
+from uavsb3.experiments import paired_vs_epg
 
 ROOT = Path(__file__).resolve().parents[1]
 CARD = ROOT / "policies" / "mlp_exit-paper-uniform-U12-k1.zip"
 
 
 def _script():
-    return load_script("paired_vs_epg")
+    return paired_vs_epg
 
 
 def test_the_table_pairs_the_policy_with_epg_on_the_same_seeds(tmp_path):

@@ -1,5 +1,5 @@
-"""scripts/rollout_table.py: the planner it measures is built from its options, and its table
-keeps one layout when rows of an older layout are in the CSV."""
+"""uavsb3 table rollout (uavsb3.experiments.rollout_table): the planner it measures is built
+from its options, and its table keeps one layout when rows of an older layout are in the CSV."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import load_script
 
+from uavsb3.experiments import rollout_table
 from uavsb3.schedulers import EPGScheduler
 from uavsb3.schedulers.rollout import RolloutScheduler
 
@@ -28,7 +28,7 @@ class _Result:
 @pytest.fixture()
 def table(monkeypatch):
     """The script with ``evaluate`` replaced by a recorder (no episode is played)."""
-    module = load_script("rollout_table")
+    module = rollout_table
     seen: list[object] = []
 
     def fake_evaluate(scheduler, config, seeds):

@@ -14,7 +14,6 @@ Run from the repository root:
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import platform
 import shlex
 import sys
@@ -24,22 +23,20 @@ from typing import Any
 
 import numpy as np
 
-from uavsb3 import ScenarioConfig
+from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
+from uavsb3.evaluation.bound import coverage_upper_bound
 from uavsb3.schedulers import make_scheduler
+
+__all__ = ["main"]
 
 SCHEDULERS = ("epg", "greedy", "random", "serve")
 NAMES = {"epg": "EPG", "greedy": "greedy", "random": "random", "serve": "always-serve"}
 PRESETS = ("paper-uniform", "paper-clustered")
 
 
-def _bounds(cfg: ScenarioConfig, seeds: list[int], time_limit: float | None
-            ) -> np.ndarray | None:
-    if importlib.util.find_spec("uavsb3.evaluation.bound") is None:
-        return None
-    from uavsb3.evaluation.bound import coverage_upper_bound
-
+def _bounds(cfg: ScenarioConfig, seeds: list[int], time_limit: float | None) -> np.ndarray:
     return np.array([coverage_upper_bound(cfg, seed=s, time_limit=time_limit).value
                      for s in seeds])
 
@@ -68,8 +65,8 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         parser.error(str(err))
     args.out.mkdir(parents=True, exist_ok=True)
-    command = "python scripts/baseline_table.py " + " ".join(shlex.quote(a) for a in
-                                                              (argv or sys.argv[1:]))
+    given = sys.argv[1:] if argv is None else argv
+    command = "python scripts/baseline_table.py " + " ".join(shlex.quote(a) for a in given)
 
     rows: list[dict[str, Any]] = []
     t_start = time.perf_counter()

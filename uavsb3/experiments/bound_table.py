@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uavsb3 import ScenarioConfig
+from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.core.sim import UAVSim
 from uavsb3.evaluation.bound import (
@@ -31,12 +31,15 @@ from uavsb3.evaluation.bound import (
     max_satisfied_demand,
 )
 
+__all__ = ["main"]
+
 UAVS = (4, 12, 24, 40)
 RATES = (0.5, 1.0, 2.0)
 PRESETS = ("paper-uniform", "paper-clustered")
 
 
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), write the tables; the exit code (0)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=list(range(5)),
                         help="episode seeds of the per-field bounds (default 0..4)")
@@ -157,7 +160,8 @@ def main(argv: list[str] | None = None) -> None:
         md += [f"| {t['preset']} | {t['map']} | {t['bound_seconds']:.1f} |" for t in timings]
     atomic_write_text(args.out / "bounds.md", "\n".join(md) + "\n")
     print("\n".join(md))
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """Measure imitation run folders (``scripts/imitate.py``) beside EPG and greedy, on the same
 evaluation seeds: ``results/imitation.csv`` + ``results/imitation.md``.
 
@@ -28,6 +27,8 @@ from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
 from uavsb3.schedulers import make_scheduler
 from uavsb3.schedulers.policy import PolicyScheduler
+
+__all__ = ["main"]
 
 
 def _row(name: str, kind: str, preset: str, result: Any, extra: dict[str, Any]) -> dict[str, Any]:

@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """Shipped policies against EPG, paired on the same fields.
 
 A card's coverage and EPG's are two intervals over the same seeds; where they overlap, the
@@ -21,11 +20,12 @@ from pathlib import Path
 import numpy as np
 import torch as th
 
-from uavsb3 import evaluate, load_policy
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
-from uavsb3.evaluation import mean_ci, paired_columns_vs_epg, parse_seeds
+from uavsb3.evaluation import evaluate, mean_ci, paired_columns_vs_epg, parse_seeds
 from uavsb3.schedulers import EPGScheduler
-from uavsb3.schedulers.card import card_preset_config, read_card
+from uavsb3.schedulers.card import card_preset_config, load_policy, read_card
+
+__all__ = ["main"]
 
 FIELDS = ["policy", "preset", "n_uavs", "charge_kj", "seeds", "coverage", "ci_lo", "ci_hi",
           "epg_coverage", "epg_ci_lo", "epg_ci_hi", "ratio_vs_epg", "diff_vs_epg", "diff_ci_lo",

@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """One Markdown table of the shipped policies, from their cards (``policies/*.json``):
 coverage with its 95 % interval on the evaluation seeds beside EPG and greedy on the same
 seeds, the warm start, UAV-steps, wall time and the per-U rows; then, for every (family,
@@ -19,6 +18,8 @@ from typing import Any
 from uavsb3.core.io import atomic_write_text
 from uavsb3.experiments.figures import FAMILIES, Family
 from uavsb3.schedulers.card import TRAIN_UAVS, card_train_uavs, read_card
+
+__all__ = ["main"]
 
 #: Where compared-away policies go (read for the transfer tables only).
 COMPARED = "compared"

@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """The rollout scheduler against EPG and its own base policy, paired on the same fields.
 
 For each preset: the base policy (a shipped student, sampled), the rollout scheduler over it
@@ -23,13 +22,16 @@ from pathlib import Path
 import numpy as np
 import torch as th
 
-from uavsb3 import ScenarioConfig, evaluate, load_policy
+from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
-from uavsb3.evaluation import mean_ci, paired_columns_vs_epg, parse_seeds
+from uavsb3.evaluation import evaluate, mean_ci, paired_columns_vs_epg, parse_seeds
 from uavsb3.schedulers import VARIANTS, EPGScheduler, make_scheduler
 from uavsb3.schedulers.base import observed_config
+from uavsb3.schedulers.card import load_policy
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
 from uavsb3.training.rollout_value import fit_team_value
+
+__all__ = ["main"]
 
 FIELDS = ["preset", "n_uavs", "charge_kj", "base", "seeds", "mode", "horizon", "top_k",
           "p_sure", "continuation", "terminal", "max_improved", "hint", "battery_value",
