@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """A run's learning curve from its kept checkpoints, evaluated after the fact.
 
 ``scripts/train.py`` keeps ``checkpoints/model_<n>_steps.zip`` at every checkpoint; a run
@@ -24,10 +23,12 @@ from pathlib import Path
 import torch as th
 import yaml
 
-from uavsb3 import ScenarioConfig, evaluate
+from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_savefig, atomic_write_csv, atomic_write_text
-from uavsb3.evaluation import parse_seeds
+from uavsb3.evaluation import evaluate, parse_seeds
 from uavsb3.schedulers import SB3Scheduler, make_scheduler
+
+__all__ = ["main"]
 
 BASELINES = ("epg", "greedy", "serve")
 

@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """Learning curves of DRQN from demonstrations (DQfD) from run folders' ``warm_start.yml``.
 
 ``scripts/train.py --algo drqn --warm-start epg`` (:mod:`uavsb3.training.dqfd`) measures the
@@ -23,6 +22,8 @@ from pathlib import Path
 import yaml
 
 from uavsb3.core.io import atomic_savefig, atomic_write_csv, atomic_write_text
+
+__all__ = ["main"]
 
 
 def read_run(run: Path) -> dict:

@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """Learning curves of behaviour cloning: closed-loop coverage and switch accuracy of each
 student against gradient steps, all on the same teacher data, until coverage stops rising.
 
@@ -53,6 +52,8 @@ from uavsb3.training.warm_start import (  # noqa: E402
     refresh_states,
     train_bc,
 )
+
+__all__ = ["main"]
 
 TRAIN_FIELDS = 700_000  # the fields of scripts/research/student_bc.py
 HELD_FIELDS = 700_100

@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """Learning curves from run folders: ``eval/coverage_ratio`` (the BaselineEvalCallback of
 ``scripts/train.py``) against UAV-steps, with EPG and greedy on the same seeds as flat lines.
 
@@ -16,6 +15,8 @@ import sys
 from pathlib import Path
 
 from uavsb3.core.io import atomic_savefig, atomic_write_csv
+
+__all__ = ["main"]
 
 TAGS = ("eval/coverage_ratio", "eval/epg_coverage_ratio", "eval/greedy_coverage_ratio")
 
