@@ -28,9 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
-from uavsb3 import ScenarioConfig, make_vec_env, parallel_env
 from uavsb3.core import UAVSim
+from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_write_text
+from uavsb3.envs.parallel import parallel_env
+from uavsb3.envs.vec_env import make_vec_env
+
+__all__ = ["main"]
 
 
 def _timed(step_once, budget_s: float, steps_per_call: int) -> float:
@@ -105,7 +109,8 @@ def bench_core(cfg: ScenarioConfig, n_envs: int, budget: float, rng) -> float:
     return _timed(once, budget, n_envs * cfg.n_uavs)
 
 
-def main(argv: list[str] | None = None) -> Path:
+def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), measure, write ``--out``; the exit code."""
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--uavs", type=int, nargs="+", default=[12, 40])
     p.add_argument("--n-envs", type=int, nargs="+", default=[1, 16, 64])
@@ -142,11 +147,12 @@ def main(argv: list[str] | None = None) -> Path:
             mask_rows.append((U, E, once, twice))
             print(f"U={U:3d} n_envs={E:4d}  step+masks (one computation)={once:12,.0f}  "
                   f"(two computations)={twice:12,.0f}  ratio={once / twice:5.2f}x", flush=True)
-    text = (_report(rows, args) + _mask_report(mask_rows)
+    command = " ".join(sys.argv[1:] if argv is None else argv)
+    text = (_report(rows, args, command) + _mask_report(mask_rows)
             + _profile(args.profile_uavs, args.profile_envs, args.preset))
     atomic_write_text(args.out, text)
     print(f"wrote {args.out}")
-    return args.out
+    return 0
 
 
 def _profile(U: int, E: int, preset: str, slots: int = 200) -> str:
@@ -190,13 +196,13 @@ def _fmt(x: float) -> str:
     return "–" if np.isnan(x) else f"{x:,.0f}"
 
 
-def _report(rows, args) -> str:
+def _report(rows, args, command: str) -> str:
     load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
     best = max(rows, key=lambda r: r[4])
     lines = [
         "# Environment throughput (UAV-steps per second)",
         "",
-        f"Produced by `python scripts/bench_env.py {' '.join(sys.argv[1:])}`".rstrip() + "; "
+        f"Produced by `python scripts/bench_env.py {command}`".rstrip() + "; "
         "random actions, one process (one core), every backend measured in the same run.",
         "",
         f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
@@ -227,4 +233,4 @@ def _report(rows, args) -> str:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

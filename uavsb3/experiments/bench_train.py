@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """Training throughput of A2CLSTM on this CPU: the paper's settings (before) and the recipe's
 fast settings (after) side by side, and the ratio each lever gives on the way.
 
@@ -37,6 +36,8 @@ from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_write_text
 from uavsb3.envs.vec_env import make_vec_env
 from uavsb3.training.run import apply_sets, build_model, load_hyperparams
+
+__all__ = ["main"]
 
 PAPER_UAV_STEPS = 100 * 1000 * 12
 
@@ -174,6 +175,8 @@ def ladder(paper: dict[str, Any], default: dict[str, Any], threads_after: int
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), measure, write ``--out``; the exit code."""
+    given = sys.argv[1:] if argv is None else argv
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", type=Path, default=Path("results/bench_train.md"))
     p.add_argument("--timesteps", type=int, default=96_000,
@@ -227,7 +230,7 @@ def main(argv: list[str] | None = None) -> int:
     md = [
         "# Training throughput of A2CLSTM (written by `scripts/bench_train.py`)",
         "",
-        f"Command: `python scripts/bench_train.py {' '.join(argv or sys.argv[1:])}`".rstrip(),
+        f"Command: `python scripts/bench_train.py {' '.join(given)}`".rstrip(),
         "",
         f"Machine: {cpu_name()}, {os.cpu_count()} logical CPUs, {platform.platform()}, "
         f"Python {platform.python_version()}, torch {th.__version__}. Load average "
