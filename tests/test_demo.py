@@ -1,16 +1,16 @@
-"""scripts/demo.py (``make demo``) on a tiny budget: the short run, the shipped policies and
-the baselines on both presets (the rollout row beside EPG, complete information), the bound,
-the GIF, and the closing sentence from the card; ``--no-rollout`` leaves the rollout out."""
+"""uavsb3 demo (``make demo``; uavsb3.experiments.demo) on a tiny budget: the short run, the
+shipped policies and the baselines on both presets (the rollout row beside EPG, complete
+information), the bound, the GIF, and the closing sentence from the card; ``--no-rollout``
+leaves the rollout out."""
 
 from __future__ import annotations
 
 import csv
-import importlib.util
-import sys
 from pathlib import Path
 
 import pytest
 
+from uavsb3.experiments import demo as demo_module
 from uavsb3.schedulers.card import read_card
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -18,11 +18,7 @@ SHIPPED = sorted((ROOT / "policies").glob("*.json"))
 
 
 def _demo():
-    spec = importlib.util.spec_from_file_location("demo_script", ROOT / "scripts" / "demo.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
+    return demo_module
 
 
 def test_command_of_a_card_is_shell_quoted():
@@ -61,7 +57,7 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
             assert (preset, method) in by
     assert ("paper-uniform", "A2C-LSTM, this run") in by
     # The rollout row: right after EPG's, complete information, over the best MLP student.
-    demo = sys.modules["demo_script"]
+    demo = demo_module
     for preset in ("paper-uniform", "paper-clustered"):
         here = [r for r in rows if r["preset"] == preset]
         names = [r["method"] for r in here]

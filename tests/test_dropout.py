@@ -3,7 +3,6 @@ UAV stops acting, serving and charging, its mask is REST only, and the metrics s
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -18,6 +17,7 @@ from test_properties import scenarios
 from uavsb3 import ScenarioConfig
 from uavsb3.core import UAVSim
 from uavsb3.core.sim import CHARGE, REST, SERVE
+from uavsb3.experiments import dropout as dropout_module
 
 ROOT = Path(__file__).resolve().parents[1]
 E_ = 5  # FLY E
@@ -220,11 +220,7 @@ def test_epg_leaves_failed_uavs_out():
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("dropout_script", ROOT / "scripts" /
-                                                  "dropout.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return dropout_module
 
 
 def test_dropout_script(tmp_path):

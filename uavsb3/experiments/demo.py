@@ -41,9 +41,8 @@ import imageio.v2 as imageio
 import numpy as np
 import torch
 
-from uavsb3 import PRESETS, ScenarioConfig
 from uavsb3.core import UAVSim
-from uavsb3.core.config import observation_options
+from uavsb3.core.config import PRESETS, ScenarioConfig, observation_options
 from uavsb3.core.io import atomic_path, atomic_write_bytes, atomic_write_csv, atomic_write_text
 from uavsb3.envs.render import write_episode_gif
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
@@ -54,6 +53,8 @@ from uavsb3.schedulers.base import observed_config
 from uavsb3.schedulers.card import load_policy, policy_misfit, read_card, with_card_observation
 from uavsb3.training.run import train
 
+__all__ = ["main"]
+
 #: The baselines shown beside the learners: label -> make_scheduler name.
 BASELINES = {"EPG (complete information)": "epg", "greedy (decentralised heuristic)": "greedy",
              "always-SERVE": "serve"}
@@ -63,7 +64,9 @@ PAPER_PRESETS = ("paper-uniform", "paper-clustered")
 ROLLOUT_LABEL = "rollout over the MLP student (complete information)"
 
 
-def main(argv: list[str] | None = None) -> Path:
+def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), train, evaluate, write ``--out``; the exit
+    code (0)."""
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--out", type=Path, default=Path("results/demo"))
     p.add_argument("--preset", choices=sorted(PRESETS), default="paper-uniform",
@@ -182,7 +185,7 @@ def main(argv: list[str] | None = None) -> Path:
     print(f"wrote {args.out}/summary.md, summary.csv, model.zip"
           + (", episode.gif" if best is not None else "") + f" ({total_s:.0f} s)")
     print(sentence)
-    return args.out
+    return 0
 
 
 def _preset_horizon(preset: str, args: argparse.Namespace) -> int:
@@ -439,4 +442,4 @@ def _rollout_note(preset: str, rows: list[dict[str, Any]], student: dict[str, An
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

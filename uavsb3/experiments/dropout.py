@@ -27,10 +27,13 @@ from typing import Any
 
 import numpy as np
 
-from uavsb3 import PRESETS, ScenarioConfig
+from uavsb3.core.config import PRESETS, ScenarioConfig
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
 from uavsb3.schedulers import VARIANTS, make_scheduler
+from uavsb3.schedulers.card import load_policy
+
+__all__ = ["main"]
 
 
 def _fractions(text: str) -> list[float]:
@@ -46,8 +49,6 @@ def _fractions(text: str) -> list[float]:
 
 def shipped_policies(folder: Path, config: ScenarioConfig) -> tuple[dict[str, Any], list[str]]:
     """``{name: scheduler}`` of the loadable shipped policies and notes on the others."""
-    from uavsb3.schedulers.card import load_policy
-
     found, notes = {}, []
     cards = sorted(folder.glob("*.json")) if folder.is_dir() else []
     for card in cards:

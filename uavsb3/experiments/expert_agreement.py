@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """How much of the rollout expert's corrections a student takes in: agreement on held-out fields.
 
 The expert (the rollout planner over a base student, complete information) plays held-out
@@ -25,12 +24,15 @@ from pathlib import Path
 import numpy as np
 import torch as th
 
-from uavsb3 import ScenarioConfig, load_policy
+from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.core.sim import UAVSim
 from uavsb3.evaluation import parse_seeds
 from uavsb3.schedulers.base import observed_config
+from uavsb3.schedulers.card import load_policy
 from uavsb3.schedulers.rollout import RolloutScheduler, base_probabilities, battery_value_of
+
+__all__ = ["main"]
 
 FIELDS = ["preset", "expert_base", "student", "seeds", "corrections", "correction_share",
           "argmax_agree_corrected", "prob_expert_action_corrected", "argmax_agree_kept",
