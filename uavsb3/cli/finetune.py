@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """Fine-tune a saved feed-forward clone (a ``scripts/imitate.py`` run folder) with PPO.
 
 Writes ``<out>/`` (``finetune.yml`` with the clone's and the fine-tuned policy's coverage on
@@ -28,6 +27,8 @@ from uavsb3.core.config import ScenarioConfig
 from uavsb3.evaluation import parse_seeds
 from uavsb3.training.imitation import FINETUNE_REWARDS, demonstrations, finetune
 from uavsb3.training.run import parse_set
+
+__all__ = ["main"]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -7,16 +7,21 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from uavsb3 import ScenarioConfig
 from uavsb3.core import UAVSim
+from uavsb3.core.config import ScenarioConfig
 from uavsb3.envs.render import render_ansi, write_episode_gif
+from uavsb3.schedulers import make_scheduler
+
+__all__ = ["main"]
 
 
-def main(argv: list[str] | None = None) -> Path:
+def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), write the GIF; the exit code (0)."""
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--preset", default="paper-uniform")
     p.add_argument("--n-uavs", type=int, default=12)
@@ -41,7 +46,7 @@ def main(argv: list[str] | None = None) -> Path:
     if args.ansi:
         print(render_ansi(sim))
     print(f"wrote {args.out} ({len(frames)} frames)")
-    return args.out
+    return 0
 
 
 def _scheduler(name: str, sim: UAVSim, seed: int):
@@ -51,12 +56,10 @@ def _scheduler(name: str, sim: UAVSim, seed: int):
         return lambda obs: rng.integers(0, 11, size=shape)
     if name == "serve":
         return lambda obs: np.ones(shape, dtype=np.int64)
-    from uavsb3.schedulers import make_scheduler
-
     sched = make_scheduler(name)
     sched.reset(sim.n_envs, [seed], sim.config)
     return lambda obs: sched.act(obs, sim)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
