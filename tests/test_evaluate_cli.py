@@ -1,10 +1,10 @@
-"""scripts/evaluate.py: ``--policy`` (a shipped policy beside EPG, greedy and the bound at
-several swarm sizes, CSV out, refusal with the reason) and the ``--scheduler`` mode."""
+"""uavsb3 evaluate (uavsb3.cli.evaluate): ``--policy`` (a shipped policy beside EPG, greedy
+and the bound at several swarm sizes, CSV out, refusal with the reason) and the
+``--scheduler`` mode."""
 
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 from pathlib import Path
 
@@ -12,15 +12,13 @@ import numpy as np
 import pytest
 
 from uavsb3 import A2CLSTM, ScenarioConfig, evaluate, make_vec_env
+from uavsb3.cli import evaluate as cli
 from uavsb3.core.io import atomic_save_model
 from uavsb3.evaluation.bound import coverage_upper_bound
 from uavsb3.schedulers import make_scheduler
 from uavsb3.schedulers.card import card_for, load_policy, write_card
 
 ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("evaluate_cli", ROOT / "scripts" / "evaluate.py")
-cli = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(cli)
 
 
 @pytest.fixture(scope="module")

@@ -1,21 +1,18 @@
-"""scripts/train.py: a tiny run of each learner writes a complete run folder; bad values fail
-clearly."""
+"""uavsb3 train (uavsb3.cli.train): a tiny run of each learner writes a complete run folder;
+bad values fail clearly."""
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pytest
 import torch as th
 import yaml
 
+from uavsb3.cli import train as train_script
 from uavsb3.training.run import apply_sets, load_hyperparams, parse_set
 
 ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("train_script", ROOT / "scripts" / "train.py")
-train_script = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(train_script)
 
 TINY = ["--n-uavs", "3", "--charge-kj", "2", "--n-envs", "1", "--no-progress",
         "--set", "scenario.horizon=40"]
