@@ -365,3 +365,152 @@ def test_a_hint_that_agrees_with_the_base_changes_nothing():
     assert ro.stats.hinted == 0
     with pytest.raises(ValueError, match="hint"):
         planner(UNIFORM, hint="epg")
+
+
+# ---------------------------------------------------------------- the fast engine
+def _mlp_base(cfg: ScenarioConfig, seed: int = 0) -> PolicyScheduler:
+    """A randomly initialised MLP student (sb3-contrib's maskable actor-critic): uncertain
+    almost everywhere, so every UAV gets candidates."""
+    from uavsb3.training.imitation import build_student
+
+    return PolicyScheduler(build_student("mlp", cfg, seed=seed).policy, deterministic=False)
+
+
+def _labels(ro: RolloutScheduler, cfg: ScenarioConfig, seeds: list[int], slots: int
+            ) -> list[tuple[np.ndarray, ...]]:
+    """Every slot's actions, target logits, advantages and improved UAVs, the planner
+    executing its own choices on ``seeds``."""
+    sim = UAVSim(cfg, len(seeds))
+    sim.reset(seeds=seeds)
+    ro.reset(len(seeds), seeds=seeds, config=cfg)
+    out = []
+    for _ in range(slots):
+        actions = ro.act(sim.observe(), sim)
+        out.append((actions, ro.last_logits, ro.last_advantages, ro.last_improved))
+        sim.step(actions)
+    return out
+
+
+def _assert_same_labels(a: list[tuple[np.ndarray, ...]], b: list[tuple[np.ndarray, ...]]):
+    assert len(a) == len(b)
+    for slot_a, slot_b in zip(a, b):
+        for x, y in zip(slot_a, slot_b):
+            assert np.array_equal(x, y, equal_nan=True)
+
+
+def test_fast_probabilities_are_the_base_probabilities_bit_for_bit():
+    from uavsb3.schedulers.rollout import _fast_probabilities, _padded_probabilities
+    from uavsb3.training.imitation import student_config
+
+    cfg = student_config(ScenarioConfig.preset("paper-uniform", n_uavs=6, horizon=30))
+    policy = _mlp_base(cfg).policy
+    sim = UAVSim(cfg, 8)
+    sim.reset(seeds=list(range(8)))
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        sim.step(rng.integers(0, N_ACTIONS, (8, 6)))
+    obs, masks = sim.observe(), sim.action_masks()
+    want = base_probabilities(policy, obs, masks).reshape(48, N_ACTIONS)
+    rows, row_masks = obs.reshape(48, *obs.shape[2:]), masks.reshape(48, N_ACTIONS)
+    assert np.array_equal(_fast_probabilities(policy, rows, row_masks), want)
+    # A few rows alone (padded to a matrix product) give what they give in the batch.
+    for n in (1, 2, 3, 5):
+        assert np.array_equal(_padded_probabilities(policy, rows[:n], row_masks[:n]),
+                              want[:n])
+    # Another kind of policy goes through base_probabilities.
+    fixed = FixedPolicy(np.log(np.arange(1, N_ACTIONS + 1)))
+    assert np.array_equal(_fast_probabilities(fixed, rows, row_masks),
+                          base_probabilities(fixed, rows, row_masks))
+
+
+FAST_CASES = {
+    "independent": {},
+    "sequential": {"mode": "sequential"},
+    "two rollouts, batches of 7": {"n_rollouts": 2, "max_batch": 7},
+    "greedy, capped": {"greedy_rollouts": True, "max_improved": 2},
+    "hinted, learned value": {"hint": "rest", "value_fn": "battery"},
+    "batches of 2": {"max_batch": 2},
+}
+
+
+@pytest.mark.parametrize("case", list(FAST_CASES))
+def test_the_fast_engine_gives_the_reference_labels(case):
+    # Same seeds, same labels: every slot's actions, targets, advantages and improved UAVs,
+    # on a trajectory the planner executes (a difference would send them apart).
+    from uavsb3.training.imitation import student_config
+
+    cfg = student_config(ScenarioConfig.preset("paper-uniform", n_uavs=6, horizon=30))
+    kw = {"horizon": 5, "top_k": 3, "p_sure": 0.6, "battery_value": 2.0, "seed": 4,
+          **FAST_CASES[case]}
+    runs, stats = [], []
+    for engine in ("reference", "fast"):
+        args = dict(kw)
+        if args.get("hint") == "rest":
+            args["hint"] = ConstantHint(REST)
+        if args.get("value_fn") == "battery":
+            args["value_fn"] = lambda roll: roll.battery.sum(axis=1) ** 0.5
+        ro = RolloutScheduler(_mlp_base(cfg), engine=engine, **args)
+        runs.append(_labels(ro, cfg, [11, 12, 13], 6))
+        stats.append(ro.stats)
+    _assert_same_labels(*runs)
+    ref, fast = stats
+    for name in ("decisions", "improved", "changed", "rollouts", "sim_slots", "per_slot"):
+        assert getattr(ref, name) == getattr(fast, name), name
+    assert ref.improved > 0
+    # The reference computes every rollout in full. The fast engine's saving depends on the
+    # base (a random one seldom draws among its top 3, so its base rollouts are mostly extra
+    # copies) and on the batches (one of 2 copies shares nothing): it is checked on the
+    # shipped teacher below.
+    assert ref.copy_slots == ref.sim_slots and ref.policy_rows == ref.sim_slots * 6 * 4 / 5
+
+
+def test_the_fast_engine_on_the_shipped_teacher_gives_its_labels():
+    # Today's uniform U = 12, k = 1 teacher: H 20, top 4 below 0.97 over the MLP clone,
+    # EPG's hint, on two fields for three slots.
+    from uavsb3.algorithms.registry import algo_class
+    from uavsb3.schedulers.card import read_card, with_card_observation
+    from uavsb3.training.expert_iteration import ExpertIterationSettings, make_expert
+    from uavsb3.training.imitation import student_config
+
+    path = "policies/mlp_dagger-paper-uniform-U12-k1.zip"
+    card = read_card(path)
+    cfg = with_card_observation(card, student_config(
+        ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)))
+    policy = algo_class(card["algo"]).load(path, device="cpu").policy
+    settings = ExpertIterationSettings(hint="epg", battery_value=11.8)
+    runs, stats = [], []
+    for engine in ("reference", "fast"):
+        ro = make_expert(policy, cfg, settings)
+        ro.engine = engine
+        runs.append(_labels(ro, cfg, [9000, 9001], 3))
+        stats.append(ro.stats)
+    _assert_same_labels(*runs)
+    assert all(slot[3].any() for slot in runs[0])  # rollouts ran every slot
+    ref, fast = stats
+    assert ref.sim_slots == fast.sim_slots == ref.copy_slots
+    # The candidates that are their UAV's base draw share one rollout an env, and the rows
+    # a copy has in common with it are not evaluated again.
+    assert fast.copy_slots < 0.9 * ref.copy_slots and fast.policy_rows < 0.8 * ref.policy_rows
+
+
+def test_torch_threads_are_restored_and_change_no_label():
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=4, horizon=20)
+    before = th.get_num_threads()
+    th.set_num_threads(2)
+    try:
+        runs = []
+        for threads in (None, 1, 2):
+            ro = planner(UNIFORM, horizon=3, top_k=3, p_sure=0.5, battery_value=5.0,
+                         torch_threads=threads)
+            runs.append(_labels(ro, cfg, [7, 8], 3))
+            assert th.get_num_threads() == 2
+        _assert_same_labels(runs[0], runs[1])
+        _assert_same_labels(runs[0], runs[2])
+    finally:
+        th.set_num_threads(before)
+    with pytest.raises(ValueError, match="torch_threads"):
+        planner(UNIFORM, torch_threads=0)
+    with pytest.raises(ValueError, match="torch_threads"):
+        planner(UNIFORM, torch_threads=True)
+    with pytest.raises(ValueError, match="engine"):
+        planner(UNIFORM, engine="gpu")

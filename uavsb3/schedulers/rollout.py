@@ -480,70 +480,81 @@ class RolloutScheduler:
         rollout, and each slot a UAV row whose observation and mask equal the base rollout's
         row takes the base rollout's action (the same probabilities and the same uniform give
         the same draw): the base policy runs on the base rollouts and the rows that differ.
+        An env whose only candidate differs from the joint action has no base rollout (it
+        would save nothing); its copy is evaluated in full.
         """
         n, C = self.n_rollouts, envs.size
-        # One group per (repeat, env) holding candidates: its base copy, then its candidates
-        # that differ from the joint action, in listing order.
         own = acts == actions[envs, uavs]
         group_env = np.unique(envs)
         G = group_env.size
         slot_of_env = np.searchsorted(group_env, envs)
         kids = np.flatnonzero(~own)
-        job_group = np.concatenate([np.arange(n * G),
+        n_kids = np.bincount(slot_of_env[kids], minlength=G)
+        has_base = np.bincount(slot_of_env[own], minlength=G).astype(bool) | (n_kids > 1)
+        # Jobs, one a copy: per group (repeat, env) its base copy (candidate -1) where it has
+        # one, then its candidates that differ from the joint action, in listing order.
+        bases = np.flatnonzero(np.tile(has_base, n))
+        job_group = np.concatenate([bases,
                                     (np.arange(n)[:, None] * G + slot_of_env[kids]).ravel()])
-        job_cand = np.concatenate([np.full(n * G, -1), np.tile(kids, n)])
-        order = np.lexsort((job_cand, job_group))  # group-major, its base copy (-1) first
+        job_cand = np.concatenate([np.full(bases.size, -1), np.tile(kids, n)])
+        order = np.lexsort((job_cand, job_group))
         job_group, job_cand = job_group[order], job_cand[order]
+        # A root is stepped in full: a base copy, or a candidate of a group without one.
+        root = (job_cand < 0) | ~has_base[job_group % G]
         job_score = np.empty(job_group.size)
         lo = 0
         while lo < job_group.size:
             hi = min(lo + self.max_batch - 1, job_group.size)  # room for a split group's base
             idx = np.arange(lo, hi)
-            if job_cand[lo] != -1:  # a group split across batches: its base copy again
-                first_job = np.searchsorted(job_group, job_group[lo])
-                idx = np.concatenate([[first_job], idx])
-            score = self._score_batch_fast(sim, actions, group_env[job_group[idx] % G],
-                                           job_group[idx] // G, uavs, acts, job_cand[idx],
-                                           crn, steps)
-            job_score[idx] = score
+            if not root[lo]:  # a group split across batches: its base copy again
+                idx = np.concatenate([[np.searchsorted(job_group, job_group[lo])], idx])
+            job_score[idx] = self._score_batch_fast(
+                sim, actions, group_env[job_group[idx] % G], job_group[idx] // G, uavs, acts,
+                job_cand[idx], root[idx], crn, steps)
             lo = hi
         # Every candidate's score: its own copy's, or its group's base rollout's.
-        base_job = np.searchsorted(job_group, np.arange(n * G))
-        per = job_score[base_job].reshape(n, G)[:, slot_of_env]
-        kid_job = job_cand >= 0
-        where = (job_group[kid_job] // G, job_cand[kid_job])
-        per[where] = job_score[kid_job]
+        per = np.empty((n, C))
+        base_of = np.full(n * G, -1)
+        base_of[job_group[job_cand < 0]] = np.flatnonzero(job_cand < 0)
+        owners = np.flatnonzero(own)
+        per[:, owners] = job_score[base_of.reshape(n, G)[:, slot_of_env[owners]]]
+        played = job_cand >= 0
+        per[job_group[played] // G, job_cand[played]] = job_score[played]
         self.stats.sim_slots += n * C * steps
         return per.mean(axis=0)
 
     def _score_batch_fast(self, sim: UAVSim, actions: np.ndarray, envs: np.ndarray,
                           repeat: np.ndarray, uavs: np.ndarray, acts: np.ndarray,
-                          cand: np.ndarray, crn: np.ndarray, steps: int) -> np.ndarray:
-        """Scores of one batch of copies, group-major, each group's base copy (``cand`` -1)
-        first, then copies playing candidate ``cand`` (an index into ``uavs``/``acts``)."""
+                          cand: np.ndarray, root: np.ndarray, crn: np.ndarray,
+                          steps: int) -> np.ndarray:
+        """Scores of one batch of copies, group-major: copy ``i`` plays candidate ``cand[i]``
+        (an index into ``uavs``/``acts``; -1: the joint action) in env ``envs[i]`` with the
+        uniforms of repeat ``repeat[i]``; a copy that is not a ``root`` shares the rows it has
+        in common with the latest root listed before it (its group's base copy)."""
         N, U = envs.size, sim.n_uavs
-        is_kid = cand >= 0
-        kid = np.flatnonzero(is_kid)
-        # Each copy's base copy: the latest base copy listed before it.
-        parent = np.maximum.accumulate(np.where(is_kid, 0, np.arange(N)))[kid]
+        kid = np.flatnonzero(~root)
+        parent = np.maximum.accumulate(np.where(root, np.arange(N), 0))[kid]
         roll = sim.select(envs, copy_rngs=False)
         first = actions[envs].copy()
-        first[kid, uavs[cand[kid]]] = acts[cand[kid]]
+        plays = np.flatnonzero(cand >= 0)
+        first[plays, uavs[cand[plays]]] = acts[cand[plays]]
         score = roll.step(first).ssl.copy()
         need = np.ones((N, U), dtype=bool)
         ahead = np.empty((N, U), dtype=np.int64)
         rows = 0
         for h in range(steps - 1):
             obs, masks = roll.observe(), roll.action_masks()
-            flat = obs.reshape(N, U, -1)
-            same = ((flat[kid] == flat[parent]).all(axis=-1)
-                    & (masks[kid] == masks[parent]).all(axis=-1))
-            need[kid] = ~same
+            if kid.size:
+                flat = obs.reshape(N, U, -1)
+                same = ((flat[kid] == flat[parent]).all(axis=-1)
+                        & (masks[kid] == masks[parent]).all(axis=-1))
+                need[kid] = ~same
             p = _padded_probabilities(self.base.policy, obs[need], masks[need])
             rows += p.shape[0]
             ahead[need] = (p.argmax(-1) if self.greedy_rollouts
                            else _draw(p, crn[repeat, envs, h][need]))
-            ahead[kid] = np.where(same, ahead[parent], ahead[kid])
+            if kid.size:
+                ahead[kid] = np.where(same, ahead[parent], ahead[kid])
             score += roll.step(ahead).ssl
         score += self._terminal(roll)
         self.stats.copy_slots += N * steps
