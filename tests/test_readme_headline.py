@@ -20,6 +20,7 @@ from uavsb3.experiments.headline import (
     readme_table,
     replace_table,
 )
+from uavsb3.schedulers.manifest import MANIFEST_FILE, read_manifest, write_manifest
 
 ROOT = Path(__file__).resolve().parents[1]
 POLICIES = ROOT / "policies"
@@ -34,11 +35,14 @@ def test_the_readme_table_is_the_generated_one():
 
 
 def _copy_cards(dst: Path) -> Path:
-    """The top of ``policies/`` in ``dst``: cards copied (so they can be edited), zips linked."""
+    """The top of ``policies/`` in ``dst``: cards and manifest copied (so they can be edited),
+    zips linked."""
     dst.mkdir()
     for card in POLICIES.glob("*.json"):
         shutil.copy(card, dst / card.name)
         (dst / f"{card.stem}.zip").symlink_to(card.with_suffix(".zip"))
+    if (POLICIES / MANIFEST_FILE).is_file():
+        shutil.copy(POLICIES / MANIFEST_FILE, dst / MANIFEST_FILE)
     return dst
 
 
@@ -57,6 +61,9 @@ def test_a_family_without_a_card_is_reported_not_filled_in(tmp_path):
     folder = _copy_cards(tmp_path / "policies")
     for suffix in (".json", ".zip"):
         (folder / f"drqn-paper-clustered-U12-k1{suffix}").unlink()
+    if (folder / MANIFEST_FILE).is_file():
+        write_manifest([e for e in read_manifest(folder)
+                        if e.card != "drqn-paper-clustered-U12-k1"], folder)
     rows = {r["family"]: r for r in headline_rows(folder)}
     assert rows["drqn"]["cells"]["paper-clustered"] is None
     assert "| DRQN | " in headline_table(folder) and "no shipped policy" in headline_table(folder)

@@ -1,13 +1,14 @@
 """The README's headline table: the shipped policies against EPG, rendered from their cards.
 
 Each learned family of the figures (:data:`~uavsb3.experiments.figures.FAMILIES`) has one row;
-its cell for a preset is the card the figures use at U = 12, k = 1 (the family's own rule,
-:meth:`~uavsb3.experiments.figures.Family.find`), with the coverage its card measured and that
-coverage over EPG's on the same seeds (the card's ``baselines``). EPG and greedy come from
-the same cards' ``baselines``, which must agree across the cards of a preset (they are the
-same fields), or the table is refused. Nothing is evaluated here: the table is what the cards
-say, so ``tests/test_readme_headline.py`` can compare the README with it in a fraction of a
-second.
+its cell for a preset is the card the figures use at U = 12, k = 1
+(:meth:`~uavsb3.experiments.figures.Family.find`: the entry of ``policies/manifest.yml``,
+sha256-checked, or the folder rule where there is no manifest), with the coverage its card
+measured and that coverage over EPG's on the same seeds (the card's ``baselines``). EPG and
+greedy come from the same cards' ``baselines``, which must agree across the cards of a preset
+(they are the same fields), or the table is refused. Nothing is evaluated here: the table is
+what the cards say, so ``tests/test_readme_headline.py`` compares the README with it in a
+fraction of a second.
 
 ``python -m uavsb3.experiments.headline README.md`` rewrites the table between
 :data:`START` and :data:`END` in place (atomically); ``--check`` only reports a difference.
