@@ -1,4 +1,4 @@
-"""The bad-input table (issue 9, item 5): one table, one parametrized test.
+"""The bad-input table: one table, one parametrized test.
 
 Every row feeds one bad input to the project (a ``ScenarioConfig`` field, a YAML file, an env
 call, a CLI argument, a corrupt policy file or card) and expects a clear error: the right
