@@ -1,4 +1,4 @@
-"""UAV drop-out (issue 9, item 6): ``ScenarioConfig.failures`` fails UAVs mid-episode; a failed
+"""UAV drop-out: ``ScenarioConfig.failures`` fails UAVs mid-episode; a failed
 UAV stops acting, serving and charging, its mask is REST only, and the metrics stay defined."""
 
 from __future__ import annotations
