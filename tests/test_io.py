@@ -1,4 +1,4 @@
-"""Atomic writes (issue 9, item 2): a write that fails half-way leaves the last good file
+"""Atomic writes: a write that fails half-way leaves the last good file
 intact and no temporary file behind; every writer of the project goes through uavsb3.core.io."""
 
 from __future__ import annotations
