@@ -1,4 +1,4 @@
-"""Policy cards and load_policy (issue 9, items 3-4): no pickle is ever run, shipped policies
+"""Policy cards and load_policy: no pickle is ever run, shipped policies
 round-trip and act exactly like the SB3-loaded model, and misfits are refused by name."""
 
 from __future__ import annotations
