@@ -237,7 +237,7 @@ def test_epg_simultaneous_covers_less_than_turn_order_epg():
 
 @pytest.mark.slow
 def test_epg_simultaneous_covers_less_on_the_papers_scenario():
-    # The probe of issue 8 measured 0.25-0.30 against 0.42 (U = 12, k = 1, T = 1000).
+    # A probe measured 0.25-0.30 against 0.42 (2026-12-15, 4c7a624; U = 12, k = 1, T = 1000).
     cfg = ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)
     assert _simultaneous_gap(cfg, [500, 501]) > 0.1
 
