@@ -46,7 +46,7 @@ def test_the_rollout_planner_beats_epg_paired(preset):
 
 # (family, preset, floor as a multiple of EPG on 9000-9009, measured there). The MLP cards:
 # 0.949 x and 1.017 x; the dual cards: 0.998 x (0.4233 against 0.4243, the uniform card
-# shipped in the twelfth session) and 1.105 x (0.2529 against 0.2290), their cards'
+# shipped 2026-12-22, 52e8e85) and 1.105 x (0.2529 against 0.2290), their cards'
 # coverage_by_n_uavs rows. On clustered demand the dual's floor is EPG.
 EXIT_FLOORS = [
     ("mlp_exit", "paper-uniform", 0.93),
