@@ -38,10 +38,10 @@ def test_a_shipped_policy_covers_what_its_card_says(card_path):
 
 
 #: DRQN cards below the 1.25 x bar on their card's seeds 9000-9039 (docs/drqn.md), with the
-#: measured ratio to always-SERVE (0.1228 uniform, 0.0452 clustered). None since the sixth
-#: session: the uniform k = 0.5 and 1 cards (EPG's demonstrations; 1.30 x and 1.32 x) and the
-#: clustered cards and uniform k = 2 (the greedy rule's: 1.69-2.38 x) meet it. A card that
-#: falls below goes here.
+#: measured ratio to always-SERVE (0.1228 uniform, 0.0452 clustered). None since 2026-12-18
+#: (72fc830): the uniform k = 0.5 and 1 cards (EPG's demonstrations; 1.30 x and 1.32 x) and
+#: the clustered cards and uniform k = 2 (the greedy rule's: 1.69-2.38 x) meet it. A card
+#: that falls below goes here.
 DRQN_BELOW_BAR: dict[str, str] = {}
 DRQN_CARDS = [pytest.param(c, id=c.stem, marks=pytest.mark.xfail(
     reason=f"below the issue-21 bar: {DRQN_BELOW_BAR[c.stem]}", strict=False))
@@ -52,7 +52,7 @@ DRQN_CARDS = [pytest.param(c, id=c.stem, marks=pytest.mark.xfail(
 @pytest.mark.slow
 @pytest.mark.parametrize("card_path", DRQN_CARDS)
 def test_shipped_drqn_beats_always_serve_and_charges(card_path):
-    """Issue 21: the shipped DRQN (from demonstrations by DQfD: EPG's or the greedy rule's,
+    """The shipped DRQN (from demonstrations by DQfD: EPG's or the greedy rule's,
     as its card says; docs/drqn.md) covers at least 1.25 x always-SERVE on seeds 9000-9009
     of its card's scenario, and it charges: its residual energy is above always-SERVE's
     (which never charges)."""
