@@ -47,7 +47,7 @@ paper-uniform:
   <<: *drqn_recipe
 paper-clustered:
   <<: *drqn_recipe
-# DRQN from EPG demonstrations (DQfD, Hester et al. 2018; issue 21, docs/drqn.md): drive it with
+# DRQN from EPG demonstrations (DQfD, Hester et al. 2018; docs/drqn.md): drive it with
 #   scripts/train.py --algo drqn --warm-start epg --hyperparams uavsb3/hyperparams/drqn_recipe.yml
 #       --hyperparams-entry dqfd ...   (or scripts/ship_policies.py --algo drqn --recipe dqfd)
 # EPG plays 16 training fields (seeds 100000-100015); DRQN pre-trains on them alone with the
@@ -111,7 +111,7 @@ dqfd: &dqfd_recipe
     eval_seeds: "500-507"
     keep_best: true
     finetune_eval_freq: 0
-# DQfD then DAgger (issue 21; docs/drqn.md, "DAgger labels on the DRQN's own states"):
+# DQfD then DAgger (docs/drqn.md, the DAgger rounds):
 #   scripts/ship_policies.py --algo drqn --recipe dqfd_dagger ...
 # Round 0 is the dqfd entry's pre-training exactly (EPG on fields 100000-100015, 3000 steps,
 # monitor seeds 500-507 every 500 steps, the best kept). Then each of 3 DAgger rounds starts
