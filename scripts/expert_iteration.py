@@ -20,27 +20,18 @@ from __future__ import annotations
 
 import argparse
 import csv
-import datetime as _dt
 import sys
-import time
 from pathlib import Path
 
 import torch as th
 import yaml
 
-from uavsb3.algorithms.registry import algo_class
-from uavsb3.core.config import ScenarioConfig
-from uavsb3.core.io import (
-    atomic_save_model,
-    atomic_savefig,
-    atomic_write_csv,
-    atomic_write_text,
-    atomic_write_yaml,
-)
+from uavsb3.core.io import atomic_savefig, atomic_write_csv, atomic_write_text
 from uavsb3.evaluation import parse_seeds
-from uavsb3.schedulers.card import card_observation_options, read_card, with_card_observation
-from uavsb3.training.expert_iteration import ExpertIterationSettings, expert_iteration
-from uavsb3.training.imitation import monitor_sizes, student_config
+from uavsb3.training.exit_run import run_expert_iteration, seed_text
+from uavsb3.training.exit_run import update_text as _update_text  # noqa: F401 (tests read it)
+from uavsb3.training.expert_iteration import ExpertIterationSettings
+from uavsb3.training.imitation import monitor_sizes
 from uavsb3.training.run import parse_set
 
 COLUMNS = ["run", "preset", "monitored_at", "student", "update", "iteration", "start",
@@ -50,84 +41,12 @@ COLUMNS = ["run", "preset", "monitored_at", "student", "update", "iteration", "s
 
 
 def run(args: argparse.Namespace, argv: list[str]) -> Path:
-    card = read_card(args.base)
-    # The base is observed as it was trained (its card's observation options, e.g.
-    # obs_neighbours), and its student and expert with it.
-    config = with_card_observation(card, student_config(ScenarioConfig.preset(
-        args.preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)))
-    if args.expert_base is not None:
-        observes = card_observation_options(card)
-        expert_observes = card_observation_options(read_card(args.expert_base))
-        if expert_observes != observes:
-            raise ValueError(f"--expert-base: {args.expert_base} observes {expert_observes}, "
-                             f"the base {observes}: the planner and the student share one "
-                             "simulator, so they must observe alike")
-    settings = ExpertIterationSettings(**parse_set(args.set))
-    out = args.out
-    if out.exists() and any(out.iterdir()):
-        raise ValueError(f"--out: {str(out)!r} exists and is not empty")
-    out.mkdir(parents=True, exist_ok=True)
-    model = algo_class(card["algo"]).load(args.base, device="cpu")
-    monitor = parse_seeds(args.monitor_seeds)
-    expert_base = None
-    if args.expert_base is not None:  # a fixed policy the expert plans over
-        expert_base = algo_class(read_card(args.expert_base)["algo"]).load(
-            args.expert_base, device="cpu").policy
-    atomic_write_yaml(out / "config.yml", {
-        "algo": card["algo"], "student": Path(args.base).stem, "preset": args.preset,
-        "teacher": (f"rollout over {args.expert_base}" if args.expert_base is not None else
-                    f"rollout over the current student (expert iteration from {args.base})"),
-        "command": argv, "started": _dt.datetime.now().isoformat(timespec="seconds"),
-        "scenario": config.to_dict(), "expert_iteration": settings.as_dict(),
-        "monitor_seeds": monitor})
-    lines: list[str] = []
-
-    def log(line: str) -> None:
-        lines.append(line)
-        print(line, flush=True)
-
-    def save_latest(row: dict, policy) -> None:
-        rows_so_far.append(row)
-        atomic_save_model(model, out / "latest.zip")
-        write_rows(out / "iterations.csv", rows_so_far)
-
-    rows_so_far: list[dict] = []
-    t0 = time.perf_counter()
-    rows = expert_iteration(model.policy, config, settings, monitor, log=log,
-                            on_iteration=save_latest, expert_base=expert_base)
-    wall = time.perf_counter() - t0
-    atomic_save_model(model, out / "model.zip")
-    write_rows(out / "iterations.csv", rows)
-    kept = next(r["iteration"] for r in rows if r["kept"])
-    atomic_write_yaml(out / "warm_start.yml", {
-        "teacher": "rollout", "settings": settings.as_dict(), "eval_seeds": monitor,
-        "description": (f"expert iteration from {args.base}: {settings.iterations} "
-                        f"iterations of the rollout planner over "
-                        + (f"{args.expert_base}" if args.expert_base is not None
-                           else "the current student")
-                        + f" (H {settings.horizon}, top {settings.top_k} below "
-                        f"{settings.p_sure}"
-                        + (f", {settings.n_rollouts} rollouts a candidate"
-                           if settings.n_rollouts > 1 else "")
-                        + (f", {settings.hint}'s action as a hint" if settings.hint else "")
-                        + (f", at most {settings.max_improved} UAVs of a field improved a "
-                           "slot" if settings.max_improved else "")
-                        + (f"; fields at U = {', '.join(map(str, settings.n_uavs))}"
-                           if settings.n_uavs else "")
-                        + f"; {_update_text(settings)}), iteration {kept} kept on seeds "
-                        f"{args.monitor_seeds}"
-                        + (f" at U = {', '.join(map(str, monitor_sizes(settings.n_uavs)))}"
-                           if settings.n_uavs else "")),
-        "rounds": [{k: (float(v) if isinstance(v, float) else v) for k, v in r.items()}
-                   for r in rows], "log": lines})
-    atomic_write_yaml(out / "summary.yml", {
-        "wall_s": round(wall, 1), "num_timesteps": int(model.num_timesteps),
-        "finished": _dt.datetime.now().isoformat(timespec="seconds")})
-    return out
-
-
-def write_rows(path: Path, rows: list[dict]) -> None:
-    atomic_write_csv(path, rows, list(dict.fromkeys(k for r in rows for k in r)))
+    """The run folder of ``--base`` improved by expert iteration
+    (:func:`uavsb3.training.exit_run.run_expert_iteration`)."""
+    return run_expert_iteration(
+        args.base, args.out, preset=args.preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj,
+        settings=ExpertIterationSettings(**parse_set(args.set)),
+        monitor_seeds=parse_seeds(args.monitor_seeds), expert_base=args.expert_base, argv=argv)
 
 
 def _earlier_rows(prefix: Path) -> list[dict]:
@@ -241,23 +160,8 @@ def table(prefix: Path, runs: list[Path], keep_rows: bool = False) -> None:
     plot(prefix.with_suffix(".png"), out_rows)
 
 
-def _update_text(settings: ExpertIterationSettings) -> str:
-    """How the student learnt from the expert, for the card's warm start."""
-    if settings.update == "advantage":
-        return ("the actor update on the rollout advantages"
-                + (f", KL {settings.kl_coef:g}" if settings.kl_coef else ""))
-    return "imitation of the expert's targets"
-
-
 #: The monitor seeds of the table's runs unless a row names others.
 DEFAULT_MONITOR = list(range(500, 508))
-
-
-def _seed_text(seeds: list[int]) -> str:
-    """``500-515`` for a run of consecutive seeds, else the seeds comma-separated."""
-    if len(seeds) > 1 and seeds == list(range(seeds[0], seeds[-1] + 1)):
-        return f"{seeds[0]}-{seeds[-1]}"
-    return ", ".join(map(str, seeds))
 
 
 def _monitored_at(record: dict, settings: dict) -> str:
@@ -270,7 +174,7 @@ def _monitored_at(record: dict, settings: dict) -> str:
     k = scenario.get("charge_kj")
     text = f"U = {at}, k = {k:g}" if isinstance(k, (int, float)) else f"U = {at}"
     seeds = [int(x) for x in record.get("monitor_seeds") or DEFAULT_MONITOR]
-    return text if seeds == DEFAULT_MONITOR else f"{text}; seeds {_seed_text(seeds)}"
+    return text if seeds == DEFAULT_MONITOR else f"{text}; seeds {seed_text(seeds)}"
 
 
 def plot(path: Path, rows: list[dict]) -> None:
@@ -309,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--preset", default="paper-uniform")
     p.add_argument("--n-uavs", type=int, default=12)
     p.add_argument("--charge-kj", type=float, default=1.0)
-    p.add_argument("--monitor-seeds", default=_seed_text(DEFAULT_MONITOR))
+    p.add_argument("--monitor-seeds", default=seed_text(DEFAULT_MONITOR))
     p.add_argument("--expert-base", type=Path, default=None,
                    help="a shipped policy's .zip the expert plans over, fixed (default: the "
                         "current student, i.e. expert iteration proper)")

@@ -14,6 +14,7 @@ import yaml
 
 from uavsb3 import ScenarioConfig
 from uavsb3.schedulers.epg import EPGScheduler
+from uavsb3.training import exit_run
 from uavsb3.training.expert_iteration import (
     ExpertIterationSettings,
     expert_iteration,
@@ -92,7 +93,7 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
                                                   ROOT / "scripts" / "expert_iteration.py")
     script = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(script)
-    monkeypatch.setattr(script, "student_config", lambda cfg: TINY)
+    monkeypatch.setattr(exit_run, "student_config", lambda cfg: TINY)
     from uavsb3.training.imitation import build_student as build
 
     # A base trained with an observation option is planned over and trained as it observes.
@@ -101,7 +102,7 @@ def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, nei
     model = build("mlp", trained, seed=0)
     model.save(zip_path)
     card = {"algo": "maskable_ppo", "scenario": {"config": trained.to_dict()}}
-    monkeypatch.setattr(script, "read_card", lambda path: card)
+    monkeypatch.setattr(exit_run, "read_card", lambda path: card)
     sets = [f"{k}={list(v) if isinstance(v, tuple) else v}" for k, v in FAST.items()]
     sets += [f"n_uavs={sizes}", "max_improved=1"] if sizes else []
     sets += [] if monitor_expert else ["monitor_expert=false"]

@@ -1,4 +1,15 @@
-"""Train and ship policies: one job per (preset, k, algo), each a policy + card in --out.
+"""Train and ship policies: a learned family's recipe from EPG, or one job per (preset, k, algo).
+
+``--recipe FAMILY`` (one of ``mlp_dagger``, ``mlp_exit``, ``dual_dagger``, ``dual_exit``,
+``drqn``, ``a2c_lstm``) runs that family's recipe file (``uavsb3/hyperparams/recipes/``) for
+each (preset, k) at one swarm size (``--n-uavs 12``) or across sizes (``--train-n-uavs
+4-40``): every stage from EPG, resumable (the same command, started again, reuses the finished
+stages and reruns a killed one from its seed), each shipped card with its provenance
+(:mod:`uavsb3.training.recipes`). ``--adopt`` then pairs each shipped card with the card the
+manifest uses for its cell on the evaluation seeds and replaces it where it is not worse
+(:func:`uavsb3.training.recipes.adopt`)::
+
+    uavsb3-ship --recipe dual_exit --preset paper-uniform --k 1 --n-uavs 12 --adopt
 
 Each job trains by its recipe (``--recipe rl``: ``uavsb3.training.run.train`` with the
 algorithm's recipe hyperparameters, ``uavsb3/hyperparams/<algo>_recipe.yml``) and ships the run
@@ -24,7 +35,9 @@ from pathlib import Path
 
 from uavsb3.core.config import PRESETS
 from uavsb3.evaluation import parse_seeds
+from uavsb3.schedulers.manifest import parse_sizes
 from uavsb3.training.cli import positive_float, positive_int
+from uavsb3.training.recipes import FAMILIES, RecipeCell, adopt, run_recipe
 from uavsb3.training.run import parse_set
 from uavsb3.training.ship import BACKENDS, RECIPES, SHIPPABLE, ShipJob, run_ship_jobs
 
@@ -34,10 +47,22 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--preset", nargs="+", required=True, choices=sorted(PRESETS))
     p.add_argument("--k", nargs="+", required=True, type=positive_float, metavar="K",
                    help="charging rates k_u (kJ/slot)")
-    p.add_argument("--algo", nargs="+", required=True, choices=sorted(SHIPPABLE))
-    p.add_argument("--recipe", default="rl", choices=sorted(RECIPES),
-                   help="how each job trains (default rl: train() with the recipe "
+    p.add_argument("--algo", nargs="+", choices=sorted(SHIPPABLE),
+                   help="with --recipe rl/imitate/dqfd/dqfd_dagger: the algorithms to train")
+    p.add_argument("--recipe", default="rl", choices=[*FAMILIES, *sorted(RECIPES)],
+                   help="a learned family (its recipe file builds it from EPG, every stage), "
+                        "or how each --algo job trains (default rl: train() with the recipe "
                         "hyperparameters)")
+    p.add_argument("--train-n-uavs", metavar="A-B",
+                   help="with a family recipe: its mixed-U cell (e.g. 4-40) instead of "
+                        "--n-uavs")
+    p.add_argument("--adopt", action="store_true",
+                   help="with a family recipe: pair each shipped card with the manifest's card "
+                        "of that name on --eval-seeds and replace it where it is not worse")
+    p.add_argument("--policies", type=Path, default=Path("policies"),
+                   help="the shipped policies and their manifest (--adopt)")
+    p.add_argument("--pairs-table", type=Path, default=Path("results/rebuild_pairs"),
+                   help="--adopt writes its pairs to this .csv/.md")
     p.add_argument("--backend", default="local", choices=BACKENDS)
     p.add_argument("--ray-address", help="ray.init(address=...) (default: a local Ray)")
     p.add_argument("--cpus-per-job", type=positive_float, default=1.0,
@@ -57,15 +82,65 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--size-seeds", default="9000-9009", help="seeds of the --sizes rows")
     p.add_argument("--deterministic", action="store_true",
                    help="the cards say argmax (default: DRQN argmax, the others sample)")
-    p.add_argument("--runs-root", type=Path, default=Path("runs/ship"))
-    p.add_argument("--out", type=Path, default=Path("policies"))
+    p.add_argument("--runs-root", type=Path, default=None,
+                   help="run folders (default runs/ship; a family recipe: runs/recipes)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="where the cards go (default policies/; a family recipe: "
+                        "<runs-root>/<family>-<cell>/shipped, then --adopt)")
     return p
+
+
+def _recipe_main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    """``--recipe FAMILY``: each (preset, k) cell built by the family's recipe, shipped,
+    and with ``--adopt`` paired against the manifest's cards."""
+    if args.algo:
+        p.error("--algo: a family recipe names its own algorithm; drop --algo")
+    if args.backend != "local":
+        p.error("--backend: a family recipe runs its cells here (--backend local)")
+    try:
+        span = None if args.train_n_uavs is None else parse_sizes(args.train_n_uavs,
+                                                                  "--train-n-uavs")
+        cells = [RecipeCell(preset, k, n_uavs=None if span else args.n_uavs,
+                            train_n_uavs=(span[0], span[-1]) if span else None,
+                            scenario={"horizon": args.horizon} if args.horizon else {})
+                 for preset in args.preset for k in args.k]
+    except ValueError as err:
+        p.error(str(err))
+    runs_root = args.runs_root or Path("runs/recipes")
+    status = 0
+    for cell in cells:
+        sizes = (f"--n-uavs {cell.n_uavs}" if cell.train_n_uavs is None
+                 else f"--train-n-uavs {cell.train_n_uavs[0]}-{cell.train_n_uavs[-1]}")
+        command = (f"uavsb3 ship --recipe {args.recipe} --preset {cell.preset} --k "
+                   f"{cell.charge_kj:g} {sizes}")
+        try:
+            result = run_recipe(args.recipe, cell, runs_root=runs_root, out=args.out,
+                                eval_seeds=parse_seeds(args.eval_seeds),
+                                size_n_uavs=args.sizes, size_seeds=parse_seeds(args.size_seeds),
+                                command=command, log=lambda line: print(line, flush=True))
+            if args.adopt:
+                adopt([Path(result["out"]) / f"{name}.zip" for name in result["shipped"]],
+                      args.policies, parse_seeds(args.eval_seeds), args.pairs_table,
+                      log=lambda line: print(line, flush=True))
+        except (ValueError, OSError) as err:
+            print(f"{p.prog}: {cell.label}: error: {err}", file=sys.stderr)
+            status = 1
+    return status
 
 
 def main(argv: list[str] | None = None) -> int:
     """Parse ``argv`` (default ``sys.argv[1:]``), run the jobs; 1 if one failed, else 0."""
     p = parser()
     args = p.parse_args(argv)
+    if args.recipe in FAMILIES:
+        return _recipe_main(p, args)
+    if not args.algo:
+        p.error(f"--algo: required with --recipe {args.recipe}")
+    if args.train_n_uavs or args.adopt:
+        p.error("--train-n-uavs / --adopt: only with a family recipe "
+                f"({', '.join(FAMILIES)})")
+    args.runs_root = args.runs_root or Path("runs/ship")
+    args.out = args.out or Path("policies")
     try:
         sets = parse_set(args.sets)
         jobs = [ShipJob(preset=preset, charge_kj=k, algo=algo, recipe=args.recipe,

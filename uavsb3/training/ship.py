@@ -48,6 +48,7 @@ from uavsb3.training.run import train
 from uavsb3.training.warm_start import DaggerSettings
 
 __all__ = ["EVAL_SEEDS", "SIZE_SEEDS", "coverage_stats", "eval_config", "ship_run", "ShipJob",
+           "stage_card",
            "RECIPES", "add_size_rows", "register_recipe", "recipe_hyperparams", "run_ship_job",
            "run_ship_jobs", "BACKENDS"]
 
@@ -145,7 +146,9 @@ def _train_sizes(record: dict[str, Any]) -> list[int] | None:
 def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "model.zip",
              eval_seeds: str | Sequence[int] = EVAL_SEEDS, n_uavs: Sequence[int] = (),
              size_seeds: str | Sequence[int] = SIZE_SEEDS, deterministic: bool | None = None,
-             log: Callable[[str], None] | None = None) -> dict[str, Any]:
+             log: Callable[[str], None] | None = None,
+             provenance: Mapping[str, Any] | None = None,
+             command: str | None = None) -> dict[str, Any]:
     """Ship ``run/model_file`` as ``out/<name>.zip`` + ``out/<name>.json``; return the card.
 
     The policy and a card without measurements go to a temporary folder (so it is loadable
@@ -160,40 +163,61 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
     :param deterministic: whether the card says argmax; None: argmax for DRQN (a Q-learner
         acts greedily), sampled actions for the actor-critic learners.
     :param log: called with one line per swarm-size row.
+    :param provenance: the card's ``provenance`` (a recipe's: recipe, stage, parents by
+        sha256, stages with their wall times; :mod:`uavsb3.training.recipes`).
+    :param command: the card's ``command`` (default: the run's own, from ``config.yml``).
     :raises ValueError: a run folder without a readable ``config.yml`` / ``summary.yml``.
     """
     run, out = Path(run), Path(out)
+    card = stage_card(run, model_file=model_file, deterministic=deterministic,
+                      provenance=provenance, command=command)
+    config = eval_config(card["scenario"]["config"])
+    seeds = parse_seeds(eval_seeds)
+    blob = (run / model_file).read_bytes()
+
+    with tempfile.TemporaryDirectory(prefix=f"uavsb3-ship-{name}-") as scratch:
+        staged = Path(scratch) / f"{name}.zip"
+        atomic_write_bytes(staged, blob)
+        write_card(staged.with_suffix(".json"), card)  # loadable, not yet measured
+        policy = load_policy(staged, config)
+        coverage = coverage_stats(evaluate(policy, config, seeds), seeds)
+        baselines = {method: coverage_stats(evaluate(make_scheduler(method), config, seeds),
+                                            seeds) for method in ("epg", "greedy")}
+        rows = size_rows(staged, config, n_uavs, size_seeds, log)
+    final = {**card, "coverage": coverage, "baselines": baselines}
+    if rows:
+        final["coverage_by_n_uavs"] = rows
+    out.mkdir(parents=True, exist_ok=True)  # only now: a failed evaluation creates nothing
+    atomic_write_bytes(out / f"{name}.zip", blob)
+    write_card(out / f"{name}.json", final)
+    return final
+
+
+def stage_card(run: str | Path, *, model_file: str = "model.zip",
+               deterministic: bool | None = None, provenance: Mapping[str, Any] | None = None,
+               command: str | None = None) -> dict[str, Any]:
+    """The card of ``run/model_file`` without measurements (``coverage`` and ``baselines``
+    null): what :func:`ship_run` measures, and what a recipe's intermediate stage writes
+    beside its policy so the next stage can load it through the card.
+
+    :param deterministic: as in :func:`ship_run`.
+    :param provenance: the card's ``provenance``, when a recipe built it.
+    :param command: the card's ``command`` (default: the run's own).
+    """
+    run = Path(run)
     record, summary, warm = _read_run(run)
     wall = float(summary["wall_s"])
     config = eval_config(record["scenario"])
     if deterministic is None:
         deterministic = record["algo"] == "drqn"
     model = algo_class(record["algo"]).load(run / model_file, device="cpu")
-    seeds = parse_seeds(eval_seeds)
-    blob = (run / model_file).read_bytes()
-    command = " ".join(str(part) for part in record["command"])
-
-    def card(**extra: Any) -> dict[str, Any]:
-        return card_for(model, config, preset=record.get("preset"), command=command,
-                        deterministic=deterministic, wall_time_s=round(wall, 1),
-                        warm_start=warm, algo=record["algo"],
-                        train_n_uavs=_train_sizes(record),
-                        **extra)
-
-    with tempfile.TemporaryDirectory(prefix=f"uavsb3-ship-{name}-") as scratch:
-        staged = Path(scratch) / f"{name}.zip"
-        atomic_write_bytes(staged, blob)
-        write_card(staged.with_suffix(".json"), card())  # loadable, not yet measured
-        policy = load_policy(staged, config)
-        coverage = coverage_stats(evaluate(policy, config, seeds), seeds)
-        baselines = {method: coverage_stats(evaluate(make_scheduler(method), config, seeds),
-                                            seeds) for method in ("epg", "greedy")}
-        rows = size_rows(staged, config, n_uavs, size_seeds, log)
-    final = card(coverage=coverage, baselines=baselines, coverage_by_n_uavs=rows or None)
-    out.mkdir(parents=True, exist_ok=True)  # only now: a failed evaluation creates nothing
-    atomic_write_bytes(out / f"{name}.zip", blob)
-    write_card(out / f"{name}.json", final)
-    return final
+    shown = command if command is not None else " ".join(str(p) for p in record["command"])
+    card = card_for(model, config, preset=record.get("preset"), command=shown,
+                    deterministic=deterministic, wall_time_s=round(wall, 1),
+                    warm_start=warm, algo=record["algo"], train_n_uavs=_train_sizes(record))
+    if provenance is not None:
+        card["provenance"] = json.loads(json.dumps(dict(provenance)))  # plain JSON values
+    return card
 
 
 # ---------------------------------------------------------------------------------- jobs

@@ -1,0 +1,152 @@
+"""Recipes as data (uavsb3.training.recipes): every manifest card's cell has a recipe; a tiny
+recipe runs from EPG through an imitation and an expert-iteration stage; a killed stage reruns
+to the same weights; the cards name their recipe, stages and parents by sha256."""
+
+from __future__ import annotations
+
+import json
+import re
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from uavsb3.core.io import file_sha256
+from uavsb3.schedulers.card import load_policy
+from uavsb3.schedulers.manifest import read_manifest
+from uavsb3.training.recipes import (
+    FAMILIES,
+    RecipeCell,
+    cell_stages,
+    recipe_path,
+    run_recipe,
+    stage_keys,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = {"n_uavs": 3, "grid": [6, 6], "n_stations": 2}
+TINY_RECIPE = """\
+family: tiny
+cells:
+  - match: {}
+    stages:
+      - name: clone
+        kind: imitate
+        ships: clone_family
+        args: {student: mlp, teacher: epg, rounds: 0, n_envs: 1, epochs_first: 1, epochs: 1,
+               epoch_samples: 0, seed: 3, monitor_seeds: 500-500}
+      - name: improve
+        kind: exit
+        args: {base: "@clone", monitor_seeds: 500-500,
+               set: {iterations: 1, teacher_fields: 1, student_fields: 1, epochs: 1,
+                     horizon: 3, top_k: 2, p_sure: 0.99, calib_seeds: [700], seed: 4}}
+"""
+
+
+def _weights(zip_path: Path) -> bytes:
+    with zipfile.ZipFile(zip_path) as archive:
+        return archive.read("policy.pth")
+
+
+def _cell_of(card: str) -> RecipeCell:
+    preset, lo, hi, k = re.fullmatch(r"[a-z0-9_]+?-(paper-[a-z]+)-U(\d+)(?:-(\d+))?-k([\d.]+)",
+                                     card).groups()
+    if hi:
+        return RecipeCell(preset, float(k), n_uavs=None, train_n_uavs=(int(lo), int(hi)))
+    return RecipeCell(preset, float(k), n_uavs=int(lo))
+
+
+def test_every_family_has_a_recipe_file():
+    for family in FAMILIES:
+        assert recipe_path(family).is_file()
+
+
+def test_every_manifest_card_has_a_recipe_cell_ending_in_its_family():
+    for entry in read_manifest(ROOT / "policies"):
+        stages = cell_stages(entry.family, _cell_of(entry.card))
+        assert stages, entry.card
+        assert stages[-1].kind in ("imitate", "exit", "train")
+
+
+def test_the_uniform_dual_recipe_is_the_chain_that_made_the_card():
+    stages = cell_stages("dual_exit", RecipeCell("paper-uniform", 1.0, n_uavs=12))
+    assert [s.name for s in stages] == ["mlp_dagger", "dual_dagger", "exit_imitation",
+                                        "exit_kl3", "exit_kl05_hint"]
+    last = stages[-1]
+    assert last.args["set"]["kl_coef"] == 0.5 and last.args["set"]["hint"] == "epg"
+    assert last.refs() == {"base": "exit_kl3", "expert_base": "mlp_dagger"}
+
+
+def test_a_prefix_recipe_shares_its_stage_keys():
+    cell = RecipeCell("paper-uniform", 1.0, n_uavs=12)
+    mlp = stage_keys(cell_stages("mlp_dagger", cell), cell)
+    dual = stage_keys(cell_stages("dual_exit", cell), cell)
+    assert mlp["mlp_dagger"] == dual["mlp_dagger"]  # built once, whichever command runs
+
+
+def test_a_cell_no_recipe_covers_is_named():
+    with pytest.raises(ValueError, match="no cell matches"):
+        cell_stages("a2c_lstm", RecipeCell("paper-uniform", 1.0, n_uavs=None,
+                                           train_n_uavs=(4, 40)))
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"n_uavs": None}, "give exactly one"),
+    ({"preset": "nowhere"}, "preset"),
+    ({"charge_kj": 0}, "positive"),
+    ({"scenario": {"no_such_field": 1}}, "no_such_field"),
+])
+def test_a_bad_cell_is_named(bad, match):
+    kw = {"preset": "paper-uniform", "charge_kj": 1.0, "n_uavs": 12, **bad}
+    with pytest.raises((ValueError, TypeError), match=match):
+        RecipeCell(**kw)
+
+
+def test_a_stage_reading_a_later_stage_is_refused(tmp_path):
+    (tmp_path / "tiny.yml").write_text(TINY_RECIPE.replace('"@clone"', '"@improve"'))
+    with pytest.raises(ValueError, match="not an earlier stage"):
+        cell_stages("tiny", RecipeCell("paper-uniform", 1.0, n_uavs=3), tmp_path)
+
+
+def test_an_unknown_stage_argument_is_named(tmp_path):
+    (tmp_path / "tiny.yml").write_text(TINY_RECIPE.replace("rounds: 0", "roundz: 0"))
+    with pytest.raises(ValueError, match="roundz"):
+        cell_stages("tiny", RecipeCell("paper-uniform", 1.0, n_uavs=3), tmp_path)
+
+
+def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
+    (tmp_path / "tiny.yml").write_text(TINY_RECIPE)
+    cell = RecipeCell("paper-uniform", 1.0, n_uavs=3, scenario={"horizon": 50, **{
+        k: v for k, v in SMALL.items() if k != "n_uavs"}})
+    kw = {"runs_root": tmp_path / "runs", "recipes_dir": tmp_path, "eval_seeds": [9000, 9001],
+          "log": lambda _: None}
+    first = run_recipe("tiny", cell, **kw)
+    out = Path(first["out"])
+    names = sorted(p.stem for p in out.glob("*.zip"))
+    assert names == ["clone_family-paper-uniform-U3-k1", "tiny-paper-uniform-U3-k1"]
+    clone, final = (json.loads((out / f"{n}.json").read_text()) for n in names)
+    prov = final["provenance"]
+    assert prov["recipe"] == "tiny" and prov["stage"] == "improve"
+    assert [s["stage"] for s in prov["stages"]] == ["clone", "improve"]
+    assert all(s["wall_s"] >= 0 for s in prov["stages"])
+    clone_sha = file_sha256(out / f"{names[0]}.zip")
+    assert prov["parents"] == [{"role": "base", "stage": "clone", "name": names[0],
+                                "sha256": clone_sha}]
+    assert clone["provenance"]["parents"] == []  # EPG is its only input
+    assert final["command"].startswith("uavsb3 ship --recipe tiny")
+    assert final["coverage"]["seeds"] == "9000-9001"
+    load_policy(out / names[1])  # the shipped card loads
+
+    # Killed during the last stage: its folder lacks stage.json. Rerun: the first stage is
+    # reused, the last runs again from its seed to the same weights.
+    final_weights = _weights(out / f"{names[1]}.zip")
+    stage_dir = next((tmp_path / "runs").glob("tiny-*/improve-*"))
+    (stage_dir / "stage.json").unlink()
+    (stage_dir / "leftover.tmp").write_text("partial")
+    logs: list[str] = []
+    again = run_recipe("tiny", cell, **{**kw, "log": logs.append})
+    assert any("clone: done before" in line for line in logs)
+    assert not (stage_dir / "leftover.tmp").exists()
+    # The same weights (an SB3 zip's bytes also hold the time it was written).
+    assert _weights(out / f"{names[1]}.zip") == final_weights
+    assert again["stages"][0] == first["stages"][0]

@@ -1,0 +1,12 @@
+# mlp_dagger: the MLP student cloned from EPG by DAgger (a MaskablePPO model, no RL).
+# Its stage is the first stage of the dual_exit recipe's matching cell, so both commands build
+# it once (same stage key); see dual_exit.yml for the stage format.
+family: mlp_dagger
+description: DAgger from EPG into the MLP student
+cells:
+  - match: {train_n_uavs: 4-40}
+    from: dual_exit
+    until: mlp_dagger
+  - match: {}
+    from: dual_exit
+    until: mlp_dagger

@@ -1,0 +1,591 @@
+"""Recipes as data: every shipped learned policy rebuilt from EPG by one command.
+
+A recipe file (``uavsb3/hyperparams/recipes/<family>.yml``, one per learned family) lists,
+per *cell* (preset, k, and one swarm size ``n_uavs`` or a mixed-U range ``train_n_uavs``), the
+stages that build the family's policy, in order. A stage is ``{name, kind, args[, ships]}``:
+
+* ``imitate``: DAgger into a student (:func:`uavsb3.training.imitation.imitate`) from ``epg``,
+  ``greedy`` or ``"@stage"`` (the policy an earlier stage of the cell built);
+* ``exit``: expert iteration (:func:`uavsb3.training.exit_run.run_expert_iteration`) from
+  ``base: "@stage"``, the planner over ``expert_base`` (a stage too) or the current student;
+* ``train``: :func:`uavsb3.training.run.train` (RL, DQfD, ... with its hyperparameters).
+
+``ships: <family>`` marks a stage whose policy is also that family's card (DAgger's MLP
+student is the ``mlp_dagger`` card and the first stage of ``dual_exit``). A cell may instead say
+``{from: <family>, until: <stage>}``: the stages of that recipe's matching cell up to and
+including ``until`` (so ``mlp_dagger`` is a prefix of ``dual_exit``, and both build it once).
+
+:func:`run_recipe` runs a cell's stages in ``runs_root/<family>-<cell>/<stage>-<key>/``. A
+stage's key is the sha256 of its kind, arguments, cell and the sha256 of every policy it reads,
+so a stage is reused only when it would compute the same thing. A stage that finished wrote
+``stage.json`` (its key, its policy's sha256, its wall time); one killed part-way is removed and
+run again from its seed, so a command killed at any point and started again ends with the
+same weights as one never killed (the runs are seeded; one torch thread). Its policy
+(``policy.zip`` + an unmeasured card) is what later stages load. The last stage, and every
+stage that ``ships``, is then shipped into ``out`` (:func:`uavsb3.training.ship.ship_run`:
+measured on the evaluation seeds beside EPG and greedy) with a ``provenance`` that names the
+recipe and stage, the recipe file's sha256, the command, the commit, every stage of its chain
+with its sha256 and wall time, and its *parents*: the nearest shipped cards it was built from,
+by sha256 (:mod:`uavsb3.schedulers.manifest` checks those against the manifest).
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime as _dt
+import hashlib
+import json
+import math
+import shutil
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from uavsb3.core.config import PRESETS, ScenarioConfig
+from uavsb3.core.io import (
+    atomic_write_bytes,
+    atomic_write_csv,
+    atomic_write_json,
+    atomic_write_text,
+    file_sha256,
+)
+from uavsb3.evaluation import evaluate, paired_difference, parse_seeds
+from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers.card import _git_commit, load_policy, read_card, write_card
+from uavsb3.schedulers.manifest import parse_sizes, read_manifest, write_manifest
+from uavsb3.training.exit_run import run_expert_iteration
+from uavsb3.training.expert_iteration import ExpertIterationSettings
+from uavsb3.training.imitation import STUDENTS, imitate
+from uavsb3.training.run import train
+from uavsb3.training.ship import EVAL_SEEDS, SIZE_SEEDS, eval_config, ship_run, stage_card
+from uavsb3.training.warm_start import DaggerSettings
+
+__all__ = ["FAMILIES", "RecipeCell", "Stage", "recipe_path", "load_recipe", "cell_stages",
+           "stage_keys", "run_recipe", "STAGE_KINDS", "adopt", "NOT_WORSE"]
+
+#: The learned families that have a recipe file.
+FAMILIES: tuple[str, ...] = ("mlp_dagger", "mlp_exit", "dual_dagger", "dual_exit", "drqn",
+                             "a2c_lstm")
+STAGE_KINDS = ("imitate", "exit", "train")
+_STAGE_KEYS = {"name", "kind", "args", "ships"}
+_IMITATE_ARGS = {"student", "teacher", "rounds", "n_envs", "epochs_first", "epochs",
+                 "epoch_samples", "seed", "monitor_seeds", "set", "policy_set", "train_n_uavs",
+                 "scenario_set"}
+_EXIT_ARGS = {"base", "expert_base", "monitor_seeds", "set"}
+_TRAIN_ARGS = {"algo", "hyperparams", "hyperparams_entry", "timesteps", "seed", "warm_start",
+               "critic_warmup", "eval_freq", "eval_seeds", "set", "n_envs"}
+_ARGS = {"imitate": _IMITATE_ARGS, "exit": _EXIT_ARGS, "train": _TRAIN_ARGS}
+#: Bump when what a stage computes for the same arguments changes: old stages then rerun.
+STAGE_VERSION = 1
+
+
+@dataclass(frozen=True)
+class RecipeCell:
+    """The cell a recipe command builds: a preset, a charging rate k, and either one swarm
+    size (``n_uavs``, a specialist) or the mixed-U range ``train_n_uavs`` (lo, hi)."""
+
+    preset: str
+    charge_kj: float
+    n_uavs: int | None = 12
+    train_n_uavs: tuple[int, int] | None = None
+    #: ScenarioConfig fields over the preset's for every stage (e.g. a short horizon in tests)
+    scenario: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.preset not in PRESETS:
+            raise ValueError(f"preset: expected one of {sorted(PRESETS)}, got {self.preset!r}")
+        if not (isinstance(self.charge_kj, int | float) and self.charge_kj > 0):
+            raise ValueError(f"k: expected a positive charging rate, got {self.charge_kj!r}")
+        if (self.n_uavs is None) == (self.train_n_uavs is None):
+            raise ValueError("n_uavs / train_n_uavs: give exactly one (a specialist's U, or "
+                             "the mixed-U range such as 4-40)")
+        object.__setattr__(self, "charge_kj", float(self.charge_kj))
+        object.__setattr__(self, "scenario", dict(self.scenario))
+        ScenarioConfig.preset(self.preset, n_uavs=self.base_n_uavs, charge_kj=self.charge_kj,
+                              **self.scenario)  # a bad field fails here, before any stage
+
+    @property
+    def label(self) -> str:
+        """``paper-uniform-U12-k1`` or ``paper-uniform-U4-40-k1``: the policy names' tail."""
+        span = (f"U{self.n_uavs}" if self.train_n_uavs is None
+                else f"U{self.train_n_uavs[0]}-{self.train_n_uavs[-1]}")
+        return f"{self.preset}-{span}-k{self.charge_kj:g}"
+
+    @property
+    def base_n_uavs(self) -> int:
+        """The U of the stages' base scenario (a mixed-U cell's fields say their own U)."""
+        return self.n_uavs if self.n_uavs is not None else 12
+
+    def matches(self, match: Mapping[str, Any]) -> bool:
+        """Whether a recipe cell's ``match`` (preset, k, n_uavs, train_n_uavs; missing keys
+        match anything, but a mixed-U match never serves a specialist and vice versa)."""
+        if "preset" in match and match["preset"] != self.preset:
+            return False
+        if "k" in match and not math.isclose(float(match["k"]), self.charge_kj):
+            return False
+        if "n_uavs" in match and match["n_uavs"] != self.n_uavs:
+            return False
+        if "train_n_uavs" in match:
+            want = parse_sizes(match["train_n_uavs"], "match.train_n_uavs")
+            return self.train_n_uavs is not None and tuple(self.train_n_uavs) == (
+                want[0], want[-1])
+        return "n_uavs" in match or self.train_n_uavs is None
+
+    def as_dict(self) -> dict[str, Any]:
+        out = {"preset": self.preset, "k": self.charge_kj, "n_uavs": self.n_uavs,
+               "train_n_uavs": None if self.train_n_uavs is None
+               else f"{self.train_n_uavs[0]}-{self.train_n_uavs[-1]}"}
+        if self.scenario:
+            out["scenario"] = dict(self.scenario)
+        return out
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One stage of a cell (see the module docstring)."""
+
+    name: str
+    kind: str
+    args: Mapping[str, Any] = field(default_factory=dict)
+    ships: str | None = None
+
+    def refs(self) -> dict[str, str]:
+        """Role -> the earlier stage this one reads (``teacher``, ``base``, ``expert_base``)."""
+        return {role: str(value)[1:] for role, value in self.args.items()
+                if isinstance(value, str) and value.startswith("@")}
+
+
+# ------------------------------------------------------------------------------ recipe files
+def recipe_path(family: str, recipes_dir: str | Path | None = None) -> Path:
+    """The recipe file of ``family``: the package's, or ``recipes_dir``'s (tests)."""
+    if recipes_dir is None and family not in FAMILIES:
+        raise ValueError(f"recipe: expected one of {list(FAMILIES)}, got {family!r}")
+    path = (Path(recipes_dir) / f"{family}.yml" if recipes_dir is not None else
+            resources.files("uavsb3").joinpath("hyperparams", "recipes", f"{family}.yml"))
+    if not path.is_file():
+        raise ValueError(f"recipe: no recipe file for {family!r} ({path})")
+    return Path(str(path))
+
+
+def load_recipe(family: str, recipes_dir: str | Path | None = None) -> dict[str, Any]:
+    """The recipe of ``family`` as YAML data (``family``, ``description``, ``cells``)."""
+    path = recipe_path(family, recipes_dir)
+    data = yaml.safe_load(path.read_text())
+    if not isinstance(data, dict) or data.get("family") != family:
+        raise ValueError(f"recipe {path}: expected a mapping with family: {family}")
+    if not isinstance(data.get("cells"), list) or not data["cells"]:
+        raise ValueError(f"recipe {path}: expected a non-empty list 'cells'")
+    return data
+
+
+def _stage(raw: Any, where: str) -> Stage:
+    if not isinstance(raw, dict):
+        raise ValueError(f"{where}: a stage must be a mapping, got {raw!r:.60}")
+    unknown = sorted(set(raw) - _STAGE_KEYS)
+    if unknown or "name" not in raw or "kind" not in raw:
+        raise ValueError(f"{where}: a stage has name, kind, args and optionally ships; got "
+                         f"keys {sorted(raw)}")
+    if raw["kind"] not in STAGE_KINDS:
+        raise ValueError(f"{where}: kind must be one of {STAGE_KINDS}, got {raw['kind']!r}")
+    args = dict(raw.get("args") or {})
+    bad = sorted(set(args) - _ARGS[raw["kind"]])
+    if bad:
+        raise ValueError(f"{where} ({raw['name']}): unknown {raw['kind']} argument(s) {bad}; "
+                         f"expected some of {sorted(_ARGS[raw['kind']])}")
+    return Stage(str(raw["name"]), str(raw["kind"]), args, raw.get("ships"))
+
+
+def cell_stages(family: str, cell: RecipeCell, recipes_dir: str | Path | None = None,
+                _depth: int = 0) -> list[Stage]:
+    """The stages of the first cell of ``family``'s recipe whose ``match`` fits ``cell``.
+
+    :raises ValueError: no cell matches (naming the cells the recipe has), a malformed stage,
+        a reference to a stage that does not come earlier, or a ``from`` loop.
+    """
+    if _depth > len(FAMILIES):
+        raise ValueError(f"recipe {family}: 'from' references loop")
+    recipe = load_recipe(family, recipes_dir)
+    for i, raw in enumerate(recipe["cells"]):
+        where = f"recipe {family}, cell {i}"
+        if not isinstance(raw, dict) or not isinstance(raw.get("match"), dict):
+            raise ValueError(f"{where}: expected a mapping with a 'match' mapping")
+        if not cell.matches(raw["match"]):
+            continue
+        if "from" in raw:
+            stages = cell_stages(str(raw["from"]), cell, recipes_dir, _depth + 1)
+            names = [s.name for s in stages]
+            until = raw.get("until")
+            if until not in names:
+                raise ValueError(f"{where}: until {until!r} is not a stage of {raw['from']} "
+                                 f"for {cell.label} ({names})")
+            stages = stages[:names.index(until) + 1]
+            stages += [_stage(s, where) for s in raw.get("then") or []]
+        else:
+            stages = [_stage(s, where) for s in raw.get("stages") or []]
+        _check_refs(stages, where)
+        return stages
+    cells = [c.get("match") for c in recipe["cells"] if isinstance(c, dict)]
+    raise ValueError(f"recipe {family}: no cell matches {cell.as_dict()}; its cells: {cells}")
+
+
+def _check_refs(stages: Sequence[Stage], where: str) -> None:
+    if not stages:
+        raise ValueError(f"{where}: no stages")
+    seen: set[str] = set()
+    for stage in stages:
+        if stage.name in seen:
+            raise ValueError(f"{where}: two stages named {stage.name!r}")
+        for role, ref in stage.refs().items():
+            if ref not in seen:
+                raise ValueError(f"{where}: stage {stage.name!r} reads {role} '@{ref}', which "
+                                 "is not an earlier stage")
+        seen.add(stage.name)
+
+
+# ------------------------------------------------------------------------------------ keys
+def _digest(data: Any) -> str:
+    return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def stage_keys(stages: Sequence[Stage], cell: RecipeCell) -> dict[str, str]:
+    """Stage name -> its key: the sha256 of what it computes (kind, arguments, cell, the keys
+    of the stages it reads, :data:`STAGE_VERSION`), known before anything runs."""
+    keys: dict[str, str] = {}
+    for stage in stages:
+        keys[stage.name] = _digest({"version": STAGE_VERSION, "kind": stage.kind,
+                                    "args": dict(stage.args), "cell": cell.as_dict(),
+                                    "reads": {r: keys[s] for r, s in stage.refs().items()}})
+    return keys
+
+
+# ------------------------------------------------------------------------------ stage runs
+def _config(cell: RecipeCell, scenario_set: Mapping[str, Any] | None = None) -> ScenarioConfig:
+    return ScenarioConfig.preset(cell.preset, n_uavs=cell.base_n_uavs, charge_kj=cell.charge_kj,
+                                 **{**cell.scenario, **dict(scenario_set or {})})
+
+
+def _tuples(values: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+
+
+def _run_imitate(stage: Stage, cell: RecipeCell, run_dir: Path, inputs: dict[str, Path],
+                 argv: list[str], log: Callable[[str], None]) -> Path:
+    a = dict(stage.args)
+    student = str(a["student"])
+    if student not in STUDENTS:
+        raise ValueError(f"stage {stage.name}: student must be one of {sorted(STUDENTS)}")
+    teacher: str | Path = inputs.get("teacher") or str(a.get("teacher", "epg"))
+    seed = int(a.get("seed", 1))
+    settings = DaggerSettings(
+        rounds=int(a["rounds"]), n_envs=int(a["n_envs"]), epochs_first=int(a["epochs_first"]),
+        epochs=int(a["epochs"]), epoch_samples=int(a["epoch_samples"]), seed=seed,
+        n_uavs=tuple(a.get("train_n_uavs") or ()), **_tuples(a.get("set") or {}))
+    return imitate(student, _config(cell, a.get("scenario_set")), run_dir, teacher=teacher,
+                   settings=settings,
+                   monitor_seeds=parse_seeds(str(a.get("monitor_seeds", "500-503"))),
+                   preset=cell.preset, seed=seed, policy_kwargs=dict(a.get("policy_set") or {}),
+                   argv=argv, log=log)
+
+
+def _run_exit(stage: Stage, cell: RecipeCell, run_dir: Path, inputs: dict[str, Path],
+              argv: list[str], log: Callable[[str], None]) -> Path:
+    a = dict(stage.args)
+    if "base" not in inputs:
+        raise ValueError(f"stage {stage.name}: an exit stage needs base: '@<stage>'")
+    refs = stage.refs()
+    return run_expert_iteration(
+        inputs["base"], run_dir, preset=cell.preset, n_uavs=cell.base_n_uavs,
+        charge_kj=cell.charge_kj, settings=ExpertIterationSettings(**_tuples(a.get("set") or {})),
+        monitor_seeds=parse_seeds(str(a.get("monitor_seeds", "500-507"))),
+        expert_base=inputs.get("expert_base"), argv=argv, shown_base=f"stage {refs['base']}",
+        shown_expert_base=(f"stage {refs['expert_base']}" if "expert_base" in refs else None),
+        scenario_set=dict(cell.scenario), log=log)
+
+
+def _run_train(stage: Stage, cell: RecipeCell, run_dir: Path, inputs: dict[str, Path],
+               argv: list[str], log: Callable[[str], None]) -> Path:
+    a = dict(stage.args)
+    hyperparams = resources.files("uavsb3").joinpath("hyperparams", str(a["hyperparams"]))
+    return train(str(a["algo"]), _config(cell), a.get("timesteps"), int(a.get("seed", 0)),
+                 n_envs=a.get("n_envs"), hyperparams=Path(str(hyperparams)),
+                 preset=cell.preset, run_dir=run_dir, sets=dict(a.get("set") or {}) or None,
+                 argv=argv, eval_freq=a.get("eval_freq"),
+                 eval_seeds=parse_seeds(str(a["eval_seeds"])) if a.get("eval_seeds") else [],
+                 warm_start=a.get("warm_start"), critic_warmup=int(a.get("critic_warmup", 0)),
+                 hyperparams_entry=a.get("hyperparams_entry"))
+
+
+_RUNNERS = {"imitate": _run_imitate, "exit": _run_exit, "train": _run_train}
+
+
+def _finished(stage_dir: Path, key: str) -> dict[str, Any] | None:
+    """The stage's record when it finished with this key and its policy is intact."""
+    record_path = stage_dir / "stage.json"
+    if not record_path.is_file():
+        return None
+    try:
+        record = json.loads(record_path.read_text())
+    except json.JSONDecodeError:
+        return None
+    policy = stage_dir / "policy.zip"
+    if record.get("key") != key or not policy.is_file():
+        return None
+    return record if file_sha256(policy) == record.get("sha256") else None
+
+
+def _run_stage(stage: Stage, cell: RecipeCell, stage_dir: Path, key: str,
+               inputs: dict[str, Path], command: str, provenance: dict[str, Any],
+               log: Callable[[str], None]) -> dict[str, Any]:
+    """Run one stage from scratch into ``stage_dir`` (removed first: a killed stage's
+    leftovers never mix with a new run), write its policy and ``stage.json``."""
+    if stage_dir.exists():
+        shutil.rmtree(stage_dir)
+    stage_dir.mkdir(parents=True)
+    argv = [*command.split(), "# stage", stage.name]
+    t0 = time.perf_counter()
+    run = _RUNNERS[stage.kind](stage, cell, stage_dir / "run", inputs, argv,
+                               lambda line: log(f"[{stage.name}] {line}"))
+    wall = round(time.perf_counter() - t0, 1)
+    blob = (run / "model.zip").read_bytes()
+    atomic_write_bytes(stage_dir / "policy.zip", blob)
+    write_card(stage_dir / "policy.json", stage_card(run, provenance=provenance,
+                                                     command=command))
+    record = {"key": key, "stage": stage.name, "kind": stage.kind,
+              "sha256": hashlib.sha256(blob).hexdigest(), "wall_s": wall,
+              "finished": _dt.datetime.now().isoformat(timespec="seconds")}
+    atomic_write_json(stage_dir / "stage.json", record)  # last: the stage is done
+    return record
+
+
+def _parents(stage: Stage, by_name: dict[str, Stage], done: dict[str, dict[str, Any]],
+             names: dict[str, str]) -> list[dict[str, Any]]:
+    """The nearest shipped cards ``stage`` was built from: each stage it reads if that stage
+    ships, else (recursively) that stage's own parents; EPG and greedy are not cards."""
+    out: list[dict[str, Any]] = []
+    for role, ref in stage.refs().items():
+        parent = by_name[ref]
+        if parent.ships is not None:
+            out.append({"role": role, "stage": ref, "name": names[ref],
+                        "sha256": done[ref]["sha256"]})
+        else:
+            out += [{**p, "role": f"{role} via {ref}"}
+                    for p in _parents(parent, by_name, done, names)]
+    unique: dict[str, dict[str, Any]] = {}
+    for p in out:
+        unique.setdefault(p["sha256"], p)
+    return list(unique.values())
+
+
+def _chain(stage: Stage, by_name: dict[str, Stage]) -> list[str]:
+    """The stages ``stage`` depends on, itself last, in recipe order."""
+    need = {stage.name}
+    for s in reversed(list(by_name.values())):
+        if s.name in need:
+            need |= set(s.refs().values())
+    return [s for s in by_name if s in need]
+
+
+def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/recipes",
+               out: str | Path | None = None, eval_seeds: Sequence[int] = EVAL_SEEDS,
+               size_n_uavs: Sequence[int] = (), size_seeds: Sequence[int] = SIZE_SEEDS,
+               command: str | None = None, ship: bool = True,
+               recipes_dir: str | Path | None = None,
+               log: Callable[[str], None] = print) -> dict[str, Any]:
+    """Build ``family``'s policy for ``cell`` from EPG by its recipe; ship what it makes.
+
+    :param runs_root: the stage folders go to ``runs_root/<family>-<cell>/``.
+    :param out: where the shipped cards go (default ``runs_root/<family>-<cell>/shipped``).
+    :param command: the recipe command as the cards name it (default: the
+        ``uavsb3 ship --recipe`` line for this family and cell).
+    :param ship: measure and ship (False: only build the stages).
+    :param recipes_dir: read the recipe from this folder instead of the package's (tests).
+    :returns: ``{"stages": [stage records], "shipped": {name: card}, "out": path}``.
+    """
+    stages = cell_stages(family, cell, recipes_dir)
+    keys = stage_keys(stages, cell)
+    by_name = {s.name: s for s in stages}
+    root = Path(runs_root) / f"{family}-{cell.label}"
+    out = Path(out) if out is not None else root / "shipped"
+    command = command or _command(family, cell)
+    recipe_sha = file_sha256(recipe_path(family, recipes_dir))
+    commit = _git_commit()
+    # Who ships what: the stages marked ships (their family's name), the last as the family.
+    names = {s.name: f"{s.ships}-{cell.label}" for s in stages if s.ships}
+    names[stages[-1].name] = f"{family}-{cell.label}"
+    done: dict[str, dict[str, Any]] = {}
+
+    def provenance(stage: Stage) -> dict[str, Any]:
+        chain = _chain(stage, by_name)
+        return {"recipe": family, "recipe_sha256": recipe_sha, "stage": stage.name,
+                "cell": cell.as_dict(), "command": command, "commit": commit,
+                "stages": [{"stage": n, "kind": by_name[n].kind, "key": keys[n],
+                            "sha256": done[n]["sha256"], "wall_s": done[n]["wall_s"]}
+                           for n in chain if n in done],
+                "parents": _parents(stage, by_name, done, names)}
+
+    for stage in stages:
+        stage_dir = root / f"{stage.name}-{keys[stage.name][:12]}"
+        record = _finished(stage_dir, keys[stage.name])
+        if record is not None:
+            log(f"{stage.name}: done before ({record['wall_s']} s), reused from {stage_dir}")
+            done[stage.name] = record
+            continue
+        inputs = {role: root / f"{ref}-{keys[ref][:12]}" / "policy.zip"
+                  for role, ref in stage.refs().items()}
+        log(f"{stage.name}: {stage.kind} into {stage_dir}")
+        # The provenance before the stage runs lacks its own row; the shipped card has it.
+        done[stage.name] = _run_stage(stage, cell, stage_dir, keys[stage.name], inputs,
+                                      command, provenance(stage), log)
+        log(f"{stage.name}: {done[stage.name]['wall_s']} s")
+    shipped: dict[str, Any] = {}
+    if ship:
+        for stage in stages:
+            if stage.name not in names:
+                continue
+            shipped[names[stage.name]] = _ship(stage, root / f"{stage.name}-"
+                                               f"{keys[stage.name][:12]}", names[stage.name],
+                                               out, provenance(stage), command, eval_seeds,
+                                               size_n_uavs, size_seeds, log)
+    return {"stages": [done[s.name] for s in stages], "shipped": shipped, "out": str(out)}
+
+
+def _ship(stage: Stage, stage_dir: Path, name: str, out: Path, provenance: dict[str, Any],
+          command: str, eval_seeds: Sequence[int], size_n_uavs: Sequence[int],
+          size_seeds: Sequence[int], log: Callable[[str], None]) -> dict[str, Any]:
+    """Ship a stage's policy as ``out/<name>``; an identical card already there (same
+    weights, same provenance) is kept as it is, so a resumed command measures nothing twice."""
+    card_path = out / f"{name}.json"
+    zip_path = out / f"{name}.zip"
+    if card_path.is_file() and zip_path.is_file():
+        old = json.loads(card_path.read_text())
+        if (file_sha256(zip_path) == file_sha256(stage_dir / "policy.zip")
+                and old.get("provenance") == json.loads(json.dumps(provenance))
+                and old.get("coverage") is not None):
+            log(f"{name}: shipped before, kept ({zip_path})")
+            return old
+    log(f"{name}: measuring on seeds {eval_seeds[0]}-{eval_seeds[-1]} beside EPG and greedy")
+    card = ship_run(stage_dir / "run", name, out, eval_seeds=eval_seeds, n_uavs=size_n_uavs,
+                    size_seeds=size_seeds, provenance=provenance, command=command)
+    log(f"{name}: coverage {card['coverage']['mean']} | EPG "
+        f"{card['baselines']['epg']['mean']} -> {zip_path}")
+    return card
+
+
+def _command(family: str, cell: RecipeCell) -> str:
+    sizes = (f"--n-uavs {cell.n_uavs}" if cell.train_n_uavs is None
+             else f"--train-n-uavs {cell.train_n_uavs[0]}-{cell.train_n_uavs[-1]}")
+    return (f"uavsb3 ship --recipe {family} --preset {cell.preset} --k {cell.charge_kj:g} "
+            f"{sizes}")
+
+
+# ------------------------------------------------------------------------------- adopting
+#: A rebuilt card replaces the one it rebuilds when its paired difference on the evaluation
+#: seeds is at least this, or its 95 % interval holds 0.
+NOT_WORSE = -0.005
+PAIR_COLUMNS = ["card", "preset", "k", "cell", "n", "rebuilt", "old", "diff", "ci_lo", "ci_hi",
+                "wilcoxon_p", "epg", "diff_vs_epg", "epg_ci_lo", "epg_ci_hi", "decision",
+                "rebuilt_sha256", "old_sha256", "date"]
+
+
+def _coverages(zip_path: Path, config: ScenarioConfig, seeds: Sequence[int]) -> list[float]:
+    result = evaluate(load_policy(zip_path, config), config, list(seeds))
+    return [float(r.metrics["coverage_ratio"]) for r in result.records]
+
+
+def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
+          seeds: Sequence[int] = EVAL_SEEDS, table: str | Path | None = "results/rebuild_pairs",
+          log: Callable[[str], None] = print) -> list[dict[str, Any]]:
+    """Pair each rebuilt card with the card of the same name that the manifest uses, on
+    ``seeds`` (every method the same fields), and replace it where the rebuilt one is not
+    worse (:data:`NOT_WORSE`): its zip and card are copied into ``policies_dir`` (each
+    atomically) and the manifest's sha256 updated. Cards go in the order given (a recipe's:
+    parents first); a card whose parent was not adopted is held, since the manifest would
+    then lack its parent. The rows (with EPG on the same fields) go to ``table``.csv/.md,
+    replacing earlier rows of the same card.
+
+    :param shipped: the rebuilt cards' zips (``run_recipe``'s ``out``).
+    :returns: one row per card (:data:`PAIR_COLUMNS`).
+    """
+    folder = Path(policies_dir)
+    entries = read_manifest(folder)
+    rows: list[dict[str, Any]] = []
+    for zip_path in map(Path, shipped):
+        name = zip_path.stem
+        card = read_card(zip_path)
+        config = eval_config(card["scenario"]["config"])
+        mine = [e for e in entries if e.card == name]
+        old_zip = folder / f"{name}.zip"
+        row: dict[str, Any] = {"card": name, "preset": card["scenario"]["preset"],
+                               "k": card["scenario"]["charge_kj"],
+                               "cell": (card.get("provenance") or {}).get("cell"),
+                               "n": len(seeds), "rebuilt_sha256": file_sha256(zip_path)[:12],
+                               "date": _dt.date.today().isoformat()}
+        new_cov = _coverages(zip_path, config, seeds)
+        epg = [float(r.metrics["coverage_ratio"])
+               for r in evaluate(make_scheduler("epg"), config, list(seeds)).records]
+        vs_epg = paired_difference(new_cov, epg)
+        row.update(rebuilt=round(float(np.mean(new_cov)), 4), epg=round(float(np.mean(epg)), 4),
+                   diff_vs_epg=round(vs_epg["mean"], 4), epg_ci_lo=round(vs_epg["ci_lo"], 4),
+                   epg_ci_hi=round(vs_epg["ci_hi"], 4))
+        missing = [p["name"] for p in (card.get("provenance") or {}).get("parents") or []
+                   if p["sha256"] not in {e.sha256 for e in entries}]
+        if not mine or not old_zip.is_file():
+            row["decision"] = "no manifest card of this name: not adopted"
+        else:
+            old_cov = _coverages(old_zip, config, seeds)
+            d = paired_difference(new_cov, old_cov)
+            row.update(old=round(float(np.mean(old_cov)), 4), diff=round(d["mean"], 4),
+                       ci_lo=round(d["ci_lo"], 4), ci_hi=round(d["ci_hi"], 4),
+                       wilcoxon_p=float(f"{d['wilcoxon_p']:.2g}"),
+                       old_sha256=mine[0].sha256[:12])
+            not_worse = d["mean"] >= NOT_WORSE or d["ci_lo"] <= 0 <= d["ci_hi"]
+            if not not_worse:
+                row["decision"] = "worse: kept the old card"
+            elif missing:
+                row["decision"] = f"held: parent(s) {missing} not in the manifest"
+            else:
+                atomic_write_bytes(old_zip, zip_path.read_bytes())
+                write_card(old_zip.with_suffix(".json"), card)
+                sha = file_sha256(old_zip)
+                entries = [replace(e, sha256=sha) if e.card == name else e for e in entries]
+                write_manifest(entries, folder)
+                row["decision"] = "adopted"
+        log(f"{name}: {row['decision']} (rebuilt {row['rebuilt']}, old {row.get('old')}, "
+            f"diff {row.get('diff')} [{row.get('ci_lo')}, {row.get('ci_hi')}]; EPG {row['epg']})")
+        rows.append(row)
+    if table is not None:
+        write_pair_table(rows, table)
+    return rows
+
+
+def write_pair_table(rows: Sequence[dict[str, Any]], table: str | Path) -> None:
+    """Merge ``rows`` into ``table``.csv (a card's newest row replaces its older one) and
+    render ``table``.md from it."""
+    prefix = Path(table)
+    old: list[dict[str, Any]] = []
+    if prefix.with_suffix(".csv").is_file():
+        with prefix.with_suffix(".csv").open() as f:
+            old = list(csv.DictReader(f))
+    fresh = {r["card"] for r in rows}
+    merged = [r for r in old if r["card"] not in fresh] + [dict(r) for r in rows]
+    atomic_write_csv(prefix.with_suffix(".csv"), merged, PAIR_COLUMNS)
+    md = ["# Rebuilt cards paired with the cards they rebuild", "",
+          "Written by `uavsb3 ship --recipe FAMILY ... --adopt` (uavsb3.training.recipes.adopt):"
+          " each card rebuilt from EPG by its recipe and the card the manifest used for its "
+          "cell, evaluated on the same fields (seeds 9000-9039 unless n says otherwise), with "
+          f"EPG. A rebuilt card replaces the old one when the paired difference is >= "
+          f"{NOT_WORSE} or its 95 % interval holds 0.", "",
+          "| card | n | rebuilt | old | rebuilt - old [95 %] | p | EPG | rebuilt - EPG [95 %] "
+          "| decision | date |", "|---|---:|---:|---:|---|---:|---:|---|---|---|"]
+    for r in merged:
+        md.append(f"| {r['card']} | {r['n']} | {r['rebuilt']} | {r.get('old') or ''} | "
+                  f"{r.get('diff') or ''} [{r.get('ci_lo') or ''}, {r.get('ci_hi') or ''}] | "
+                  f"{r.get('wilcoxon_p') or ''} | {r['epg']} | {r['diff_vs_epg']} "
+                  f"[{r['epg_ci_lo']}, {r['epg_ci_hi']}] | {r['decision']} | {r['date']} |")
+    atomic_write_text(prefix.with_suffix(".md"), "\n".join(md) + "\n")
