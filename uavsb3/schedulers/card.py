@@ -406,7 +406,7 @@ def with_card_window(card: dict[str, Any], config: ScenarioConfig) -> ScenarioCo
     """``config`` with the observation window (``obs_radius_m``) the card's policy was trained
     with, where its ``scenario.config`` sets one. The window changes only what a UAV sees,
     never the field or the rules, so a wide-window clone still plays the same fields as every
-    other method (issue 20's window probe). It is not an observation option
+    other method (the observation-window probe, research/LOG.md). It is not an observation option
     (:data:`~uavsb3.core.config.OBSERVATION_OPTIONS`) because it sets the observation's
     shape: :func:`load_policy` refuses a card whose window differs from ``config``'s."""
     radius = (_card_scenario(card).get("config") or {}).get("obs_radius_m")
