@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from uavsb3.core.config import PRESETS
@@ -108,6 +109,10 @@ def _recipe_main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         p.error(str(err))
     runs_root = args.runs_root or Path("runs/recipes")
     status = 0
+
+    def log(line: str) -> None:
+        print(f"{time.strftime('%H:%M:%S')} {line}", flush=True)
+
     for cell in cells:
         sizes = (f"--n-uavs {cell.n_uavs}" if cell.train_n_uavs is None
                  else f"--train-n-uavs {cell.train_n_uavs[0]}-{cell.train_n_uavs[-1]}")
@@ -117,11 +122,10 @@ def _recipe_main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
             result = run_recipe(args.recipe, cell, runs_root=runs_root, out=args.out,
                                 eval_seeds=parse_seeds(args.eval_seeds),
                                 size_n_uavs=args.sizes, size_seeds=parse_seeds(args.size_seeds),
-                                command=command, log=lambda line: print(line, flush=True))
+                                command=command, log=log)
             if args.adopt:
                 adopt([Path(result["out"]) / f"{name}.zip" for name in result["shipped"]],
-                      args.policies, parse_seeds(args.eval_seeds), args.pairs_table,
-                      log=lambda line: print(line, flush=True))
+                      args.policies, parse_seeds(args.eval_seeds), args.pairs_table, log=log)
         except (ValueError, OSError) as err:
             print(f"{p.prog}: {cell.label}: error: {err}", file=sys.stderr)
             status = 1

@@ -36,6 +36,7 @@ import datetime as _dt
 import hashlib
 import json
 import math
+import os
 import shutil
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -358,7 +359,10 @@ def _run_stage(stage: Stage, cell: RecipeCell, stage_dir: Path, key: str,
                                                      command=command))
     record = {"key": key, "stage": stage.name, "kind": stage.kind,
               "sha256": hashlib.sha256(blob).hexdigest(), "wall_s": wall,
-              "finished": _dt.datetime.now().isoformat(timespec="seconds")}
+              "finished": _dt.datetime.now().isoformat(timespec="seconds"),
+              # the machine's 1/5/15-minute load when the stage ended: its time is this
+              # machine's under that load (2 cores here), not a benchmark
+              "load": [round(x, 2) for x in os.getloadavg()]}
     atomic_write_json(stage_dir / "stage.json", record)  # last: the stage is done
     return record
 
@@ -444,15 +448,31 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
                                       command, provenance(stage), log)
         log(f"{stage.name}: {done[stage.name]['wall_s']} s")
     shipped: dict[str, Any] = {}
+    ship_s: dict[str, float] = {}
     if ship:
         for stage in stages:
             if stage.name not in names:
                 continue
+            t0 = time.perf_counter()
             shipped[names[stage.name]] = _ship(stage, root / f"{stage.name}-"
                                                f"{keys[stage.name][:12]}", names[stage.name],
                                                out, provenance(stage), command, eval_seeds,
                                                size_n_uavs, size_seeds, log)
+            ship_s[names[stage.name]] = round(time.perf_counter() - t0, 1)
+    _write_cost(root, family, cell, command, [done[s.name] for s in stages], ship_s)
     return {"stages": [done[s.name] for s in stages], "shipped": shipped, "out": str(out)}
+
+
+def _write_cost(root: Path, family: str, cell: RecipeCell, command: str,
+                stages: list[dict[str, Any]], ship_s: dict[str, float]) -> None:
+    """``root/cost.json``: each stage's wall time as it was when built (a reused stage keeps
+    the time of the run that built it) and each card's shipping time of this command, for
+    the pipeline's cost table (``uavsb3.experiments.rebuild_cost``)."""
+    atomic_write_json(root / "cost.json", {
+        "family": family, "cell": cell.as_dict(), "command": command,
+        "stages": [{k: s.get(k) for k in ("stage", "kind", "wall_s", "finished", "load")}
+                   for s in stages],
+        "ship_s": ship_s, "written": _dt.datetime.now().isoformat(timespec="seconds")})
 
 
 def _ship(stage: Stage, stage_dir: Path, name: str, out: Path, provenance: dict[str, Any],
