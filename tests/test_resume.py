@@ -1,28 +1,43 @@
-"""Interrupted training resumes (issue 9, item 1): checkpoints hold the model, the replay, the
-RNG and env states and the step count; a killed run resumed from its newest complete
-checkpoint ends with the same parameters as an uninterrupted run with the same seed."""
+"""Interrupted training resumes: checkpoints hold the model, the replay, the RNG and env states
+and the step count; a killed run resumed from its newest complete checkpoint ends with the
+same parameters as an uninterrupted run with the same seed. The replays pickle as their
+filled part, compressed (a checkpoint's size follows what the run stored, not the capacity),
+a failed checkpoint leaves the last good one, and one this uavsb3 cannot read says so."""
 
 from __future__ import annotations
 
 import json
 import os
+import pickle
+import shutil
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+import cloudpickle
+import numpy as np
 import pytest
 import torch as th
 import yaml
+from gymnasium import spaces
 
 from uavsb3 import ScenarioConfig
+from uavsb3.algorithms.recurrent.buffers import TrajectoryReplayBuffer
 from uavsb3.algorithms.registry import algo_class
+from uavsb3.core.io import atomic_write, file_sha256
+from uavsb3.experiments.resume_size import legacy_layout
+from uavsb3.training import resume as resume_module
 from uavsb3.training.resume import (
+    RESUME_VERSION,
     ResumableCheckpointCallback,
     _valid,
+    checkpoint_files,
     latest_checkpoint,
+    restore_checkpoint,
     resume_run,
+    save_checkpoint,
 )
 from uavsb3.training.run import train
 
@@ -253,3 +268,187 @@ def test_resumed_run_evaluates_again_and_keeps_its_best(tmp_path, monkeypatch, a
     assert best["coverage_ratio"] == max(c for _, c in seen)
     assert_same(params("a2c_lstm", a2c_whole / "model.zip"),
                 params("a2c_lstm", killed / "model.zip"))
+
+
+# ---------------------------------------------------------------------- resume state size
+DQFD_HP = {"policy": "DualEnergyCnnLstmPolicy", "learning_starts": 30, "buffer_size": 600,
+           "gradient_steps": 1, "demo_fraction": 0.5, "policy_kwargs": {"lstm_hidden_size": 8},
+           "warm_start": {"n_envs": 1, "pretrain_steps": 2, "eval_every": 2,
+                          "eval_seeds": [500]}}
+
+
+def dqfd_run(folder: Path, kill_after: int | None = None, monkeypatch=None) -> Path:
+    """DRQN from EPG demonstrations whose learn() mixes them into every batch: the
+    demonstration replay travels in the resume pickle, the replay in its own."""
+    if kill_after is not None:
+        kill_at(monkeypatch, kill_after)
+    return train("drqn", CONFIG, STEPS, seed=3, n_envs=1, hyperparams=DQFD_HP,
+                 run_dir=folder, checkpoint_freq=FREQ, warm_start="epg")
+
+
+def small_buffer(capacity: int, labels: bool = True) -> TrajectoryReplayBuffer:
+    return TrajectoryReplayBuffer(capacity, 8, spaces.Box(0, 1, (4, 9, 9), np.float32),
+                                  spaces.Discrete(11), [(1, 4), (1, 4)], n_envs=2,
+                                  n_action_masks=11, store_labels=labels, prefault=False)
+
+
+def fill(buf: TrajectoryReplayBuffer, steps: int, seed: int) -> None:
+    """``steps`` steps of random (incompressible) data, some episodes ending early."""
+    rng = np.random.default_rng(seed)
+    for _ in range(steps):
+        buf.add(rng.random((2, 4, 9, 9), dtype=np.float32),
+                rng.random((2, 4, 9, 9), dtype=np.float32), rng.integers(0, 11, 2),
+                rng.random(2), rng.random(2) < 0.05, rng.random(2) < 0.15,
+                [rng.random((1, 2, 4)), rng.random((1, 2, 4))], rng.random((2, 11)) < 0.7,
+                rng.random((2, 11)) < 0.7,
+                labels=None if buf.labels is None else rng.integers(0, 11, 2))
+
+
+def assert_same_buffer(a: TrajectoryReplayBuffer, b: TrajectoryReplayBuffer) -> None:
+    """Same bookkeeping and the same values wherever a slot is filled (nothing else is read)."""
+    for name in ("lengths", "env_slot", "in_use"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert (a._next, a.n_closed, a.n_trajectories) == (b._next, b.n_closed, b.n_trajectories)
+    obs_rows, step_rows = a._filled()
+    for name, rows in (("observations", obs_rows), ("action_masks", obs_rows),
+                       ("actions", step_rows), ("rewards", step_rows),
+                       ("terminated", step_rows), ("labels", step_rows)):
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.shape == y.shape and x.dtype == y.dtype, name
+        assert np.array_equal(x[rows], y[rows]), name
+    for x, y in zip(a.states, b.states, strict=True):
+        assert x.shape == y.shape and np.array_equal(x[step_rows], y[step_rows])
+
+
+def test_a_pickled_replay_is_its_filled_part_whatever_the_capacity():
+    """The pickle of a replay grows with the transitions it holds, not with its capacity."""
+    sizes = {}
+    for capacity in (60, 3000):
+        for steps in (0, 20, 40):
+            buf = small_buffer(capacity)
+            fill(buf, steps, seed=1)
+            assert buf.n_closed + 2 <= capacity  # every trajectory still held
+            sizes[capacity, steps] = len(pickle.dumps(buf))
+    with legacy_layout():
+        full = len(pickle.dumps(buf))
+    # 50 x the capacity: the same size within a kilobyte.
+    for steps in (0, 20, 40):
+        assert abs(sizes[3000, steps] - sizes[60, steps]) < 1000, steps
+    # Twice the transitions (random data): twice the bytes over the empty replay's.
+    for capacity in (60, 3000):
+        grown = (sizes[capacity, 40] - sizes[capacity, 0]) / (sizes[capacity, 20]
+                                                              - sizes[capacity, 0])
+        assert 1.8 < grown < 2.2, (capacity, grown)
+    assert sizes[3000, 40] < full / 50  # the layout before 2026-12-24: every array in full
+
+
+def test_an_unpickled_replay_continues_exactly():
+    """Pickled mid-episode and unpickled, a replay holds the same values, takes the same
+    writes and gives the same segments as the one that was never pickled."""
+    buf = small_buffer(6)
+    fill(buf, 23, seed=2)  # slots reused: cleared slots still hold old data past their length
+    copy = pickle.loads(pickle.dumps(buf))
+    assert_same_buffer(buf, copy)
+    fill(buf, 9, seed=3)
+    fill(copy, 9, seed=3)
+    assert_same_buffer(buf, copy)
+    a, b = (x.sample(16, 4, np.random.default_rng(0)) for x in (buf, copy))
+    for name in a._fields:
+        x, y = getattr(a, name), getattr(b, name)
+        assert all(np.array_equal(u, v) for u, v in zip(x, y, strict=True)) if isinstance(
+            x, tuple) else np.array_equal(x, y), name
+    no_labels = small_buffer(6, labels=False)
+    fill(no_labels, 5, seed=4)
+    assert pickle.loads(pickle.dumps(no_labels)).labels is None
+
+
+def test_a_replay_pickled_in_the_old_layout_still_loads():
+    buf = small_buffer(6)
+    fill(buf, 11, seed=5)
+    with legacy_layout():
+        old = pickle.dumps(buf)
+    assert_same_buffer(buf, pickle.loads(old))
+    assert len(pickle.dumps(buf)) < len(old)
+
+
+def checkpoint_bytes(manifest_path: Path) -> dict[str, int]:
+    manifest = json.loads(manifest_path.read_text())
+    return {k: (manifest_path.parent / v["name"]).stat().st_size
+            for k, v in manifest["files"].items()}
+
+
+def test_a_dqfd_run_resumes_exactly_from_small_pickles(tmp_path, monkeypatch):
+    """DRQN with its demonstration replay, killed in learn() and resumed: the parameters of
+    the unbroken run; its pickles are a small part of what the full arrays took, and a
+    checkpoint rewritten in the layout before 2026-12-24 (version 1) resumes the same."""
+    whole = dqfd_run(tmp_path / "whole")
+    with pytest.raises(Killed):
+        dqfd_run(tmp_path / "killed", kill_after=150, monkeypatch=monkeypatch)
+    monkeypatch.undo()
+    killed = tmp_path / "killed"
+    manifest, path = latest_checkpoint(killed / "checkpoints")
+    assert manifest["version"] == RESUME_VERSION == 2
+    # The old layout of the same checkpoint, beside it in a copy of the killed run.
+    old_run = tmp_path / "old"
+    shutil.copytree(killed, old_run)
+    model = restore_checkpoint(algo_class("drqn"), manifest, path)
+    assert model.demo_buffer is not None and model.demo_buffer.n_transitions == 120
+    for p in (old_run / "checkpoints").iterdir():
+        p.unlink()
+    with legacy_layout():
+        old_manifest = save_checkpoint(model, old_run / "checkpoints")
+    new, old = checkpoint_bytes(path), checkpoint_bytes(old_manifest)
+    assert json.loads(old_manifest.read_text())["version"] == 1
+    assert not (old_manifest.parent / "resume_120_steps.pkl").read_bytes().startswith(
+        resume_module._COMPRESSED)
+    # This scenario's env (in the resume pickle) outweighs its 120 demonstration transitions.
+    assert new["replay_buffer"] < old["replay_buffer"] / 10
+    assert new["resume"] < old["resume"] / 3
+    for run_dir in (killed, old_run):
+        resume_run(run_dir)
+        assert_same(params("drqn", whole / "model.zip"), params("drqn", run_dir / "model.zip"))
+
+
+def test_a_failed_checkpoint_leaves_the_last_good_one(tmp_path, monkeypatch):
+    """The disk fills while the second checkpoint's resume pickle is written: the run fails,
+    nothing of that checkpoint stays, the first is intact and resumes to the unbroken run."""
+    whole = run("drqn", tmp_path / "whole")
+    writes = []
+    original = resume_module.atomic_write_bytes
+
+    def full_disk(path, data):
+        writes.append(path)
+        if len(writes) == 2:
+            with atomic_write(path, "wb") as fh:  # part of it, then the error
+                fh.write(data[:100])
+                raise OSError(28, "No space left on device")
+        return original(path, data)
+
+    monkeypatch.setattr(resume_module, "atomic_write_bytes", full_disk)
+    with pytest.raises(OSError, match="No space left"):
+        run("drqn", tmp_path / "failed")
+    monkeypatch.undo()
+    folder = tmp_path / "failed" / "checkpoints"
+    manifest, _ = latest_checkpoint(folder)
+    assert manifest["num_timesteps"] == FREQ
+    assert sorted(p.name for p in folder.iterdir()) == sorted(
+        p.name for p in checkpoint_files(folder, FREQ).values())
+    resume_run(tmp_path / "failed")
+    assert_same(params("drqn", whole / "model.zip"), params("drqn", tmp_path / "failed" /
+                                                            "model.zip"))
+
+
+def test_an_unreadable_resume_pickle_names_the_file_and_what_to_do(tmp_path, monkeypatch):
+    with pytest.raises(Killed):
+        run("drqn", tmp_path / "r", kill_after=150, monkeypatch=monkeypatch)
+    monkeypatch.undo()
+    manifest, path = latest_checkpoint(tmp_path / "r" / "checkpoints")
+    resume = path.parent / manifest["files"]["resume"]["name"]
+    for data, match in ((cloudpickle.dumps({"version": 7}), "has version 7.*train the run"),
+                        (b"\x80\x05not a pickle", "cannot read .*train the run again")):
+        resume.write_bytes(data)  # whole (its hash in the manifest), but not ours
+        manifest["files"]["resume"]["sha256"] = file_sha256(resume)
+        path.write_text(json.dumps(manifest))
+        with pytest.raises(ValueError, match=match) as err:
+            resume_run(tmp_path / "r")
+        assert resume.name in str(err.value)

@@ -20,6 +20,14 @@ in the checkpoint, so a resumed run continues exactly where the killed one was:
     killed while writing it) and is skipped; every file is written atomically
     (:mod:`uavsb3.core.io`), so the previous checkpoint is never damaged.
 
+Size: a replay pickles as its filled part only, compressed
+(:class:`~uavsb3.algorithms.recurrent.TrajectoryReplayBuffer`'s pickled layout; the DRQN's
+demonstration replay travels in the resume pickle the same way), so a checkpoint costs what
+the run has stored, not the capacity it reserved; the resume pickle is zlib-compressed too.
+A short DQfD run's pickles, 1354.5 MB in the layout before 2026-12-24, are 9.2 MB
+(``results/resume_size.md``, ``scripts/resume_size.py``). Checkpoints written before then
+(``version`` 1: full arrays, an uncompressed pickle) still resume.
+
 The pickles are the run's own files, read back only by :func:`resume` on the machine that
 wrote them; a shared policy goes through :func:`uavsb3.load_policy`, which never unpickles.
 
@@ -38,8 +46,11 @@ model better than ``best_model_eval.json``'s.
 from __future__ import annotations
 
 import json
+import pickle
 import random
 import re
+import zlib
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -63,7 +74,14 @@ from uavsb3.training.callbacks import BaselineEvalCallback, CoverageCallback
 __all__ = ["ResumableCheckpointCallback", "latest_checkpoint", "checkpoint_files",
            "save_checkpoint", "restore_checkpoint", "resume_run", "RESUME_VERSION"]
 
-RESUME_VERSION = 1
+#: 2 (2026-12-24): replays pickled as their filled part, compressed, and the resume pickle
+#: compressed; 1: full arrays, an uncompressed pickle.
+RESUME_VERSION = 2
+#: Versions :func:`restore_checkpoint` reads (a replay pickle says its own layout).
+_READS = (1, 2)
+#: The first line of a version-2 resume pickle, whose zlib-compressed pickle follows (the
+#: simulator's fields compress about five times).
+_COMPRESSED = b"uavsb3 resume state, zlib\n"
 
 # Attributes of the model that the zip + load() rebuild (or that must stay the loaded
 # model's own): never taken from the resume pickle.
@@ -131,18 +149,28 @@ def save_checkpoint(model: Any, folder: str | Path, prefix: str = "model") -> Pa
     folder = Path(folder)
     n = int(model.num_timesteps)
     files = checkpoint_files(folder, n, prefix)
-    written = {"model": atomic_save_model(model, files["model"])}
-    if getattr(model, "replay_buffer", None) is not None and hasattr(model,
-                                                                     "save_replay_buffer"):
-        with atomic_path(files["replay_buffer"]) as tmp:
-            model.save_replay_buffer(tmp)
-        written["replay_buffer"] = files["replay_buffer"]
-    state = {"version": RESUME_VERSION, "rng": _rng_state(), "env": model.env,
-             "runtime": _runtime_state(model)}
-    written["resume"] = atomic_write_bytes(files["resume"], cloudpickle.dumps(state))
-    manifest = {"version": RESUME_VERSION, "num_timesteps": n,
-                "files": {k: {"name": p.name, "sha256": _sha256(p)} for k, p in written.items()}}
-    return atomic_write_json(files["manifest"], manifest)
+    written: dict[str, Path] = {}
+    try:
+        written["model"] = atomic_save_model(model, files["model"])
+        if getattr(model, "replay_buffer", None) is not None and hasattr(model,
+                                                                         "save_replay_buffer"):
+            with atomic_path(files["replay_buffer"]) as tmp:
+                model.save_replay_buffer(tmp)
+            written["replay_buffer"] = files["replay_buffer"]
+        state = {"version": RESUME_VERSION, "rng": _rng_state(), "env": model.env,
+                 "runtime": _runtime_state(model)}
+        written["resume"] = atomic_write_bytes(files["resume"], _encode_resume(state))
+        manifest = {"version": RESUME_VERSION, "num_timesteps": n,
+                    "files": {k: {"name": p.name, "sha256": _sha256(p)}
+                              for k, p in written.items()}}
+        return atomic_write_json(files["manifest"], manifest)
+    except BaseException:
+        # Each writer left its own file whole or absent and the older checkpoints are other
+        # files; what this one had written goes too, so a full disk does not fill up further
+        # with a checkpoint no manifest vouches for.
+        for path in written.values():
+            path.unlink(missing_ok=True)
+        raise
 
 
 _MANIFEST = re.compile(r"checkpoint_(\d+)_steps\.json$")
@@ -185,18 +213,51 @@ def restore_checkpoint(algo_cls: type, manifest: dict[str, Any], manifest_path: 
     """
     folder = manifest_path.parent
     files = {k: folder / v["name"] for k, v in manifest["files"].items()}
-    state = cloudpickle.loads(files["resume"].read_bytes())
-    if state.get("version") != RESUME_VERSION:
-        raise ValueError(f"resume: {files['resume'].name} has version {state.get('version')}, "
-                         f"this uavsb3 reads {RESUME_VERSION}")
+    state = _unpickle(files["resume"], lambda: _read_resume(files["resume"]))
+    if not isinstance(state, dict) or state.get("version") not in _READS:
+        version = state.get("version") if isinstance(state, dict) else None
+        raise ValueError(f"resume: {files['resume']} has version {version!r}, this uavsb3 "
+                         f"reads {list(_READS)}: resume it with the uavsb3 that wrote it, "
+                         f"or train the run again")
     env = state["env"]
     model = algo_cls.load(files["model"], env=env, device=device)
     if "replay_buffer" in files:
-        model.load_replay_buffer(files["replay_buffer"])
+        _unpickle(files["replay_buffer"],
+                  lambda: model.load_replay_buffer(files["replay_buffer"]))
     model.__dict__.update(state["runtime"])
     model.set_env(env, force_reset=False)
     _set_rng_state(state["rng"])
     return model
+
+
+def _encode_resume(state: dict[str, Any]) -> bytes:
+    """The bytes of a resume pickle: :data:`_COMPRESSED`, then the zlib-compressed pickle."""
+    return _COMPRESSED + zlib.compress(cloudpickle.dumps(state), 6)
+
+
+def _read_resume(path: Path) -> Any:
+    """The state :func:`save_checkpoint` pickled to ``path``: zlib-compressed after the
+    :data:`_COMPRESSED` line (version 2), or the bare pickle (version 1)."""
+    data = path.read_bytes()
+    if data.startswith(_COMPRESSED):
+        data = zlib.decompress(data[len(_COMPRESSED):])
+    return cloudpickle.loads(data)
+
+
+def _unpickle(path: Path, load: Callable[[], Any]) -> Any:
+    """``load()`` (which reads ``path``); a pickle this uavsb3 cannot rebuild (written by
+    another version of uavsb3, torch or numpy, or not one of ours) raises a ValueError naming
+    the file and what to do."""
+    try:
+        return load()
+    except ValueError as err:  # ours: what does not fit, already said
+        raise ValueError(f"resume: {path}: {err}") from err
+    except (pickle.UnpicklingError, zlib.error, AttributeError, ImportError, EOFError,
+            TypeError, KeyError, IndexError) as err:
+        raise ValueError(f"resume: cannot read {path} ({type(err).__name__}: {err}); it was "
+                         f"written by another version of uavsb3 or its libraries: resume it "
+                         f"with the versions in the run's config.yml, or train the run "
+                         f"again") from err
 
 
 class ResumableCheckpointCallback(BaseCallback):

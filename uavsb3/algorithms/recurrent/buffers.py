@@ -18,6 +18,18 @@ Layout
     segment drawn inside one slot never crosses an episode boundary. An episode longer than
     ``max_length`` continues in a fresh slot whose first stored state is the carried state.
 
+Pickling
+    A replay pickles as its *filled part* only, compressed: each slot's ``lengths[s]``
+    transitions (``lengths[s] + 1`` observations and masks), packed slot after slot, their
+    bytes grouped by position in an element, in a :func:`numpy.savez_compressed` archive,
+    beside the bookkeeping (lengths, slots being written, the next slot). Unpickling
+    allocates the full capacity again and puts every stored value back where it was; what
+    lay beyond a slot's length (zeros, or a cleared slot's old trajectory) is never read,
+    since every write reaches a slot position before its length does, so training
+    continues exactly. A replay of which each sub-env has filled one slot pickles to what
+    those slots hold, whatever its capacity. Pickles written before 2026-12-24 (every
+    array at full capacity) still load.
+
 Sampling
     A segment is ``P`` consecutive transitions ``t0 .. t0 + P - 1`` of one slot plus the next
     observation of the last one, drawn uniformly over every valid ``(slot, t0)`` with
@@ -28,8 +40,9 @@ Sampling
 
 from __future__ import annotations
 
+import io
 from collections.abc import Callable, Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from gymnasium import spaces
@@ -64,6 +77,31 @@ class SegmentBatch(NamedTuple):
     slots: np.ndarray
     starts: np.ndarray
     labels: np.ndarray | None = None
+
+
+#: The key of a packed pickle state (:meth:`TrajectoryReplayBuffer.__getstate__`); its value is
+#: the layout's version.
+_PACKED = "_packed_layout"
+_PACKED_VERSION = 1
+#: Arrays indexed ``(slot, observation)``: ``lengths[s] + 1`` of them are filled.
+_PER_OBSERVATION = ("observations", "action_masks")
+#: Arrays indexed ``(slot, transition)``: ``lengths[s]`` of them are filled.
+_PER_TRANSITION = ("actions", "rewards", "terminated", "labels")
+#: Bookkeeping arrays of one value a slot.
+_PER_SLOT = ("lengths", "in_use")
+
+
+def _shuffle(arr: np.ndarray) -> np.ndarray:
+    """The bytes of ``arr`` grouped by their position in an element (``(itemsize, n)``
+    uint8): the high bytes of float32 LSTM states and rewards repeat, so deflate then finds
+    them (measured: 0.63 of the raw size instead of 0.91 for the states)."""
+    size = arr.dtype.itemsize
+    return np.ascontiguousarray(np.ascontiguousarray(arr).view(np.uint8).reshape(-1, size).T)
+
+
+def _unshuffle(data: np.ndarray, dtype: np.dtype, shape: tuple[int, ...]) -> np.ndarray:
+    """Inverse of :func:`_shuffle`."""
+    return np.ascontiguousarray(data.T).view(dtype).reshape(shape)
 
 
 def _check_count(name: str, value: object) -> int:
@@ -141,6 +179,63 @@ class TrajectoryReplayBuffer:
         self._next = self.n_envs % C
         #: trajectories whose episode (or slot) has been closed since creation
         self.n_closed = 0
+
+    # ------------------------------------------------------------------ pickling
+    def _filled(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(C, L + 1)`` filled observation positions and ``(C, L)`` filled transitions."""
+        t = np.arange(self.max_length + 1)
+        n = self.lengths[:, None]
+        return (n > 0) & (t[None, :] <= n), t[None, :-1] < n
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The bookkeeping as it is, and the filled part of every array, packed in slot
+        order into one :func:`numpy.savez_compressed` archive (see the module docstring)."""
+        state = dict(self.__dict__)
+        obs_rows, step_rows = self._filled()
+        packed: dict[str, np.ndarray] = {}
+        layout: dict[str, tuple[tuple[int, ...], str]] = {}
+        names = [*_PER_OBSERVATION, *_PER_TRANSITION]
+        arrays = {name: state.pop(name) for name in names}
+        arrays.update({f"states_{i}": a for i, a in enumerate(state.pop("states"))})
+        for name, arr in arrays.items():
+            if arr is None:
+                continue
+            layout[name] = (tuple(arr.shape), arr.dtype.str)
+            packed[name] = _shuffle(arr[obs_rows if name in _PER_OBSERVATION else step_rows])
+        for name in _PER_SLOT:  # capacity-long, mostly zeros: compressed to almost nothing
+            packed[name] = state.pop(name)
+        blob = io.BytesIO()
+        np.savez_compressed(blob, **packed)
+        state[_PACKED] = {"version": _PACKED_VERSION, "layout": layout,
+                          "n_states": len(self.states), "npz": blob.getvalue()}
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Rebuild the arrays at full capacity from :meth:`__getstate__`'s archive; a pickle
+        from before the packed layout (the full arrays in the state) loads as it is."""
+        state = dict(state)
+        packed = state.pop(_PACKED, None)
+        if packed is None:
+            self.__dict__.update(state)
+            return
+        if packed.get("version") != _PACKED_VERSION:
+            raise ValueError(f"TrajectoryReplayBuffer: packed layout version "
+                             f"{packed.get('version')!r}, this uavsb3 reads {_PACKED_VERSION}")
+        self.__dict__.update(state)
+        arrays: dict[str, np.ndarray | None] = dict.fromkeys(
+            (*_PER_OBSERVATION, *_PER_TRANSITION))
+        with np.load(io.BytesIO(packed["npz"]), allow_pickle=False) as npz:
+            for name in _PER_SLOT:
+                setattr(self, name, npz[name])
+            obs_rows, step_rows = self._filled()
+            for name, (shape, dtype) in packed["layout"].items():
+                # Masks of unwritten positions read "valid", as a new buffer's (never read).
+                arr = (np.ones if name == "action_masks" else np.zeros)(shape, dtype=dtype)
+                rows = obs_rows if name in _PER_OBSERVATION else step_rows
+                arr[rows] = _unshuffle(npz[name], arr.dtype, (int(rows.sum()), *shape[2:]))
+                arrays[name] = arr
+        self.states = [arrays.pop(f"states_{i}") for i in range(packed["n_states"])]
+        self.__dict__.update(arrays)
 
     # ------------------------------------------------------------------ writing
     def _allocate(self) -> int:
