@@ -6,16 +6,16 @@
 
 The plain commands live here, one module each:
 
-============================  ==============================  ==============================
-command                       module                          checkout script
-============================  ==============================  ==============================
-``uavsb3 train``              :mod:`uavsb3.cli.train`         ``scripts/train.py``
-``uavsb3 evaluate``           :mod:`uavsb3.cli.evaluate`      ``scripts/evaluate.py``
-``uavsb3 reproduce``          :mod:`uavsb3.cli.reproduce`     ``scripts/reproduce.py``
-``uavsb3 ship``               :mod:`uavsb3.cli.ship_policies` ``scripts/ship_policies.py``
-``uavsb3 finetune``           :mod:`uavsb3.cli.finetune`      ``scripts/finetune.py``
-``uavsb3 render``             :mod:`uavsb3.cli.render_episode` ``scripts/render_episode.py``
-============================  ==============================  ==============================
+============================  ================================  ============================
+command                       module                            checkout script
+============================  ================================  ============================
+``uavsb3 train``              :mod:`uavsb3.cli.train`           ``scripts/train.py``
+``uavsb3 evaluate``           :mod:`uavsb3.cli.evaluate`        ``scripts/evaluate.py``
+``uavsb3 reproduce``          :mod:`uavsb3.cli.reproduce`       ``scripts/reproduce.py``
+``uavsb3 ship``               :mod:`uavsb3.cli.ship_policies`   ``scripts/ship_policies.py``
+``uavsb3 finetune``           :mod:`uavsb3.cli.finetune`        ``scripts/finetune.py``
+``uavsb3 render``             :mod:`uavsb3.cli.render_episode`  ``scripts/render_episode.py``
+============================  ================================  ============================
 
 ``uavsb3-train``, ``uavsb3-evaluate``, ``uavsb3-reproduce`` and ``uavsb3-ship`` are aliases of
 the first four. The tables, curves, benchmarks, the demo and drop-out are in
