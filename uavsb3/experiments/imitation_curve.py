@@ -55,7 +55,7 @@ from uavsb3.training.warm_start import (  # noqa: E402
 
 __all__ = ["main"]
 
-TRAIN_FIELDS = 700_000  # the fields of scripts/research/student_bc.py
+TRAIN_FIELDS = 700_000  # the fields of research/probes/student_bc.py
 HELD_FIELDS = 700_100
 COLUMNS = ["student", "step", "samples", "coverage", "coverage_ci_low", "coverage_ci_high",
            "held_accuracy", "held_switch_accuracy", "train_loss", "wall_s"]
