@@ -74,3 +74,47 @@ def test_readme_block_runs_on_a_short_budget(page, block, tmp_path, monkeypatch)
 @pytest.mark.parametrize(("page", "block"), BLOCKS, ids=IDS)
 def test_readme_block_runs_as_written(page, block, tmp_path, monkeypatch):
     run_block(page, block, tmp_path, monkeypatch)
+
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor of a Markdown heading."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def _anchors(path: Path) -> set[str]:
+    text = path.read_text(encoding="utf-8")
+    return (set(re.findall(r'<a id="([^"]+)"', text))
+            | {_slug(h) for h in re.findall(r"^#+ (.*)$", text, flags=re.M)})
+
+
+def broken_links(files: list[Path]) -> list[str]:
+    """``file: link`` for every relative Markdown link of ``files`` (outside code blocks) whose
+    file does not exist or whose ``#anchor`` is neither a heading nor an ``<a id>`` there."""
+    bad = []
+    for page in files:
+        text = re.sub(r"```.*?```", "", page.read_text(encoding="utf-8"), flags=re.S)
+        for url in re.findall(r"\]\(([^)\s]+)\)", text):
+            if url.startswith(("http://", "https://", "mailto:")):
+                continue
+            path, _, anchor = url.partition("#")
+            target = (page.parent / path).resolve() if path else page
+            if not target.exists():
+                bad.append(f"{page.name}: {url} (no such file)")
+            elif anchor and target.suffix == ".md" and anchor not in _anchors(target):
+                bad.append(f"{page.name}: {url} (no such anchor)")
+    return bad
+
+
+def test_the_readme_and_docs_links_resolve():
+    pages = [ROOT / "README.md", ROOT / "CHANGELOG.md", *sorted((ROOT / "docs").glob("*.md"))]
+    bad = broken_links(pages)
+    assert not bad, "broken links:\n" + "\n".join(bad)
+
+
+def test_the_link_check_finds_a_broken_link(tmp_path):
+    (tmp_path / "b.md").write_text("## A heading, with words\n", encoding="utf-8")
+    (tmp_path / "a.md").write_text(
+        "[ok](b.md#a-heading-with-words) [gone](c.md) [anchor](b.md#nope) [web](https://x.y)\n"
+        "```\n[in code](d.md)\n```\n", encoding="utf-8")
+    assert broken_links([tmp_path / "a.md"]) == ["a.md: c.md (no such file)",
+                                                 "a.md: b.md#nope (no such anchor)"]
