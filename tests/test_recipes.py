@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import zipfile
 from pathlib import Path
 
@@ -13,10 +14,16 @@ import pytest
 
 from uavsb3.core.io import file_sha256
 from uavsb3.schedulers.card import load_policy
-from uavsb3.schedulers.manifest import read_manifest
+from uavsb3.schedulers.manifest import (
+    ManifestEntry,
+    manifest_problems,
+    read_manifest,
+    write_manifest,
+)
 from uavsb3.training.recipes import (
     FAMILIES,
     RecipeCell,
+    adopt,
     cell_stages,
     recipe_path,
     run_recipe,
@@ -150,3 +157,27 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
     # The same weights (an SB3 zip's bytes also hold the time it was written).
     assert _weights(out / f"{names[1]}.zip") == final_weights
     assert again["stages"][0] == first["stages"][0]
+
+    # Adopting: the manifest's cards of those names are the same policies (same weights, so
+    # every paired difference is 0): adopted, parents first; the manifest pins the new zips.
+    policies = tmp_path / "policies"
+    policies.mkdir()
+    for name in names:
+        for suffix in (".zip", ".json"):
+            shutil.copy(out / f"{name}{suffix}", policies / f"{name}{suffix}")
+    # The old child card is another file of the same weights (its bytes differ by one member).
+    write_manifest([ManifestEntry(fam, "paper-uniform", 1.0, (3,), False, n,
+                                  file_sha256(policies / f"{n}.zip"))
+                    for fam, n in zip(["clone_family", "tiny"], names)], policies)
+    rows = adopt([out / f"{n}.zip" for n in names], policies, [9000, 9001],
+                 tmp_path / "pairs", log=lambda _: None)
+    assert [r["decision"] for r in rows] == ["adopted", "adopted"]
+    assert [r["diff"] for r in rows] == [0.0, 0.0]
+    assert manifest_problems(policies) == []
+    assert "| tiny-paper-uniform-U3-k1 | 2 |" in (tmp_path / "pairs.md").read_text()
+
+    # A child whose parent is not in the manifest is held, never adopted alone.
+    write_manifest([ManifestEntry("tiny", "paper-uniform", 1.0, (3,), False, names[1],
+                                  file_sha256(policies / f"{names[1]}.zip"))], policies)
+    held = adopt([out / f"{names[1]}.zip"], policies, [9000, 9001], None, log=lambda _: None)
+    assert held[0]["decision"].startswith("held: parent")

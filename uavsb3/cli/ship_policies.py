@@ -38,7 +38,7 @@ from uavsb3.core.config import PRESETS
 from uavsb3.evaluation import parse_seeds
 from uavsb3.schedulers.manifest import parse_sizes
 from uavsb3.training.cli import positive_float, positive_int
-from uavsb3.training.recipes import FAMILIES, RecipeCell, adopt, run_recipe
+from uavsb3.training.recipes import FAMILIES, RecipeCell, adopt, run_recipe_cells
 from uavsb3.training.run import parse_set
 from uavsb3.training.ship import BACKENDS, RECIPES, SHIPPABLE, ShipJob, run_ship_jobs
 
@@ -96,8 +96,6 @@ def _recipe_main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     and with ``--adopt`` paired against the manifest's cards."""
     if args.algo:
         p.error("--algo: a family recipe names its own algorithm; drop --algo")
-    if args.backend != "local":
-        p.error("--backend: a family recipe runs its cells here (--backend local)")
     try:
         span = None if args.train_n_uavs is None else parse_sizes(args.train_n_uavs,
                                                                   "--train-n-uavs")
@@ -113,22 +111,26 @@ def _recipe_main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     def log(line: str) -> None:
         print(f"{time.strftime('%H:%M:%S')} {line}", flush=True)
 
-    for cell in cells:
-        sizes = (f"--n-uavs {cell.n_uavs}" if cell.train_n_uavs is None
-                 else f"--train-n-uavs {cell.train_n_uavs[0]}-{cell.train_n_uavs[-1]}")
-        command = (f"uavsb3 ship --recipe {args.recipe} --preset {cell.preset} --k "
-                   f"{cell.charge_kj:g} {sizes}")
-        try:
-            result = run_recipe(args.recipe, cell, runs_root=runs_root, out=args.out,
-                                eval_seeds=parse_seeds(args.eval_seeds),
-                                size_n_uavs=args.sizes, size_seeds=parse_seeds(args.size_seeds),
-                                command=command, log=log)
-            if args.adopt:
+    kwargs = {"runs_root": runs_root, "out": args.out,
+              "eval_seeds": parse_seeds(args.eval_seeds), "size_n_uavs": args.sizes,
+              "size_seeds": parse_seeds(args.size_seeds), "log": log}
+    # Each card names its own cell's command line (recipe_command); on Ray the cells train
+    # at once, one task each.
+    results = run_recipe_cells(args.recipe, cells, backend=args.backend,
+                               ray_address=args.ray_address, cpus_per_cell=args.cpus_per_job,
+                               **kwargs)
+    for cell, result in zip(cells, results):
+        if isinstance(result, BaseException):
+            print(f"{p.prog}: {cell.label}: error: {result}", file=sys.stderr)
+            status = 1
+            continue
+        if args.adopt:
+            try:
                 adopt([Path(result["out"]) / f"{name}.zip" for name in result["shipped"]],
                       args.policies, parse_seeds(args.eval_seeds), args.pairs_table, log=log)
-        except (ValueError, OSError) as err:
-            print(f"{p.prog}: {cell.label}: error: {err}", file=sys.stderr)
-            status = 1
+            except (ValueError, OSError) as err:
+                print(f"{p.prog}: {cell.label}: --adopt: {err}", file=sys.stderr)
+                status = 1
     return status
 
 

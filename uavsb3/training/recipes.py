@@ -68,7 +68,8 @@ from uavsb3.training.ship import EVAL_SEEDS, SIZE_SEEDS, eval_config, ship_run, 
 from uavsb3.training.warm_start import DaggerSettings
 
 __all__ = ["FAMILIES", "RecipeCell", "Stage", "recipe_path", "load_recipe", "cell_stages",
-           "stage_keys", "run_recipe", "STAGE_KINDS", "adopt", "NOT_WORSE"]
+           "stage_keys", "run_recipe", "run_recipe_cells", "recipe_command", "STAGE_KINDS", "adopt",
+           "NOT_WORSE"]
 
 #: The learned families that have a recipe file.
 FAMILIES: tuple[str, ...] = ("mlp_dagger", "mlp_exit", "dual_dagger", "dual_exit", "drqn",
@@ -416,7 +417,7 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
     by_name = {s.name: s for s in stages}
     root = Path(runs_root) / f"{family}-{cell.label}"
     out = Path(out) if out is not None else root / "shipped"
-    command = command or _command(family, cell)
+    command = command or recipe_command(family, cell)
     recipe_sha = file_sha256(recipe_path(family, recipes_dir))
     commit = _git_commit()
     # Who ships what: the stages marked ships (their family's name), the last as the family.
@@ -497,11 +498,15 @@ def _ship(stage: Stage, stage_dir: Path, name: str, out: Path, provenance: dict[
     return card
 
 
-def _command(family: str, cell: RecipeCell) -> str:
+def recipe_command(family: str, cell: RecipeCell) -> str:
+    """The one command line that builds ``cell`` by ``family``'s recipe, as its cards name
+    it (a cell's horizon override is the command's ``--horizon``)."""
     sizes = (f"--n-uavs {cell.n_uavs}" if cell.train_n_uavs is None
              else f"--train-n-uavs {cell.train_n_uavs[0]}-{cell.train_n_uavs[-1]}")
+    horizon = (f" --horizon {cell.scenario['horizon']}" if "horizon" in cell.scenario
+               else "")
     return (f"uavsb3 ship --recipe {family} --preset {cell.preset} --k {cell.charge_kj:g} "
-            f"{sizes}")
+            f"{sizes}{horizon}")
 
 
 # ------------------------------------------------------------------------------- adopting
@@ -609,3 +614,46 @@ def write_pair_table(rows: Sequence[dict[str, Any]], table: str | Path) -> None:
                   f"{r.get('wilcoxon_p') or ''} | {r['epg']} | {r['diff_vs_epg']} "
                   f"[{r['epg_ci_lo']}, {r['epg_ci_hi']}] | {r['decision']} | {r['date']} |")
     atomic_write_text(prefix.with_suffix(".md"), "\n".join(md) + "\n")
+
+
+def run_recipe_cells(family: str, cells: Sequence[RecipeCell], backend: str = "local",
+                     ray_address: str | None = None, cpus_per_cell: float = 1.0,
+                     **kwargs: Any) -> list[dict[str, Any] | BaseException]:
+    """:func:`run_recipe` for each cell: here one after another (``backend="local"``), or as
+    one Ray task a cell (``"ray"``: independent cells train at once; a local Ray unless
+    ``ray_address`` names a cluster). A cell that fails gives its exception in its place; the
+    others still run.
+
+    :param kwargs: :func:`run_recipe`'s keyword arguments (``runs_root``, ``out`` ...); on Ray
+        ``runs_root`` is made absolute so the workers write beside the caller.
+    """
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend: expected 'local' or 'ray', got {backend!r}")
+    if backend == "local":
+        results: list[dict[str, Any] | BaseException] = []
+        for cell in cells:
+            try:
+                results.append(run_recipe(family, cell, **kwargs))
+            except (ValueError, OSError) as err:
+                results.append(err)
+        return results
+    try:
+        import ray  # an optional extra: imported only for this backend
+    except ImportError:
+        raise ValueError("backend: 'ray' needs Ray (pip install 'uavsb3[ray]')") from None
+    kwargs = {**kwargs, "runs_root": str(Path(kwargs.get("runs_root", "runs/recipes"))
+                                         .absolute())}
+    if kwargs.get("out") is not None:
+        kwargs["out"] = str(Path(kwargs["out"]).absolute())
+    kwargs.pop("log", None)  # a worker's lines go to its own log (ray's), not the driver's
+    if not ray.is_initialized():
+        ray.init(address=ray_address, ignore_reinit_error=True, log_to_driver=True)
+    remote = ray.remote(num_cpus=cpus_per_cell, max_retries=0)(run_recipe)
+    refs = [remote.remote(family, cell, **kwargs) for cell in cells]
+    out: list[dict[str, Any] | BaseException] = []
+    for ref in refs:
+        try:
+            out.append(ray.get(ref))
+        except Exception as err:  # a failed cell is reported; the others still ran
+            out.append(err)
+    return out
