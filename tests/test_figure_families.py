@@ -258,21 +258,35 @@ def test_cell_policy_follows_the_manifest_where_there_is_one(tmp_path):
 
 
 # ------------------------------------------------------------------------------- records
+#: The synthetic rows' seeds and each method's per-seed offsets (× ``half``) from its mean:
+#: EPG and the bound have none, DRQN another pattern than the rest, so a method minus EPG
+#: has the differences Δ ± half (paired 95 % half-width 1.84 × half on these 4 seeds) and
+#: A2CLSTM minus DRQN Δ + half × (0, −2, 2, 0) (half-width 2.6 × half).
+SEEDS = (0, 1, 2, 3)
+NOISE = {"epg": (0, 0, 0, 0), "bound": (0, 0, 0, 0), "drqn": (1, 1, -1, -1)}
+NOISE_OTHER = (1, -1, 1, -1)
+
+
 def _row(method: str, k: float, u: int, mean: float | None, half: float = 0.01,
          figure: int = 2, of_bound: float | None = None) -> dict:
-    """A synthetic summary row (``mean`` None: a skipped cell)."""
+    """A synthetic summary row (``mean`` None: a skipped cell) with its per-seed values
+    (``per_seed``: the mean plus the method's :data:`NOISE` × ``half``)."""
     nan = float("nan")
     ok = mean is not None
     r = {"figure": figure, "preset": "paper-uniform" if figure == 2 else "paper-clustered",
-         "method": method, "charge_kj": k, "n_uavs": u, "horizon": 10, "seeds": "0 1",
-         "status": "ok" if ok else "skipped",
+         "method": method, "charge_kj": k, "n_uavs": u, "horizon": 10,
+         "seeds": " ".join(map(str, SEEDS)), "status": "ok" if ok else "skipped",
          "note": "" if ok else f"no shipped policy: no {METHODS[method]} card",
          "source": f"policies/{method}-x.zip" if ok and method in LEARNED else "",
-         "seconds": 1.0}
+         "seconds": 1.0, "per_seed": {}}
+    noise = NOISE.get(method, NOISE_OTHER)
     for metric, value in (("coverage_ratio", mean), ("residual_energy_ratio", 0.5 if ok else None),
                           ("coverage_of_bound", of_bound)):
         v = nan if value is None else value
         r[f"{metric}_mean"], r[f"{metric}_ci_low"], r[f"{metric}_ci_high"] = v, v - half, v + half
+        if value is not None:
+            r["per_seed"][metric] = {s: value + half * z for s, z in zip(SEEDS, noise,
+                                                                          strict=True)}
     return r
 
 
@@ -284,8 +298,14 @@ def test_symbol_overlap_non_overlap_and_skipped():
     assert _symbol(None, b) == "–"
     assert _symbol(a, _row("epg", 1, 12, 0.45), "coverage_of_bound") == "–"  # no column
     one = _row("epg", 1, 12, 0.45, 0.02)
-    one["coverage_ratio_ci_low"] = one["coverage_ratio_ci_high"] = float("nan")  # one seed
-    assert _symbol(a, one) == ">"
+    one["per_seed"]["coverage_ratio"] = {0: 0.45}  # one seed: no paired interval
+    assert _symbol(a, one) == "–"
+    # Paired, not by overlap: the summary intervals (± 0.02) overlap, the paired one does not.
+    close = _row("a2c_lstm", 1, 12, 0.47, 0.0)  # the same offsets as EPG's: Δ = 0.02 exactly
+    close["coverage_ratio_ci_low"], close["coverage_ratio_ci_high"] = 0.45, 0.49
+    assert _symbol(close, b) == ">" and _symbol(b, close) == "<"
+    no_pairs = {**a, "per_seed": {}}  # a row without per-seed values is never compared
+    assert _symbol(no_pairs, b) == "–"
 
 
 def _claims_rows() -> list[dict]:
@@ -302,7 +322,9 @@ def _claims_rows() -> list[dict]:
 def test_claims_ab_cell_by_cell():
     md = "\n".join(_claims_ab(_table(_claims_rows()), [0.5, 1.0], [4, 12, 20]))
     assert "| 1 | 4 | > | < | 0.750 | – | – | < | 0.500 | < | 0.250 |" in md
-    assert "| 1 | 12 | > | ≈ | 1.000 | – | – | ≈ | 1.010 | < | 0.200 |" in md
+    # ≈ with the paired interval: Δ 0 and 0.005 on differences ± 0.01 (4 seeds)
+    assert "| 1 | 12 | > | ≈ [-0.018, +0.018] | 1.000 | – | – | ≈ [-0.013, +0.023] | 1.010 | " \
+        "< | 0.200 |" in md
     assert "| 1 | 20 | < | > | 1.167 | – | – | > | 1.333 | > | 1.417 |" in md
     assert "| 0.5 | 12 | – | – | – | – | – | – | – | – | – |" in md
     assert '(a) "A2C-LSTM beats DRQN everywhere" (A2CLSTM against DRQN): holds in 2 of 3 ' \
@@ -324,8 +346,10 @@ def test_figures_markdown_claim_c_on_coverage_over_bound():
              _row("bound", 1, 12, 0.50, 0.0, figure=3)]
     md = figures_markdown({2: rows2, 3: rows3}, "python scripts/reproduce.py --figure 3")
     assert "## Claim (c)" in md and "lower one in 1 of the 1 (k, U) cells" in md
+    # Across presets no seed pairs the fields: Welch on 4 + 4 seeds (A2CLSTM: Δ 0.015, the
+    # per-seed spread ± 0.01 on both sides, 6 degrees of freedom).
     assert "| 1 | 12 | 0.800 ± 0.010 → 0.600 ± 0.010 | < | 0.660 ± 0.010 → 0.550 ± 0.010 | < " \
-        "| 0.500 ± 0.010 → 0.515 ± 0.010 | ≈ |" in md
+        "| 0.500 ± 0.010 → 0.515 ± 0.010 | ≈ [-0.005, +0.035] |" in md
     assert "- EPG degrades (`<`): on coverage / bound holds in 1 of 1 cells; on raw coverage " \
         "holds in 1 of 1 cells." in md
     assert "- (c) for A2CLSTM (EPG degrades and A2CLSTM does not, on coverage / bound): holds " \
@@ -475,8 +499,8 @@ def test_claims_use_dual_exit_where_they_use_the_dual():
     assert [c.strip() for c in head.split("|")][4:-1:2] == [f"{METHODS[m]} vs EPG"
                                                           for m in LEARNED]
     # U = 12: mlp_exit 0.56 >, dual_exit 0.55 > EPG 0.50 (± 0.01); the DAgger dual < EPG.
-    assert "| 1 | 12 | > | ≈ | 1.000 | > | 1.120 | < | 0.900 | > | 1.100 | ≈ | 1.010 | < | " \
-        "0.200 |" in md
+    assert "| 1 | 12 | > | ≈ [-0.018, +0.018] | 1.000 | > | 1.120 | < | 0.900 | > | 1.100 | " \
+        "≈ [-0.013, +0.023] | 1.010 | < | 0.200 |" in md
     # Which family each claim row uses, in the text.
     assert "the A2CLSTM (`a2c_lstm-…`) row against the DRQN (`drqn-…`) row" in md
     assert "A2CLSTM (`a2c_lstm-…`), dual CNN-LSTM (DAgger) (`dual_dagger-…`), dual CNN-LSTM " \

@@ -22,13 +22,16 @@ scripts/reproduce.py`` from a checkout; run from the repository root:
     uavsb3-reproduce --figure 2 --rollout-uavs 4 8 12 16 20   # the rollout row up to U = 20
 
 ``--quick`` runs k = 1, U ∈ {4, 8}, T = 60, 3 seeds into ``fig2_quick.*`` and
-``figures_quick.md`` (never over the full sweep's files).
+``figures_quick.md`` (never over the full sweep's files). figures.md's verdicts are made on the
+per-seed values (``fig<N>_episodes.csv``: paired differences within a cell); ``--report-only``
+rebuilds it from the CSVs already in ``<out>`` without evaluating anything:
+
+    uavsb3-reproduce --report-only              # results/figures.md from fig2/fig3 CSVs
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import shlex
 import sys
 import time
@@ -41,7 +44,6 @@ from uavsb3.experiments.figures import (
     RATES,
     ROLLOUT_MAX_U,
     UAVS,
-    episode_rows,
     figures_markdown,
     make_cells,
     plot_figure,
@@ -49,6 +51,7 @@ from uavsb3.experiments.figures import (
     summarise,
     write_csv,
 )
+from uavsb3.experiments.figures.tables import episode_rows, read_episodes, read_summary
 from uavsb3.training.cli import positive_int
 
 QUICK = {"rates": (1.0,), "uavs": (4, 8), "horizon": 60, "seeds": 3}
@@ -56,7 +59,11 @@ QUICK = {"rates": (1.0,), "uavs": (4, 8), "horizon": 60, "seeds": 3}
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--figure", type=int, choices=sorted(FIGURES), required=True)
+    p.add_argument("--figure", type=int, choices=sorted(FIGURES),
+                   help="the figure to run (required unless --report-only)")
+    p.add_argument("--report-only", action="store_true",
+                   help="evaluate nothing: rebuild figures.md (figures_quick.md with --quick) "
+                        "from the fig<N>.csv and fig<N>_episodes.csv of every figure in --out")
     p.add_argument("--quick", action="store_true",
                    help="tiny sweep (k = 1, U 4 and 8, T = 60, 3 seeds) into *_quick files")
     p.add_argument("--seeds", type=positive_int, help="seeds per cell (default 5; quick: 3)")
@@ -90,6 +97,10 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     p = parser()
     args = p.parse_args(argv)
+    if args.report_only:
+        return _report_only(args.out, "_quick" if args.quick else "", argv)
+    if args.figure is None:
+        p.error("--figure: required unless --report-only")
     quick = args.quick
     n_seeds = args.seeds or (QUICK["seeds"] if quick else 5)
     horizon = args.horizon or (QUICK["horizon"] if quick else 1000)
@@ -121,27 +132,11 @@ def main(argv: list[str] | None = None) -> int:
     png = plot_figure(rows, out / f"fig{fig}{suffix}.png", fig,
                       title_note=f" (T = {horizon}, {n_seeds} seeds)")
 
-    # figures.md covers every figure whose summary CSV is in <out>.
-    tables: dict[int, list[dict]] = {}
-    walls: dict[int, float] = {}
-    for f in sorted(FIGURES):
-        path = out / f"fig{f}{suffix}.csv"
-        if f == fig:
-            tables[f] = rows
-        elif path.is_file():
-            with open(path, newline="") as fh:
-                tables[f] = [_typed(r) for r in csv.DictReader(fh)]
-        if f in tables:
-            walls[f] = sum(float(r["seconds"]) for r in tables[f]
-                           if str(r["seconds"]) not in ("", "nan"))
     # Each figure's tables name the command that made them (its own file beside its CSV).
     atomic_write_text(out / f"fig{fig}{suffix}_command.txt",
                       "python scripts/reproduce.py " + shlex.join(argv) + "\n")
-    commands = {f: (out / f"fig{f}{suffix}_command.txt").read_text().strip()
-                for f in tables if (out / f"fig{f}{suffix}_command.txt").is_file()}
-    md = figures_markdown(tables, commands, walls)
-    md_path = out / f"figures{suffix}.md"
-    atomic_write_text(md_path, md)
+    # figures.md covers every figure whose summary CSV is in <out>.
+    md_path = _write_report(out, suffix, {fig: rows}, {fig: episode_rows(records)})
     fresh = sum(not r.get("cached") for r in records)
     skipped = sorted({f"{METHODS[r['method']]} k={r['charge_kj']:g}" for r in records
                       if r["status"] != "ok"})
@@ -152,16 +147,55 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _typed(row: dict[str, str]) -> dict:
-    """A summary CSV row read back with numbers as numbers (empty -> NaN)."""
-    out: dict = {}
-    for k, v in row.items():
-        if k in ("figure", "n_uavs", "horizon", "n_seeds"):
-            out[k] = int(v)
-        elif k.endswith(("_mean", "_ci_low", "_ci_high")) or k in (
-                "charge_kj", "seconds", "share_serve", "share_fly", "share_charge",
-                "share_rest", "charge_fail_count", "off_grid_count", "no_energy_count"):
-            out[k] = float(v) if v != "" else float("nan")
+def _write_report(out: Path, suffix: str, rows: dict[int, list[dict]],
+                  episodes: dict[int, list[dict]], rebuilt_by: str | None = None) -> Path:
+    """Write ``<out>/figures<suffix>.md`` for every figure in ``rows`` or with a summary CSV in
+    ``out`` (its per-seed values from ``episodes`` or its episodes CSV)."""
+    tables: dict[int, list[dict]] = {}
+    eps: list[dict] = []
+    walls: dict[int, float] = {}
+    for f in sorted(FIGURES):
+        path = out / f"fig{f}{suffix}.csv"
+        if f in rows:
+            tables[f] = rows[f]
+        elif path.is_file():
+            tables[f] = read_summary(path)
         else:
-            out[k] = v
-    return out
+            continue
+        ep_path = out / f"fig{f}{suffix}_episodes.csv"
+        if f in episodes:
+            eps += episodes[f]
+        elif ep_path.is_file():
+            eps += read_episodes(ep_path)
+        walls[f] = sum(float(r["seconds"]) for r in tables[f]
+                       if str(r["seconds"]) not in ("", "nan"))
+    commands = {f: (out / f"fig{f}{suffix}_command.txt").read_text().strip()
+                for f in tables if (out / f"fig{f}{suffix}_command.txt").is_file()}
+    md = figures_markdown(tables, commands, walls, episodes=eps, rebuilt_by=rebuilt_by)
+    md_path = out / f"figures{suffix}.md"
+    atomic_write_text(md_path, md)
+    return md_path
+
+
+def _report_only(out: Path, suffix: str, argv: list[str]) -> int:
+    """``--report-only``: figures.md from the CSVs in ``out``, nothing evaluated."""
+    found = [f for f in sorted(FIGURES) if (out / f"fig{f}{suffix}.csv").is_file()]
+    if not found:
+        print(f"uavsb3-reproduce: error: --report-only: no fig<N>{suffix}.csv in {out}",
+              file=sys.stderr)
+        return 2
+    missing = [f"fig{f}{suffix}_episodes.csv" for f in found
+               if not (out / f"fig{f}{suffix}_episodes.csv").is_file()]
+    if missing:
+        print(f"uavsb3-reproduce: error: --report-only: the verdicts need the per-seed values "
+              f"of {', '.join(missing)} in {out}", file=sys.stderr)
+        return 2
+    try:
+        md_path = _write_report(out, suffix, {}, {},
+                                "python scripts/reproduce.py " + shlex.join(argv))
+    except ValueError as err:
+        print(f"uavsb3-reproduce: error: {err}", file=sys.stderr)
+        return 2
+    print(f"figures{suffix}.md rebuilt from Fig. {', '.join(map(str, found))}'s CSVs "
+          f"-> {md_path}")
+    return 0

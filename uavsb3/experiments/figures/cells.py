@@ -29,7 +29,7 @@ from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
 
 __all__ = ["Cell", "Family", "FAMILIES", "LEARNED", "PAPER_POLICY", "METHODS", "FIGURES",
            "RATES", "UAVS", "COMPLETE_INFO", "ROLLOUT", "ROLLOUT_MAX_U", "CACHE_VERSION",
-           "rollout_runs", "make_cells", "make_rollout", "run_cell", "run_cells"]
+           "rollout_runs", "make_cells", "make_rollout", "run_cell", "run_cells", "cached_record"]
 
 #: Figure number -> scenario preset.
 FIGURES: dict[int, str] = {2: "paper-uniform", 3: "paper-clustered"}
@@ -318,8 +318,10 @@ def _atomic_write_text(path: Path, text: str) -> None:
     atomic_write_text(path, text)
 
 
-def _cached(cell: Cell, cache_dir: Path) -> dict[str, Any] | None:
-    path = cache_dir / f"{cell.key()}.json"
+def cached_record(cell: Cell, cache_dir: str | Path) -> dict[str, Any] | None:
+    """The cell's finished record in ``cache_dir`` (``<cell key>.json``), or None: no file, a
+    broken one, a skipped cell, or a fingerprint that no longer matches (another policy)."""
+    path = Path(cache_dir) / f"{cell.key()}.json"
     if not path.is_file():
         return None
     try:
@@ -357,7 +359,7 @@ def run_cells(cells: Sequence[Cell], cache_dir: str | Path, backend: str = "loca
     records: dict[int, dict[str, Any]] = {}
     todo: list[int] = []
     for i, cell in enumerate(cells):
-        rec = _cached(cell, cache)
+        rec = cached_record(cell, cache)
         if rec is not None:
             rec["cached"] = True
             records[i] = rec

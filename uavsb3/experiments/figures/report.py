@@ -1,9 +1,17 @@
-"""``results/figures.md``: the coverage and energy tables and the paper's claims, cell by cell."""
+"""``results/figures.md``: the coverage and energy tables and the paper's claims, cell by cell.
+
+Every verdict is on the per-seed values (:mod:`.claims`): within a cell on the paired
+differences of two methods on the same fields, across cells (claim (c), EPG's energy against
+U) on the Welch interval of the difference of means. The per-seed values come with the
+summary rows as episode rows (``episodes`` of :func:`figures_markdown`: the records'
+episodes, or ``results/fig<N>_episodes.csv``); a row without them is ``–``, never compared
+on its summary intervals.
+"""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 from uavsb3.experiments.figures.cells import (
@@ -16,31 +24,104 @@ from uavsb3.experiments.figures.cells import (
     ROLLOUT,
     ROLLOUT_MAX_U,
 )
+from uavsb3.experiments.figures.claims import (
+    CLAIM_A,
+    CLAIM_B,
+    CLAIM_C,
+    EPG_SHARE,
+    SKIP,
+    Diff,
+    aggregate_vs_epg,
+    in_claim_b,
+    paired,
+    welch,
+)
 
-__all__ = ["figures_markdown"]
+__all__ = ["figures_markdown", "per_seed_values"]
+
+#: The per-seed metrics the verdicts use.
+PER_SEED_METRICS = ("coverage_ratio", "residual_energy_ratio", "coverage_of_bound")
+Key = tuple[str, float, int]
 
 
-def _table(rows: Sequence[dict[str, Any]]) -> dict[tuple[str, float, int], dict[str, Any]]:
-    return {(r["method"], float(r["charge_kj"]), int(r["n_uavs"])): r for r in rows}
+def per_seed_values(episodes: Iterable[dict[str, Any]]
+                    ) -> dict[int, dict[Key, dict[str, dict[int, float]]]]:
+    """figure -> (method, k, U) -> metric -> {seed: value}, from episode rows (one figure's
+    or several; :func:`~.tables.episode_rows` or an episodes CSV read back). Coverage / bound
+    per seed is the method's coverage over the bound of the same seed's field where the bound
+    rows are among the episodes."""
+    out: dict[int, dict[Key, dict[str, dict[int, float]]]] = {}
+    for e in episodes:
+        fig = int(e["figure"])
+        key = (str(e["method"]), float(e["charge_kj"]), int(e["n_uavs"]))
+        vals = out.setdefault(fig, {}).setdefault(key, {})
+        for m in ("coverage_ratio", "residual_energy_ratio"):
+            v = e.get(m)
+            if v not in (None, ""):
+                vals.setdefault(m, {})[int(e["seed"])] = float(v)
+    for cells in out.values():
+        for (method, k, u), vals in cells.items():
+            bound = cells.get(("bound", k, u), {}).get("coverage_ratio", {})
+            if method == "bound" or not bound:
+                continue
+            vals["coverage_of_bound"] = {s: c / bound[s] for s, c in
+                                         vals.get("coverage_ratio", {}).items()
+                                         if bound.get(s, 0.0) > 0}
+    return out
 
 
-def _cmp(a: dict[str, Any] | None, b: dict[str, Any] | None, metric: str = "coverage_ratio"
-         ) -> str | None:
-    """'>' / '<' when a's 95 % interval lies above / below b's, '≈' when they overlap;
-    None when either is missing."""
-    if a is None or b is None or a["status"] != "ok" or b["status"] != "ok":
+def _table(rows: Sequence[dict[str, Any]],
+           per_seed: dict[Key, dict[str, dict[int, float]]] | None = None
+           ) -> dict[Key, dict[str, Any]]:
+    """(method, k, U) -> the row, with its per-seed values under ``per_seed`` (from
+    ``per_seed`` where given, else the row's own ``per_seed`` if it has one)."""
+    out = {}
+    for r in rows:
+        key = (r["method"], float(r["charge_kj"]), int(r["n_uavs"]))
+        if per_seed is not None:
+            r = {**r, "per_seed": per_seed.get(key, {})}
+        out[key] = r
+    return out
+
+
+def _ok(r: dict[str, Any] | None) -> bool:
+    return r is not None and r["status"] == "ok"
+
+
+def _diff(a: dict[str, Any] | None, b: dict[str, Any] | None,
+          metric: str = "coverage_ratio") -> Diff | None:
+    """The paired difference a − b of ``metric`` on the seeds both cells have (None: a cell
+    missing or skipped, no per-seed values, fewer than 2 common seeds)."""
+    if not _ok(a) or not _ok(b):
         return None
-    am, alo, ahi = _stat(a, metric)
-    bm, blo, bhi = _stat(b, metric)
-    if math.isnan(am) or math.isnan(bm):
+    return paired((a.get("per_seed") or {}).get(metric), (b.get("per_seed") or {}).get(metric))
+
+
+def _welch(a: dict[str, Any] | None, b: dict[str, Any] | None,
+           metric: str = "coverage_ratio") -> Diff | None:
+    """mean(a) − mean(b) of ``metric`` over two cells' seeds with no field in common (the
+    Welch interval)."""
+    if not _ok(a) or not _ok(b):
         return None
-    if any(math.isnan(v) for v in (alo, ahi, blo, bhi)):
-        return ">" if am > bm else "<" if am < bm else "≈"
-    if alo > bhi:
-        return ">"
-    if ahi < blo:
-        return "<"
-    return "≈"
+    va, vb = ((r.get("per_seed") or {}).get(metric) for r in (a, b))
+    return welch(list(va.values()), list(vb.values())) if va and vb else None
+
+
+def _symbol(a: dict[str, Any] | None, b: dict[str, Any] | None,
+            metric: str = "coverage_ratio") -> str:
+    """``>`` / ``<`` where the paired 95 % interval of a − b excludes 0, ``≈`` where it
+    contains it, ``–`` where no paired comparison can be made (:func:`_diff`)."""
+    d = _diff(a, b, metric)
+    return SKIP if d is None else d.symbol
+
+
+def _shown(d: Diff | None, n: int | None = None) -> str:
+    """A table cell: ``>`` / ``<``, or ``≈ [low, high]``; `` (n 3)`` where the comparison had
+    other than the section's ``n`` pairs; ``–`` without one."""
+    if d is None:
+        return SKIP
+    text = d.symbol if d.symbol != "≈" else f"≈ {d.interval()}"
+    return text + (f" (n {d.n})" if n is not None and d.n != n else "")
 
 
 def _stat(r: dict[str, Any], metric: str) -> tuple[float, float, float]:
@@ -84,39 +165,59 @@ def _claims(figure: int, k: float, u: int) -> list[tuple[str, str, str, str]]:
     return out
 
 
-def _verdict(claim_a: str, claim_b: str, rel: str | None, weak: bool) -> str:
-    if rel is None:
-        return "cannot check"
-    if weak:  # "a ≥ b": fails only when a is clearly below b
-        return "holds" if rel in (">", "≈") else "does not hold"
-    return "holds" if rel == ">" else ("not shown (CIs overlap)" if rel == "≈"
-                                       else "does not hold")
+def _ours(a: str, b: str, d: Diff | None) -> str:
+    """The "ours" cell of a claim row: ``A > B (+0.050 [+0.020, +0.080], n 5)``."""
+    return (f"{a} {d.symbol} {b} ({d.text()})" if d is not None
+            else f"{a} ? {b} (no per-seed pairs)")
 
 
 def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str | dict[int, str],
-                     wall_s: dict[int, float] | None = None) -> str:
+                     wall_s: dict[int, float] | None = None,
+                     episodes: Iterable[dict[str, Any]] | None = None,
+                     rebuilt_by: str | None = None) -> str:
     """``results/figures.md``: per figure and k, the coverage table, who wins each cell and
     the gap to the bound; the paper's claims (a) and (b) cell by cell for every learned
-    family (:func:`_claims_ab`), its other claims cell by cell, and claim (c) across the two
-    figures (:func:`_claim_c`).
+    family (:func:`_claims_ab`) and its aggregate over the cells (:func:`_aggregate`), its
+    other claims cell by cell, and claim (c) across the two figures (:func:`_claim_c`).
 
     :param tables: figure -> its :func:`summarise` rows.
     :param command: the command that wrote the file, or figure -> the command that wrote
         its tables (named in the file's first lines).
     :param wall_s: figure -> the sum of its cells' seconds.
+    :param episodes: the per-seed episode rows of the figures (:func:`~.tables.episode_rows`
+        or an episodes CSV; the bound's rows among them for coverage / bound), which every
+        verdict is made on; None: rows that carry ``per_seed`` themselves, else no verdicts
+        (``–``).
+    :param rebuilt_by: the command that rebuilt the file from those tables without running
+        them (named beside the ones that made the tables).
     """
     wall_s = wall_s or {}
+    seeds = per_seed_values(episodes) if episodes is not None else None
+    tabs = {f: _table(rows, None if seeds is None else seeds.get(f, {}))
+            for f, rows in tables.items()}
     if isinstance(command, dict):
         command = ", ".join(f"`{command[f]}` (Fig. {f})" if command.get(f) else
                             f"a command not recorded (Fig. {f})" for f in sorted(tables))
     else:
         command = f"`{command}`"
     md = ["# Fig. 2 / Fig. 3 reproduction", "",
-          f"Written by {command} (scripts/reproduce.py). Every coverage "
+          f"Written by {command} (scripts/reproduce.py)"
+          + (f"; rebuilt from their CSVs by `{rebuilt_by}`" if rebuilt_by else "")
+          + ". Every coverage "
           "and energy number comes from `uavsb3.evaluate`, the bound from "
           "`uavsb3.coverage_upper_bound` (per seed's field, proven). Values are means over "
-          "the seeds ± the half-width of the 95 % t-interval. A comparison `>`/`<` means the "
-          "two intervals do not overlap; `≈` that they do; `–` that a cell is missing.", "",
+          "the seeds ± the half-width of the 95 % t-interval. Every method of a cell runs on the "
+          "same fields (seed s is the same field for all), so a comparison of two methods in a "
+          "cell is made on the paired per-seed differences (first minus second, e.g. a method "
+          "minus EPG): `>` / `<` only where their 95 % t-interval excludes 0, `≈` where it "
+          "contains 0, with the interval stated (`≈ [low, high]`), `–` where a cell is "
+          "missing; n is the seeds of the figure unless a cell says `(n …)`. Comparisons "
+          "across cells (Fig. 3 against Fig. 2, EPG at the largest U against the smallest) "
+          "have no field in common and use the Welch interval of the difference of the "
+          "means, under the same rule. Beside the cell-by-cell verdicts, the aggregate of "
+          "Agarwal et al. 2021 (rliable): per learned family over the cells, the IQM of "
+          "coverage / EPG's coverage on the same field and the probability of improvement "
+          "over EPG, with stratified-bootstrap 95 % intervals (`scipy.stats.bootstrap`).", "",
           "Learned families (decentralised: each UAV acts on its own observation only): "
           + ", ".join(
               f"{f.label} (cards with algo `{f.algo}`, files `{f.prefix}-<preset>-…`)"
@@ -138,9 +239,9 @@ def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str | dic
           "checked as the qualitative statements it makes about them.", ""]
     for figure in sorted(tables):
         if tables[figure]:
-            md += _figure_section(figure, tables[figure], wall_s.get(figure))
+            md += _figure_section(figure, tables[figure], tabs[figure], wall_s.get(figure))
     if tables.get(2) and tables.get(3):
-        md += _claim_c(_table(tables[2]), _table(tables[3]))
+        md += _claim_c(tabs[2], tabs[3])
     return "\n".join(md) + "\n"
 
 
@@ -151,10 +252,9 @@ def _axes(rows: Sequence[dict[str, Any]]) -> tuple[list[str], list[float], list[
             sorted({int(r["n_uavs"]) for r in rows}))
 
 
-def _figure_section(figure: int, rows: Sequence[dict[str, Any]], wall: float | None
-                    ) -> list[str]:
-    """One figure's part of figures.md."""
-    t = _table(rows)
+def _figure_section(figure: int, rows: Sequence[dict[str, Any]], t: dict[Key, dict[str, Any]],
+                    wall: float | None) -> list[str]:
+    """One figure's part of figures.md (``t``: its rows by cell, with their per-seed values)."""
     methods, rates, uavs = _axes(rows)
     r0 = rows[0]
     md = [f"## Fig. {figure}: {FIGURES[figure]}", "",
@@ -166,19 +266,20 @@ def _figure_section(figure: int, rows: Sequence[dict[str, Any]], wall: float | N
         md += _coverage_table(t, methods, k, uavs)
         for u in uavs:
             for cid, text, a, b in _claims(figure, k, u):
-                rel_ab = _cmp(t.get((a, k, u)), t.get((b, k, u)))
+                d = _diff(t.get((a, k, u)), t.get((b, k, u)))
                 checks.append(f"| {cid} | {k:g} | {u} | {text} | "
-                              f"{METHODS[a]} {rel_ab or '?'} {METHODS[b]} | "
-                              f"{_verdict(a, b, rel_ab, False)} |")
+                              f"{_ours(METHODS[a], METHODS[b], d)} | "
+                              f"{_want(d, '>')} |")
     md += _energy_table(t, methods, rates, uavs)
     md += _claims_ab(t, rates, uavs)
+    md += _aggregate(t, rates, uavs)
     if "rollout" in methods:
         md += _complete_info(t, rates, uavs)
     energy = _energy_claims(figure, t, rates, uavs)
     md += ["### The paper's other claims: summary", "",
            f"A2C and DRQN in these claims are the {_fam('a2c_lstm')} and {_fam('drqn')} rows "
            "(the paper's own training of its policy, and its DQN baseline).", "",
-           "| claim | statement | holds | does not hold | not shown (CIs overlap) "
+           "| claim | statement | holds | does not hold | not shown (interval contains 0) "
            "| cannot check |", "|---|---|---|---|---|---|",
            *_claim_summary([*checks, *energy]), "",
            "### The paper's other claims, cell by cell", "",
@@ -243,24 +344,15 @@ def _energy_table(t: dict, methods: Sequence[str], rates: Sequence[float],
 
 
 # ---------------------------------------------------------------------- claims (a)-(c)
-#: The paper's claims checked cell by cell for every learned family.
-CLAIM_A = "A2C-LSTM beats DRQN everywhere"
-CLAIM_B = "A2C-LSTM matches or beats EPG from U = 12 when k ≥ 1"
-CLAIM_C = "EPG degrades under clustered demand while the learners do not"
-#: A family below this share of EPG's mean coverage is listed.
-EPG_SHARE = 0.95
-SKIP = "–"
-
-
-def _symbol(a: dict[str, Any] | None, b: dict[str, Any] | None,
-            metric: str = "coverage_ratio") -> str:
-    """:func:`_cmp`'s ``>`` / ``<`` / ``≈``, or ``–`` when either cell is missing."""
-    return _cmp(a, b, metric) or SKIP
-
-
 def _in_b(k: float, u: int) -> bool:
     """Whether claim (b) speaks of the cell (k ≥ 1, U ≥ 12)."""
-    return k >= 1 and u >= 12
+    return in_claim_b(k, u)
+
+
+def _n_seeds(t: dict[Key, dict[str, Any]]) -> int | None:
+    """The seeds of a figure's cells (the n a paired comparison normally has)."""
+    ns = [len(str(r.get("seeds", "")).split()) for r in t.values() if _ok(r)]
+    return max(ns) if ns else None
 
 
 def _count(symbols: Sequence[str], good: str) -> str:
@@ -314,6 +406,7 @@ def _claims_ab(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str
     :data:`PAPER_POLICY`, that ran, A2CLSTM's always), the cells below :data:`EPG_SHARE` ×
     EPG and why a cell is skipped."""
     fams = [m for m in LEARNED if any(key[0] == m for key in t)]
+    n = _n_seeds(t)
     head = ["k", "U", "(a) A2CLSTM vs DRQN"]
     for m in fams:
         head += [f"{METHODS[m]} vs EPG", f"{METHODS[m]} / EPG"]
@@ -329,8 +422,10 @@ def _claims_ab(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str
           + ", ".join(_fam(m) for m in LEARNED if m not in PAPER_POLICY)
           + ") are other networks: here they have only their own lines against EPG. Every "
           "learned family is compared with EPG in every cell, with its mean coverage over EPG's "
-          "(`F / EPG`). `>` / `<`: the first method's 95 % interval lies above / below the "
-          "second's; `≈`: they overlap; `–`: a cell is missing (why: below).", "",
+          "(`F / EPG`). `>` / `<`: the paired 95 % interval of the per-seed differences "
+          "(first minus second) lies above / below 0; `≈ [low, high]`: it contains 0; `–`: "
+          f"a cell is missing (why: below). n = {n} seeds a cell"
+          " unless a cell says `(n …)`.", "",
           "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     absent = [METHODS[m] for m in LEARNED if m not in fams]
     if absent:
@@ -340,13 +435,13 @@ def _claims_ab(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str
     for k in rates:
         for u in uavs:
             epg = t.get(("epg", k, u))
-            a = _symbol(t.get(("a2c_lstm", k, u)), t.get(("drqn", k, u)))
-            sym_a.append(a)
-            cells = [a]
+            d = _diff(t.get(("a2c_lstm", k, u)), t.get(("drqn", k, u)))
+            sym_a.append(SKIP if d is None else d.symbol)
+            cells = [_shown(d, n)]
             for m in fams:
-                s, q = _symbol(t.get((m, k, u)), epg), _ratio(t.get((m, k, u)), epg)
-                sym[m].append((k, u, s, q))
-                cells += [s, "–" if q is None else f"{q:.3f}"]
+                d, q = _diff(t.get((m, k, u)), epg), _ratio(t.get((m, k, u)), epg)
+                sym[m].append((k, u, SKIP if d is None else d.symbol, q))
+                cells += [_shown(d, n), "–" if q is None else f"{q:.3f}"]
             md.append(f"| {k:g} | {u} | " + " | ".join(cells) + " |")
     md += ["", f"- (a) \"{CLAIM_A}\" ({METHODS['a2c_lstm']} against {METHODS['drqn']}): "
            f"{_count(sym_a, '>')}."]
@@ -367,12 +462,57 @@ def _claims_ab(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str
     for m in fams:
         low = [f"k = {k:g}, U = {u} ({q:.3f})" for k, u, _, q in sym[m]
                if q is not None and q < EPG_SHARE]
-        n = sum(q is not None for *_, q in sym[m])
+        ran = sum(q is not None for *_, q in sym[m])
         md.append(f"- {METHODS[m]}: " + ("; ".join(low) if low else "none")
-                  + f" ({len(low)} of {n} cells)")
+                  + f" ({len(low)} of {ran} cells)")
     why = _why_missing(t, [*fams, "epg"], rates, uavs)
     md += ["", "Skipped cells (`–`):" if why else "No cell skipped.", *why, ""]
     return md
+
+
+def _aggregate(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str]:
+    """Per learned family, over its cells with EPG: the IQM of per-seed coverage / EPG's and
+    the probability of improvement over EPG with stratified-bootstrap 95 % intervals
+    (:func:`~.claims.aggregate_vs_epg`), over every cell and over claim (b)'s."""
+    fams = [m for m in LEARNED if any(key[0] == m for key in t)]
+    md = ["### Aggregate over the cells: IQM and probability of improvement over EPG", "",
+          "Per learned family, pooled over the cells where it and EPG ran (all of them, and "
+          "claim (b)'s, k ≥ 1 and U ≥ 12), as Agarwal et al. 2021 (rliable) report RL "
+          "results: the interquartile mean of the per-seed ratio coverage / EPG's coverage on "
+          "the same field, and the probability of improvement P(F > EPG) (per cell, the share "
+          "of (F seed, EPG seed) pairs where F covers more, ties one half, averaged over the "
+          "cells); 95 % percentile intervals from 2000 stratified bootstrap resamples (each "
+          "cell's seeds resampled on their own, a seed's two values together; "
+          "`scipy.stats.bootstrap`, random state 0). IQM > 1 or P > 0.5 with the interval "
+          "clear of it is an aggregate lead over EPG; neither says any one cell is.", "",
+          "| family | cells | IQM of coverage / EPG [95 % CI] | P(F > EPG) [95 % CI] | "
+          "(b)'s cells | IQM in (b)'s cells | P(F > EPG) in (b)'s cells |",
+          "|---|---|---|---|---|---|---|"]
+    for m in fams:
+        texts = []
+        for only_b in (False, True):
+            cells = []
+            for k in rates:
+                for u in uavs:
+                    if only_b and not _in_b(k, u):
+                        continue
+                    f, e = t.get((m, k, u)), t.get(("epg", k, u))
+                    if not _ok(f) or not _ok(e):
+                        continue
+                    fv = (f.get("per_seed") or {}).get("coverage_ratio") or {}
+                    ev = (e.get("per_seed") or {}).get("coverage_ratio") or {}
+                    seeds = sorted(set(fv) & set(ev))
+                    if seeds:
+                        cells.append(([fv[s] for s in seeds], [ev[s] for s in seeds]))
+            agg = aggregate_vs_epg(cells)
+            if agg is None:
+                texts += ["0", "–", "–"]
+                continue
+            texts += [f"{agg.cells} ({agg.runs} runs)",
+                      f"{agg.iqm:.3f} [{agg.iqm_low:.3f}, {agg.iqm_high:.3f}]",
+                      f"{agg.poi:.2f} [{agg.poi_low:.2f}, {agg.poi_high:.2f}]"]
+        md.append(f"| {METHODS[m]} | " + " | ".join(texts) + " |")
+    return [*md, ""]
 
 
 def _complete_info(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list[str]:
@@ -386,17 +526,19 @@ def _complete_info(t: dict, rates: Sequence[float], uavs: Sequence[int]) -> list
           f"{name}: a planner that reads and copies the simulator, like EPG, so it is no "
           "decentralised policy and is left out of claims (a), (b), (c) above. Against EPG "
           f"and against its base policy's row ({bname}), in the cells where it ran; "
-          "symbols as above.", "",
+          "symbols as above (paired per-seed differences).", "",
           f"| k | U | {name} | vs EPG | / EPG | vs {bname} | / {bname} |",
           "|---|---|---|---|---|---|---|"]
     vs_epg, vs_base = [], []
+    n = _n_seeds(t)
     for k, u in ran:
         r, epg, b = t.get(("rollout", k, u)), t.get(("epg", k, u)), t.get((base, k, u))
-        vs_epg.append(_symbol(r, epg))
-        vs_base.append(_symbol(r, b))
+        d_epg, d_base = _diff(r, epg), _diff(r, b)
+        vs_epg.append(SKIP if d_epg is None else d_epg.symbol)
+        vs_base.append(SKIP if d_base is None else d_base.symbol)
         q_epg, q_base = _ratio(r, epg), _ratio(r, b)
-        md.append(f"| {k:g} | {u} | {_cell_text(r)} | {vs_epg[-1]} | "
-                  f"{'–' if q_epg is None else f'{q_epg:.3f}'} | {vs_base[-1]} | "
+        md.append(f"| {k:g} | {u} | {_cell_text(r)} | {_shown(d_epg, n)} | "
+                  f"{'–' if q_epg is None else f'{q_epg:.3f}'} | {_shown(d_base, n)} | "
                   f"{'–' if q_base is None else f'{q_base:.3f}'} |")
     where = {k: [u for kk, u in ran if kk == k] for k in rates}
     md += ["", f"- {name} beats EPG (`>`): {_count(vs_epg, '>')}; beats {bname} (`>`): "
@@ -422,9 +564,10 @@ def _claim_c(t2: dict, t3: dict) -> list[str]:
           "certified bound of the same field (mean ± half-width of the 95 % interval), not on "
           "raw coverage, because the clustered fields' bound is the lower one in "
           f"{sum(lower)} of the {len(keys)} (k, U) cells here, which lowers raw coverage for "
-          "any method. `fig3 vs fig2`: `<` Fig. 3's interval lies below Fig. 2's (degrades), "
-          "`>` above, `≈` they overlap, `–` a cell, its bound or its coverage / bound "
-          "column (a CSV from before the column) is missing. EPG degrades "
+          "any method. The two presets' fields differ, so no seed pairs them: `fig3 vs fig2` "
+          "is the Welch 95 % interval of Fig. 3's mean coverage / bound minus Fig. 2's: `<` "
+          "below 0 (degrades), `>` above, `≈ [low, high]` it contains 0, `–` a cell, its bound "
+          "or its per-seed values are missing. EPG degrades "
           "where `<`; a learner does not where `>` or `≈`. The counts on raw coverage follow "
           "the table.", "", "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     sym: dict[str, list[str]] = {m: [] for m in methods}
@@ -433,10 +576,11 @@ def _claim_c(t2: dict, t3: dict) -> list[str]:
         cells = []
         for m in methods:
             a, b = t2.get((m, k, u)), t3.get((m, k, u))
-            sym[m].append(_symbol(b, a, "coverage_of_bound"))
-            raw[m].append(_symbol(b, a))
+            d, d_raw = _welch(b, a, "coverage_of_bound"), _welch(b, a)
+            sym[m].append(SKIP if d is None else d.symbol)
+            raw[m].append(SKIP if d_raw is None else d_raw.symbol)
             cells += [f"{_cell_text(a, 'coverage_of_bound')} → "
-                      f"{_cell_text(b, 'coverage_of_bound')}", sym[m][-1]]
+                      f"{_cell_text(b, 'coverage_of_bound')}", _shown(d)]
         md.append(f"| {k:g} | {u} | " + " | ".join(cells) + " |")
     md.append("")
     for m in methods:
@@ -470,13 +614,13 @@ def _claim_summary(rows: Sequence[str]) -> list[str]:
         for (cid, st), c in counts.items()]
 
 
-def _want(rel: str | None, want: str) -> str:
-    """Verdict of a strict claim 'a {want} b' given the observed relation."""
-    if rel is None:
+def _want(d: Diff | None, want: str) -> str:
+    """Verdict of a strict claim 'a {want} b' from the interval of a − b."""
+    if d is None:
         return "cannot check"
-    if rel == want:
+    if d.symbol == want:
         return "holds"
-    return "not shown (CIs overlap)" if rel == "≈" else "does not hold"
+    return ("not shown (interval contains 0)" if d.symbol == "≈" else "does not hold")
 
 
 def _energy_claims(figure: int, t: dict, rates: Sequence[float], uavs: Sequence[int]
@@ -486,23 +630,22 @@ def _energy_claims(figure: int, t: dict, rates: Sequence[float], uavs: Sequence[
         if figure == 2 and uavs:
             u = min(uavs)
             for m in ("a2c_lstm", "drqn"):
-                rel = _cmp(t.get(("epg", k, u)), t.get((m, k, u)), "residual_energy_ratio")
+                d = _diff(t.get(("epg", k, u)), t.get((m, k, u)), "residual_energy_ratio")
                 out.append(f"| 2.3 | {k:g} | {u} | small U: EPG has lower residual energy "
-                           f"than {METHODS[m]} | EPG {rel or '?'} {METHODS[m]} | "
-                           f"{_want(rel, '<')} |")
+                           f"than {METHODS[m]} | {_ours('EPG', METHODS[m], d)} | "
+                           f"{_want(d, '<')} |")
             lo, hi = t.get(("epg", k, min(uavs))), t.get(("epg", k, max(uavs)))
-            rel = _cmp(hi, lo, "residual_energy_ratio")
+            d = _welch(hi, lo, "residual_energy_ratio")
             out.append(f"| 2.4 | {k:g} | {min(uavs)}→{max(uavs)} | EPG's residual energy rises "
-                       f"with U (idle UAVs charge) | U={max(uavs)} {rel or '?'} U={min(uavs)} | "
-                       f"{_want(rel, '>')} |")
+                       f"with U (idle UAVs charge) | "
+                       f"{_ours(f'U={max(uavs)}', f'U={min(uavs)}', d)} | {_want(d, '>')} |")
         if figure == 3:
             for u in uavs:
                 for m in ("a2c_lstm", "drqn"):
-                    rel = _cmp(t.get(("epg", k, u)), t.get((m, k, u)), "residual_energy_ratio")
+                    d = _diff(t.get(("epg", k, u)), t.get((m, k, u)), "residual_energy_ratio")
                     out.append(f"| 3.3 | {k:g} | {u} | EPG keeps more energy than "
-                               f"{METHODS[m]} (charges too long) | EPG {rel or '?'} "
-                               f"{METHODS[m]} | "
-                               f"{_want(rel, '>')} |")
+                               f"{METHODS[m]} (charges too long) | "
+                               f"{_ours('EPG', METHODS[m], d)} | {_want(d, '>')} |")
         for m in ("a2c_lstm", "drqn"):
             vals = [t.get((m, k, u)) for u in uavs]
             vals = [v["residual_energy_ratio_mean"] for v in vals

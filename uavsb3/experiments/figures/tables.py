@@ -15,7 +15,8 @@ from uavsb3.core.io import atomic_write_text
 from uavsb3.evaluation import mean_ci
 from uavsb3.experiments.figures.cells import METHODS
 
-__all__ = ["SUMMARY_METRICS", "summarise", "write_csv", "episode_rows"]
+__all__ = ["SUMMARY_METRICS", "summarise", "write_csv", "episode_rows", "read_episodes",
+           "read_summary"]
 
 SUMMARY_METRICS = ("coverage_ratio", "residual_energy_ratio", "share_serve", "share_fly",
                    "share_charge", "share_rest", "charge_fail_count", "off_grid_count",
@@ -112,3 +113,43 @@ def episode_rows(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
                         "n_uavs": rec["n_uavs"], "horizon": rec["horizon"], **ep})
     return out
 
+
+def read_episodes(path: str | Path) -> list[dict[str, Any]]:
+    """The rows of an episodes CSV (:func:`episode_rows` as ``scripts/reproduce.py`` writes
+    it), the columns the verdicts need typed (the others as read).
+
+    :raises ValueError: a column missing (naming it and the file).
+    """
+    path = Path(path)
+    with open(path, newline="") as fh:
+        reader = csv.DictReader(fh)
+        need = {"figure", "method", "charge_kj", "n_uavs", "seed", "coverage_ratio"}
+        missing = sorted(need - set(reader.fieldnames or ()))
+        if missing:
+            raise ValueError(f"{path}: expected the columns {sorted(need)}; missing {missing}")
+        rows = []
+        for r in reader:
+            rows.append({**r, "figure": int(r["figure"]), "charge_kj": float(r["charge_kj"]),
+                         "n_uavs": int(r["n_uavs"]), "seed": int(r["seed"]),
+                         "coverage_ratio": float(r["coverage_ratio"])})
+    return rows
+
+
+def read_summary(path: str | Path) -> list[dict[str, Any]]:
+    """A summary CSV (:func:`summarise` rows as :func:`write_csv` writes them) read back with
+    numbers as numbers (an empty field is NaN)."""
+    floats = ("charge_kj", "seconds", *(m for m in SUMMARY_METRICS
+                                        if m not in ("coverage_ratio", "residual_energy_ratio")))
+    out = []
+    with open(path, newline="") as fh:
+        for row in csv.DictReader(fh):
+            typed: dict[str, Any] = {}
+            for k, v in row.items():
+                if k in ("figure", "n_uavs", "horizon", "n_seeds"):
+                    typed[k] = int(v)
+                elif k.endswith(("_mean", "_ci_low", "_ci_high")) or k in floats:
+                    typed[k] = float(v) if v != "" else float("nan")
+                else:
+                    typed[k] = v
+            out.append(typed)
+    return out
