@@ -9,8 +9,10 @@ demonstration loss.
 
 Example::
 
-    python scripts/finetune.py --run runs/imitate/mlp-uniform --timesteps 3000000 \\
+    uavsb3 finetune --run runs/imitate/mlp-uniform --timesteps 3000000 \\
         --critic-warmup 1000000 --reward team --demos --out runs/finetune/mlp-uniform-demo
+
+``python scripts/finetune.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

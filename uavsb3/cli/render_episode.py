@@ -1,7 +1,9 @@
 """Write a GIF of one episode under a scheduler.
 
-    python scripts/render_episode.py --preset paper-uniform --n-uavs 12 --slots 60 \
+    uavsb3 render --preset paper-uniform --n-uavs 12 --slots 60 \
         --scheduler random --out results/demo/episode.gif
+
+``python scripts/render_episode.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -7,8 +7,10 @@ and ``results/baselines.md`` (the tables and the command that made them). The bo
 the mean over the seeds of ``uavsb3.coverage_upper_bound`` of each seed's own field.
 Run from the repository root:
 
-    .venv/bin/python scripts/baseline_table.py                       # T = 1000, seeds 0-2
-    .venv/bin/python scripts/baseline_table.py --seeds 0-9 --horizon 1000 --out results
+    uavsb3 table baseline                                            # T = 1000, seeds 0-2
+    uavsb3 table baseline --seeds 0-9 --horizon 1000 --out results
+
+``python scripts/baseline_table.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -11,7 +11,9 @@ of the new observation with ``venv.action_masks()`` (what the recurrent algorith
 served from the one mask computation the step made for its infos, beside the same step plus a
 second ``UAVSim.action_masks()`` computation (what the VecEnv did before it cached the masks).
 
-    python scripts/bench_env.py --out results/bench_env.md
+    uavsb3 bench env --out results/bench_env.md
+
+``python scripts/bench_env.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -13,7 +13,9 @@ the ratio column is each row's overall rate over the previous row's. Optionally 
 *after* settings with cProfile. Writes Markdown (with the command line, the machine and its
 load) to ``--out``.
 
-    python scripts/bench_train.py --out results/bench_train.md
+    uavsb3 bench train --out results/bench_train.md
+
+``python scripts/bench_train.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -5,9 +5,11 @@ every field the config can draw, and per seed) and ``paper-clustered`` (per seed
 centres are drawn per episode) for U ∈ {4, 12, 24, 40} and k ∈ {0.5, 1, 2}, plus the HiGHS
 solve times of the F(n) tables. Run from the repository root:
 
-    .venv/bin/python scripts/bound_table.py            # seeds 0..4
-    .venv/bin/python scripts/bound_table.py --prove-all   # + time fully proven F tables
-    .venv/bin/python scripts/bound_table.py --seeds 0 1 2 --out results
+    uavsb3 table bound                                 # seeds 0..4
+    uavsb3 table bound --prove-all                        # + time fully proven F tables
+    uavsb3 table bound --seeds 0 1 2 --out results
+
+``python scripts/bound_table.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

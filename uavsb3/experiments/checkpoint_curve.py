@@ -8,8 +8,10 @@ beside EPG, greedy and always-SERVE on the same seeds, and writes ``<out>.csv``,
 ``<out>.png`` and ``<out>.md``. The checkpoints are the run's own files: they are loaded the
 SB3 way (trusted pickles of this machine's run).
 
-    python scripts/checkpoint_curve.py --run runs/a2c_long-uniform \\
+    uavsb3 curve checkpoint --run runs/a2c_long-uniform \\
         --label "A2C-LSTM from reward" --seeds 10000-10007 --out results/a2c_long_curve
+
+``python scripts/checkpoint_curve.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 run, the shipped policies, EPG, the rollout scheduler, greedy, always-SERVE and the certified
 upper bound on the same fields of ``paper-uniform`` and ``paper-clustered``.
 
-    python scripts/demo.py --out results/demo [--timesteps 48000] [--seeds 1000-1002]
+    uavsb3 demo --out results/demo [--timesteps 48000] [--seeds 1000-1002]
 
 Every method is scored by ``uavsb3.evaluate`` on the same seeds (the same fields); each
 shipped policy (``policies/<name>.zip`` with its card) is evaluated on the preset it was
@@ -21,6 +21,8 @@ policy, by its card's coverage, on the first seed) with its last frame as
 ``episode_last.png``, and ends with one sentence on what a longer run gives, taken from that
 policy's card. The run folder (config.yml, TensorBoard logs, checkpoints) is under ``runs/``.
 The evaluations run in ``--workers`` processes beside the training.
+
+``python scripts/demo.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

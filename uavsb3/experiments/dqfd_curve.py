@@ -9,8 +9,10 @@ CSV), with always-SERVE, EPG and greedy on the same seeds as flat lines, and wri
 ``dqfd_dagger``) marks where each round's pre-training starts (a thin dashed line) and lists
 each round's fields and the DRQN's agreement with EPG's labels on its own states. Example::
 
-    python scripts/dqfd_curve.py --run runs/dqfd-paper-uniform-U12-k1 "uniform k=1" \\
+    uavsb3 curve dqfd --run runs/dqfd-paper-uniform-U12-k1 "uniform k=1" \\
         --out results/drqn_dqfd_curve.png
+
+``python scripts/dqfd_curve.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -13,7 +13,9 @@ policies are every ``<name>.zip`` + ``<name>.json`` card in ``--policies``, load
 :func:`uavsb3.load_policy` (nothing unpickled); none, or one that does not fit the scenario,
 is noted in the table. Run from the repository root:
 
-    .venv/bin/python scripts/dropout.py --seeds 0-9 --out results/dropout
+    uavsb3 dropout --seeds 0-9 --out results/dropout
+
+``python scripts/dropout.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

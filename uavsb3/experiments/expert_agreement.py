@@ -8,10 +8,12 @@ action is the expert's, and the probability the student gives the expert's actio
 student that could see what the expert sees would take in every correction; the gap is what
 its 9 x 9 window does not hold (other UAVs' batteries and plans, the turn order to come).
 
-    python scripts/expert_agreement.py --preset paper-uniform \\
+    uavsb3 expert-agreement --preset paper-uniform \\
         --expert-base policies/mlp_dagger-paper-uniform-U12-k1.zip \\
         --students policies/mlp_dagger-paper-uniform-U12-k1.zip \\
                    policies/mlp_exit-paper-uniform-U12-k1.zip --out results/expert_agreement
+
+``python scripts/expert_agreement.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

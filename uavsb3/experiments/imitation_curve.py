@@ -16,9 +16,11 @@ holds policy kwargs over the student's, e.g. ``dual:{"policy": {"ortho_init": tr
 
 Example (results/imitation_curve.*)::
 
-    python scripts/imitation_curve.py --students cnn lstm dual \\
+    uavsb3 curve imitation --students cnn lstm dual \\
         'dual-nomem=dual:{"memory": false}' --steps 100 200 400 800 1600 \\
         --monitor-seeds 500-507 --out results/imitation_curve
+
+``python scripts/imitation_curve.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -7,8 +7,10 @@ DAgger round trained on (those are ``seed * 100_000 + 1_000 k + e``) nor monitor
 
 Example::
 
-    python scripts/imitation_table.py --runs runs/imitate/mlp-uniform runs/imitate/cnn-uniform \\
+    uavsb3 table imitation --runs runs/imitate/mlp-uniform runs/imitate/cnn-uniform \\
         --seeds 9000-9019 --out results/imitation
+
+``python scripts/imitation_table.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -4,8 +4,10 @@
 Reads the TensorBoard event files of each run (``RUN/tb``), writes one PNG and a CSV of the
 points. Example::
 
-    python scripts/learning_curve.py --run runs/A LABEL_A --run runs/B LABEL_B \\
+    uavsb3 curve learning --run runs/A LABEL_A --run runs/B LABEL_B \\
         --out docs/img/learning_curve.png
+
+``python scripts/learning_curve.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -6,9 +6,11 @@ per-seed difference says more: each policy (decentralised, as its card acts) and
 policy − EPG gets its mean, 95 % t-interval, Wilcoxon signed-rank p and the count of seeds
 above EPG. Writes ``<out>.csv`` and ``<out>.md``.
 
-    python scripts/paired_vs_epg.py --policies policies/dual_exit-paper-uniform-U12-k1.zip \\
+    uavsb3 table paired-vs-epg --policies policies/dual_exit-paper-uniform-U12-k1.zip \\
         policies/dual_exit-paper-clustered-U12-k1.zip --seeds 9000-9039 \\
         --out results/paired_vs_epg
+
+``python scripts/paired_vs_epg.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -5,7 +5,9 @@ preset, k) with both a policy trained at U = 12 and one trained on fields of mix
 (``train_n_uavs`` on its card; looked for in ``policies/`` and ``policies/compared/``), the
 two side by side at each U of their size rows (``--sizes`` when shipped) with EPG. Example::
 
-    python scripts/policy_table.py --out results/policies.md
+    uavsb3 table policy --out results/policies.md
+
+``python scripts/policy_table.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations

@@ -7,8 +7,10 @@ difference rollout − EPG (mean, 95 % t-interval, Wilcoxon signed-rank p). The 
 per kJ is measured on calibration seeds (:func:`battery_value_of`), never on the table's.
 Appends one row per (preset, variant) to ``<out>.csv`` and rewrites ``<out>.md`` from it.
 
-    python scripts/rollout_table.py --presets paper-uniform paper-clustered \\
+    uavsb3 table rollout --presets paper-uniform paper-clustered \\
         --seeds 9000-9039 --out results/rollout
+
+``python scripts/rollout_table.py`` runs the same command from a checkout.
 """
 
 from __future__ import annotations
