@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from uavsb3.core.io import file_sha256
+from uavsb3.experiments.rebuild_cost import cost_rows, write_cost_table
 from uavsb3.schedulers.card import load_policy
 from uavsb3.schedulers.manifest import (
     ManifestEntry,
@@ -129,6 +130,11 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
           "log": lambda _: None}
     first = run_recipe("tiny", cell, **kw)
     out = Path(first["out"])
+    cost = json.loads(next((tmp_path / "runs").glob("tiny-*/cost.json")).read_text())
+    assert [s["stage"] for s in cost["stages"]] == ["clone", "improve"]
+    assert set(cost["ship_s"]) == {"clone_family-paper-uniform-U3-k1", "tiny-paper-uniform-U3-k1"}
+    assert len(write_cost_table([cost], tmp_path / "cost")) == 4
+    assert "| tiny | paper-uniform U3 k 1 | improve | exit |" in (tmp_path / "cost.md").read_text()
     names = sorted(p.stem for p in out.glob("*.zip"))
     assert names == ["clone_family-paper-uniform-U3-k1", "tiny-paper-uniform-U3-k1"]
     clone, final = (json.loads((out / f"{n}.json").read_text()) for n in names)
@@ -181,3 +187,16 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
                                   file_sha256(policies / f"{names[1]}.zip"))], policies)
     held = adopt([out / f"{names[1]}.zip"], policies, [9000, 9001], None, log=lambda _: None)
     assert held[0]["decision"].startswith("held: parent")
+
+
+def test_the_cost_table_lists_stages_then_shipping():
+    record = {"family": "dual_exit", "command": "uavsb3 ship --recipe dual_exit ...",
+              "cell": {"preset": "paper-uniform", "k": 1.0, "n_uavs": 12,
+                       "train_n_uavs": None},
+              "stages": [{"stage": "a", "kind": "imitate", "wall_s": 10.0, "load": [1.5]},
+                         {"stage": "b", "kind": "exit", "wall_s": 5.5}],
+              "ship_s": {"dual_exit-paper-uniform-U12-k1": 2.0}, "written": "now"}
+    rows = cost_rows(record)
+    assert [r["step"] for r in rows] == ["a", "b", "ship dual_exit-paper-uniform-U12-k1"]
+    assert [r["cumulative_s"] for r in rows] == [10.0, 15.5, 17.5]
+    assert rows[0]["load_1min"] == 1.5 and rows[1]["load_1min"] is None
