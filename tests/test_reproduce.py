@@ -121,6 +121,33 @@ def test_rollout_row_only_where_asked_and_other_cells_from_the_cache(tmp_path, c
     assert "no cells to run: the rollout row runs only" in capsys.readouterr().err
 
 
+
+def test_report_only_rebuilds_figures_md_from_the_csvs(tmp_path, capsys):
+    """--report-only evaluates nothing: figures.md from the CSVs in --out is the one the run
+    wrote, its paired verdicts made on the episodes CSV (no verdict without it)."""
+    out = tmp_path / "results"
+    main = _script().main
+    assert main(["--figure", "3", "--quick", "--out", str(out), "--no-progress", "--policies",
+                 str(tmp_path / "none"), "--methods", "epg", "greedy", "serve", "drqn",
+                 "--horizon", "15"]) == 0
+    ran = (out / "figures_quick.md").read_text()
+    capsys.readouterr()
+    assert main(["--report-only", "--quick", "--out", str(out)]) == 0
+    assert "figures_quick.md rebuilt from Fig. 3's CSVs" in capsys.readouterr().out
+    rebuilt = (out / "figures_quick.md").read_text()
+    assert "; rebuilt from their CSVs by `python scripts/reproduce.py --report-only --quick " \
+        "--out " in rebuilt
+    assert rebuilt.split("\n", 3)[3] == ran.split("\n", 3)[3]  # all but the "Written by" line
+    (out / "fig3_quick_episodes.csv").unlink()
+    assert main(["--report-only", "--quick", "--out", str(out)]) == 2
+    assert "the verdicts need the per-seed values of fig3_quick_episodes.csv" in \
+        capsys.readouterr().err
+    assert main(["--report-only", "--out", str(out)]) == 2  # no full-sweep CSV there
+    assert "no fig<N>.csv in" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["--out", str(out)])  # neither --figure nor --report-only
+    assert "--figure: required unless --report-only" in capsys.readouterr().err
+
 def test_resumes_from_the_cell_cache(tmp_path, monkeypatch):
     # run_cells looks run_cell up in the module that defines both (the package re-exports it)
     import uavsb3.experiments.figures.cells as ex
