@@ -222,7 +222,8 @@ def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str | dic
           + ", ".join(
               f"{f.label} (cards with algo `{f.algo}`, files `{f.prefix}-<preset>-…`)"
               for f in FAMILIES.values()) + "; each cell uses the shipped policy named in "
-          "the list under its figure (uavsb3.experiments.figures: the rule for which card).",
+          "the list under its figure (the card `policies/manifest.yml` names for the cell; "
+          "uavsb3.experiments.figures).",
           "",
           "Complete-information methods (they read the simulator's state: planners and "
           "teachers, not decentralised policies, so never among the learned families of the "
