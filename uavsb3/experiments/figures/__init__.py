@@ -9,6 +9,14 @@ cache file so that a crashed sweep resumes where it stopped. :func:`summarise`,
 :func:`plot_figure` and :func:`figures_markdown` turn the records into ``results/fig2.csv``,
 ``results/fig2.png`` and ``results/figures.md`` (``scripts/reproduce.py``).
 
+The package by concern: :mod:`.cells` (the families, cells, their evaluation and cache),
+:mod:`.tables` (summary and episode rows, CSV), :mod:`.claims` (the verdicts: paired
+differences against EPG, Welch across cells, the IQM / probability-of-improvement aggregate),
+:mod:`.report` (figures.md), :mod:`.plots`; and two tables of claim (b):
+:mod:`.claims_table` (the dual card against EPG on 24 paired fields a cell,
+``results/claims_b.md``) and :mod:`.claims_power` (the fields a ±0.01 interval needs, from
+the committed episodes, ``results/claims_power.md``).
+
 Learned methods are *families* (:data:`FAMILIES`): ``mlp_dagger`` (the MLP student cloned
 from EPG by DAgger, cards with ``"algo": "maskable_ppo"``), ``mlp_exit`` (that student improved
 by expert iteration, :mod:`uavsb3.training.expert_iteration`, with the rollout planner as its
