@@ -4,7 +4,6 @@ rows, keep-best, its run folder and table, and its settings' errors."""
 from __future__ import annotations
 
 import csv
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +12,7 @@ import torch as th
 import yaml
 
 from uavsb3 import ScenarioConfig
+from uavsb3.cli import exit as exit_cli
 from uavsb3.schedulers.epg import EPGScheduler
 from uavsb3.training import exit_run
 from uavsb3.training.expert_iteration import (
@@ -89,10 +89,7 @@ def test_bad_settings_name_the_field(field, value, match):
                          [(False, None, True), (True, [2, 3], True), (False, None, False)])
 def test_the_script_writes_a_run_folder_and_its_table(tmp_path, monkeypatch, neighbours,
                                                       sizes, monitor_expert):
-    spec = importlib.util.spec_from_file_location("expert_iteration_script",
-                                                  ROOT / "scripts" / "expert_iteration.py")
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+    script = exit_cli
     monkeypatch.setattr(exit_run, "student_config", lambda cfg: TINY)
     from uavsb3.training.imitation import build_student as build
 
@@ -180,11 +177,7 @@ def test_mixed_u_labels_fields_of_every_size_with_its_own_expert(monkeypatch):
 
 
 def test_the_warm_start_names_the_update_and_its_trust_region():
-    spec = importlib.util.spec_from_file_location("expert_iteration_script",
-                                                  ROOT / "scripts" / "expert_iteration.py")
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
-    text = script._update_text
+    text = exit_run.update_text
     assert text(ExpertIterationSettings()) == "imitation of the expert's targets"
     assert (text(ExpertIterationSettings(update="advantage", kl_coef=1.0))
             == "the actor update on the rollout advantages, KL 1")
@@ -193,10 +186,7 @@ def test_the_warm_start_names_the_update_and_its_trust_region():
 
 
 def test_monitored_at_names_seeds_other_than_the_default():
-    spec = importlib.util.spec_from_file_location("expert_iteration_script",
-                                                  ROOT / "scripts" / "expert_iteration.py")
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+    script = exit_cli
     record = {"scenario": {"n_uavs": 12, "charge_kj": 1.0}}
     assert script._monitored_at(record, {}) == "U = 12, k = 1"  # runs before the field
     record["monitor_seeds"] = list(range(500, 508))

@@ -1,16 +1,15 @@
-#!/usr/bin/env python
 """Expert iteration from the rollout planner into a shipped student; or the iteration table.
 
 Run mode writes a run folder that ``scripts/ship_policy.py`` ships: ``config.yml``,
 ``warm_start.yml`` (every iteration's row), ``summary.yml``, ``iterations.csv``, ``model.zip``
 (the best monitored student) and ``latest.zip`` (after each iteration)::
 
-    python scripts/expert_iteration.py --base policies/mlp_dagger-paper-uniform-U12-k1.zip \\
+    uavsb3 exit --base policies/mlp_dagger-paper-uniform-U12-k1.zip \\
         --preset paper-uniform --out runs/exit/mlp-uniform --set iterations=4
 
 Table mode renders the iterations of run folders into ``<table>.{csv,md,png}``::
 
-    python scripts/expert_iteration.py --table results/expert_iteration runs/exit/mlp-uniform ...
+    uavsb3 exit --table results/expert_iteration runs/exit/mlp-uniform ...
 
 ``--keep-rows`` keeps the table's rows of runs whose folders are gone (``runs/`` is not
 committed) and adds or replaces those of the folders given.
@@ -29,7 +28,6 @@ import yaml
 from uavsb3.core.io import atomic_savefig, atomic_write_csv, atomic_write_text
 from uavsb3.evaluation import parse_seeds
 from uavsb3.training.exit_run import run_expert_iteration, seed_text
-from uavsb3.training.exit_run import update_text as _update_text  # noqa: F401 (tests read it)
 from uavsb3.training.expert_iteration import ExpertIterationSettings
 from uavsb3.training.imitation import monitor_sizes
 from uavsb3.training.run import parse_set
@@ -240,7 +238,3 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(f"run folder: {folder}")
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,13 +1,13 @@
-#!/usr/bin/env python
 """Clone a teacher (EPG or greedy) into a shared student policy by DAgger; write a run folder.
 
 The run folder (``config.yml``, ``warm_start.yml`` with the clone's coverage after every round
-on the monitoring seeds, ``summary.yml``, ``model.zip``) ships with ``scripts/ship_policy.py``.
+on the monitoring seeds, ``summary.yml``, ``model.zip``) ships with ``scripts/ship_policy.py``
+(``uavsb3 imitate``; ``scripts/imitate.py`` runs the same command from a checkout).
 Students: ``mlp``, ``cnn``, ``lstm``, ``dual`` (:data:`uavsb3.training.imitation.STUDENTS`).
 
 Example (about 7 minutes on one core)::
 
-    python scripts/imitate.py --student mlp --preset paper-uniform --n-uavs 12 --charge-kj 1 \\
+    uavsb3 imitate --student mlp --preset paper-uniform --n-uavs 12 --charge-kj 1 \\
         --rounds 4 --n-envs 36 --out runs/imitate/mlp-uniform
 """
 
@@ -112,7 +112,3 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(f"run folder: {run}")
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """Ship a trained run as a policy: ``policies/<name>.zip`` + ``policies/<name>.json``.
 
 The card holds what :func:`uavsb3.load_policy` needs to rebuild the policy without unpickling,
@@ -10,7 +9,7 @@ sizes beside EPG (the paper's "one shared policy serves any swarm size"). The wo
 
 Example::
 
-    python scripts/ship_policy.py --run runs/a2c_lstm_paper-uniform_... \\
+    uavsb3 ship-run --run runs/a2c_lstm_paper-uniform_... \\
         --name a2c_lstm-paper-uniform-U12-k1 --eval-seeds 9000-9039 --n-uavs 4 8 12 16 24 40
 
 ``--policy policies/<name>.zip --n-uavs 4 12 24 40`` measures an already shipped policy at
