@@ -127,6 +127,37 @@ def _padded_probabilities(policy: Any, obs: np.ndarray, masks: np.ndarray) -> np
     return _fast_probabilities(policy, obs[pad], masks[pad])[:n]
 
 
+def _shared_rows(roll: UAVSim, obs: np.ndarray, masks: np.ndarray, kid: np.ndarray,
+                 parent: np.ndarray) -> np.ndarray:
+    """``(K, U)`` bool: UAV ``u`` of copy ``kid[k]`` observes and may do exactly what it
+    does in copy ``parent[k]`` (a copy of the same env).
+
+    Read off the state where the observation is a function of it (docs/model.md §7: the
+    maps of remaining demand and free slots over the UAV's window, its cell and battery, and
+    where observed its last action and what that action did): the maps are compared cell by cell between the two
+    copies, and a row is shared when its UAV has the same cell, battery and last action and
+    no cell of its window differs. The action masks follow from the cell and the battery
+    (the copies share the stations and the failure slots). With the neighbour channels (the
+    other UAVs over the window) the observations themselves are compared.
+    """
+    if roll.config.obs_neighbours:
+        flat = obs.reshape(*obs.shape[:2], -1)
+        return ((flat[kid] == flat[parent]).all(axis=-1)
+                & (masks[kid] == masks[parent]).all(axis=-1))
+    rem, free = roll.remaining_demand(), roll.free_slots()
+    differs = np.zeros((kid.size, roll.config.n_cells + 1), dtype=bool)  # + the sentinel
+    differs[:, :-1] = (rem[kid] != rem[parent]) | (free[kid] != free[parent])
+    cell = roll.cell
+    same = (cell[kid] == cell[parent]) & (roll.battery[kid] == roll.battery[parent])
+    if roll.config.obs_last_action:
+        same &= roll.last_action[kid] == roll.last_action[parent]
+    if roll.config.obs_own_action:
+        same &= (roll.own_last[kid] == roll.own_last[parent]).all(axis=-1)
+    window = roll.geometry.window_cells[cell[kid]]  # (K, U, W*W)
+    touched = np.take_along_axis(differs, window.reshape(kid.size, -1), axis=1)
+    return same & ~touched.reshape(window.shape).any(axis=-1)
+
+
 def _draw(p: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Inverse-CDF draw of one action per row of ``p`` (``(..., 11)``) from uniforms ``u``."""
     cdf = np.cumsum(p, axis=-1)
@@ -529,8 +560,8 @@ class RolloutScheduler:
                           steps: int) -> np.ndarray:
         """Scores of one batch of copies, group-major: copy ``i`` plays candidate ``cand[i]``
         (an index into ``uavs``/``acts``; -1: the joint action) in env ``envs[i]`` with the
-        uniforms of repeat ``repeat[i]``; a copy that is not a ``root`` shares the rows it has
-        in common with the latest root listed before it (its group's base copy)."""
+        uniforms of repeat ``repeat[i]``; a copy that is not a ``root`` takes the actions of
+        the rows it shares with the latest root listed before it (its group's base copy)."""
         N, U = envs.size, sim.n_uavs
         kid = np.flatnonzero(~root)
         parent = np.maximum.accumulate(np.where(root, np.arange(N), 0))[kid]
@@ -545,9 +576,7 @@ class RolloutScheduler:
         for h in range(steps - 1):
             obs, masks = roll.observe(), roll.action_masks()
             if kid.size:
-                flat = obs.reshape(N, U, -1)
-                same = ((flat[kid] == flat[parent]).all(axis=-1)
-                        & (masks[kid] == masks[parent]).all(axis=-1))
+                same = _shared_rows(roll, obs, masks, kid, parent)
                 need[kid] = ~same
             p = _padded_probabilities(self.base.policy, obs[need], masks[need])
             rows += p.shape[0]
