@@ -267,6 +267,13 @@ TRAIN_BAD = [
     ("checkpoint_freq_zero", (*TRAIN, "--checkpoint-freq", "0"), "--checkpoint-freq"),
     ("run_dir_not_empty", (*TRAIN[:-1], "{folder}/full"), "not empty"),
     ("unknown_flag", (*TRAIN, "--learning-rate", "1"), "unrecognized arguments"),
+    ("critic_warmup_without_warm_start", (*TRAIN, "--critic-warmup", "100"),
+     "critic_warmup: 100 UAV-steps .* pass .*--warm-start"),
+    ("n_timesteps_set_beside_timesteps", (*TRAIN, "--set", "n_timesteps=20"),
+     r"n_timesteps: --set n_timesteps=20 would take no effect beside .*--timesteps"),
+    ("warm_start_mapping_without_warm_start",
+     (*TRAIN, "--hyperparams", str(ROOT / "uavsb3/hyperparams/drqn_recipe.yml"),
+      "--hyperparams-entry", "dqfd"), "warm_start.eval_every, .*read only with a warm start"),
     ("resume_missing", ("--resume", "{folder}/nothing"), "--resume: no such run folder"),
     ("resume_not_a_run", ("--resume", "{folder}/full"), "--resume: .* not a run folder"),
     ("resume_with_algo", ("--resume", "{folder}/full", "--algo", "drqn"), "drop --algo"),
@@ -344,6 +351,43 @@ def _api(name: str):
                                                       sets={"gama": 0.9}),
         "hyperparams.algo": lambda: load_hyperparams("sac"),
         "hyperparams.file": lambda: load_hyperparams("a2c_lstm", path="none.yml"),
+        # Settings that would take no effect (they used to vanish without a word).
+        "train.warm_start_mapping_without_warm_start": lambda: train(
+            "a2c_lstm", small, 10, 0, hyperparams={"warm_start": {"teacher": "greedy"}}),
+        "train.warm_start_set_without_warm_start": lambda: train(
+            "a2c_lstm", small, 10, 0, sets={"warm_start.teacher": "greedy"}),
+        "train.warm_start_settings_without_warm_start": lambda: train(
+            "drqn", small, 10, 0, warm_start_settings={"pretrain_steps": 5}),
+        "train.critic_warmup_without_warm_start": lambda: train(
+            "a2c_lstm", small, 10, 0, critic_warmup=60),
+        "train.demo_loss_without_demonstrations": lambda: train(
+            "drqn", small, 10, 0, sets={"demo_fraction": 0.5, "demo_margin": 0.5}),
+        "train.seed_in_hyperparams": lambda: train("a2c_lstm", small, 10, 0,
+                                                   sets={"seed": 5}),
+        "train.verbose_in_hyperparams": lambda: train("drqn", small, 10, 0,
+                                                      hyperparams={"verbose": 1}),
+        "train.n_timesteps_set_beside_timesteps": lambda: train(
+            "a2c_lstm", small, 10, 0, sets={"n_timesteps": 20}),
+        "train.n_envs_set_beside_n_envs": lambda: train("a2c_lstm", small, 10, 0, n_envs=1,
+                                                        sets={"n_envs": 2}),
+        "train.checkpoint_freq_set_beside_it": lambda: train(
+            "a2c_lstm", small, 10, 0, checkpoint_freq=5, sets={"checkpoint_freq": 0}),
+        "train.hyperparams_entry_of_a_mapping": lambda: train(
+            "a2c_lstm", small, 10, 0, hyperparams={"learning_starts": 0},
+            hyperparams_entry="paper"),
+        "train.dagger_unknown_setting": lambda: train(
+            "a2c_lstm", small, 10, 0, warm_start="greedy",
+            warm_start_settings={"roundz": 1}),
+        "train.dagger_epochs_without_rounds": lambda: train(
+            "a2c_lstm", small, 10, 0, warm_start="greedy",
+            warm_start_settings={"rounds": 0, "epochs": 2}),
+        "train.dagger_batch_samples_on_chunks": lambda: train(
+            "a2c_lstm", small, 10, 0, warm_start="greedy",
+            warm_start_settings={"batch_samples": 64}),
+        "train.dqfd_unknown_setting": lambda: train(
+            "drqn", small, 10, 0, warm_start="epg", warm_start_settings={"rounds": 1}),
+        "train.dqfd_dagger_steps_without_rounds": lambda: train(
+            "drqn", small, 10, 0, warm_start="epg", warm_start_settings={"dagger_steps": 5}),
     }[name]()
 
 
@@ -356,6 +400,34 @@ API_BAD = [
     ("train.seed", "seed"), ("train.timesteps", "timesteps"), ("train.n_envs", "n_envs"),
     ("train.unknown_hyperparameter", "gama"), ("hyperparams.algo", "algo"),
     ("hyperparams.file", "hyperparams: no such file"),
+    ("train.warm_start_mapping_without_warm_start",
+     r"warm_start.teacher: the hyperparameters' warm_start mapping is read only with a warm "
+     r"start; pass warm_start='greedy' or 'epg' \(--warm-start\)"),
+    ("train.warm_start_set_without_warm_start", "warm_start.teacher: set, but no warm start"),
+    ("train.warm_start_settings_without_warm_start",
+     "warm_start.pretrain_steps: set, but no warm start"),
+    ("train.critic_warmup_without_warm_start",
+     "critic_warmup: 60 UAV-steps of critic warm-up run only after a warm start"),
+    ("train.demo_loss_without_demonstrations",
+     "demo_margin, demo_fraction: DQfD's loss settings are read only with demonstrations; "
+     "pass warm_start='epg'"),
+    ("train.seed_in_hyperparams", "seed is not read from the hyperparameters .*--seed"),
+    ("train.verbose_in_hyperparams", "verbose is not read from the hyperparameters"),
+    ("train.n_timesteps_set_beside_timesteps",
+     r"n_timesteps: --set n_timesteps=20 would take no effect beside timesteps=10 "
+     r"\(--timesteps\)"),
+    ("train.n_envs_set_beside_n_envs", r"n_envs: --set n_envs=2 .* \(--n-envs\)"),
+    ("train.checkpoint_freq_set_beside_it",
+     r"checkpoint_freq: --set checkpoint_freq=0 .* \(--checkpoint-freq\)"),
+    ("train.hyperparams_entry_of_a_mapping", "hyperparams_entry: 'paper' names an entry"),
+    ("train.dagger_unknown_setting", "warm_start.roundz: not a DAgger setting"),
+    ("train.dagger_epochs_without_rounds",
+     "warm_start.epochs: read only by DAgger rounds after round 0, and rounds is 0"),
+    ("train.dagger_batch_samples_on_chunks",
+     "warm_start.batch_samples: read only when the student trains on single samples"),
+    ("train.dqfd_unknown_setting", "warm_start.rounds: not a DQfD setting"),
+    ("train.dqfd_dagger_steps_without_rounds",
+     "warm_start.dagger_steps: read only by DAgger rounds, and dagger_rounds is 0"),
 ]
 for _id, _match in API_BAD:
     row(f"api.{_id}", lambda folder, n=_id: _api(n), ValueError, _match)

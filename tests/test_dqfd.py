@@ -555,3 +555,19 @@ def test_a_demonstrator_that_is_not_a_shipped_policy_is_refused(tmp_path):
     # The greedy rule cannot label states another executor reached.
     with pytest.raises(ValueError, match="teacher: labelling"):
         collect_demonstrations(make_model(), small_config(), [7], teacher="greedy", beta=0.0)
+
+
+def test_dqfd_settings_from_a_mapping_refuse_unknown_and_idle_keys():
+    """A run's warm_start mapping: a key that is no DemoSettings field, or a DAgger-round
+    field without DAgger rounds (read by nothing), names itself; with rounds it counts."""
+    from uavsb3.training.dqfd import demo_settings
+
+    with pytest.raises(ValueError, match=r"warm_start.roundz: not a DQfD setting"):
+        demo_settings({"roundz": 1})
+    with pytest.raises(ValueError, match=r"warm_start.dagger_fields, warm_start.dagger_beta: "
+                                         r"read only by DAgger rounds, and dagger_rounds is 0"):
+        demo_settings({"dagger_fields": 4, "dagger_beta": 0.5})
+    assert demo_settings({"dagger_rounds": 1, "dagger_fields": 4}).dagger_fields == 4
+    assert demo_settings({"pretrain_steps": 5}) == DemoSettings(pretrain_steps=5)
+    with pytest.raises(ValueError, match="warm_start: expected a mapping"):
+        demo_settings("epg")

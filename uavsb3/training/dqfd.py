@@ -36,8 +36,8 @@ from __future__ import annotations
 
 import copy
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -59,7 +59,7 @@ from uavsb3.schedulers.policy import PolicyScheduler
 __all__ = ["DemoSettings", "MonitorCallback", "collect_demonstrations", "demo_field_seeds",
            "dagger_description", "dagger_field_seeds", "greedy_scores", "label_agreement",
            "pretrain_from_demonstrations", "DEMO_TEACHERS", "LABELLING_TEACHERS",
-           "check_teacher", "is_policy_teacher"]
+           "check_teacher", "is_policy_teacher", "demo_settings"]
 
 #: Rule teachers a DRQN can learn from (their actions, with the env's rewards).
 DEMO_TEACHERS = ("epg", "greedy")
@@ -200,6 +200,35 @@ class DemoSettings:
     def dagger_seeds(self, round_: int) -> list[int]:
         """The fields of DAgger round ``round_`` (>= 1)."""
         return dagger_field_seeds(self.seed, self.n_envs, self.dagger_fields, round_)
+
+
+#: DemoSettings fields read only by DAgger rounds (``dagger_rounds >= 1``).
+_DAGGER_FIELDS = ("dagger_fields", "dagger_steps", "dagger_beta")
+
+
+def demo_settings(mapping: Mapping[str, Any]) -> DemoSettings:
+    """The :class:`DemoSettings` of a run's ``warm_start`` mapping (the hyperparameter
+    entry's, ``--set warm_start.<field>``), refusing a key that is no field and one that
+    would take no effect: ``dagger_fields``, ``dagger_steps`` or ``dagger_beta`` without
+    DAgger rounds.
+
+    :raises ValueError: naming the key and what would make it take effect.
+    """
+    if not isinstance(mapping, Mapping):
+        raise ValueError(f"warm_start: expected a mapping of DemoSettings fields, got "
+                         f"{type(mapping).__name__}")
+    known = [f.name for f in fields(DemoSettings)]
+    unknown = sorted(set(mapping) - set(known))
+    if unknown:
+        raise ValueError(f"warm_start.{unknown[0]}: not a DQfD setting (DemoSettings "
+                         f"fields: {known})")
+    settings = DemoSettings(**mapping)
+    idle = [k for k in _DAGGER_FIELDS if k in mapping]
+    if idle and settings.dagger_rounds == 0:
+        raise ValueError(f"{', '.join('warm_start.' + k for k in idle)}: read only by DAgger "
+                         f"rounds, and dagger_rounds is 0; set warm_start.dagger_rounds >= 1 "
+                         f"or drop them")
+    return settings
 
 
 def demo_field_seeds(seed: int, n_envs: int) -> list[int]:

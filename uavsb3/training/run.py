@@ -25,6 +25,7 @@ import numpy as np
 import yaml
 from stable_baselines3.common.callbacks import CheckpointCallback
 
+from uavsb3.algorithms.drqn import DRQN
 from uavsb3.algorithms.registry import TRAINABLE, algo_class
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_save_model, atomic_write_yaml
@@ -33,17 +34,29 @@ from uavsb3.evaluation import evaluate
 from uavsb3.policies import DualEnergyCnnLstmPolicy
 from uavsb3.schedulers.base import SB3Scheduler
 from uavsb3.schedulers.heuristics import AlwaysServeScheduler, RandomScheduler
-from uavsb3.schedulers.policy import PolicyScheduler
+from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
 from uavsb3.training.callbacks import BaselineEvalCallback, CoverageCallback
-from uavsb3.training.dqfd import DemoSettings, MonitorCallback, pretrain_from_demonstrations
+from uavsb3.training.dqfd import (
+    DemoSettings,
+    MonitorCallback,
+    demo_settings,
+    pretrain_from_demonstrations,
+)
 from uavsb3.training.resume import ResumableCheckpointCallback
-from uavsb3.training.warm_start import DaggerSettings, critic_only, dagger
+from uavsb3.training.warm_start import DaggerSettings, critic_only, dagger, dagger_settings
 
 __all__ = ["TRAINABLE", "train", "load_hyperparams", "parse_set", "apply_sets", "build_model",
            "atomic_save", "AtomicCheckpointCallback", "evaluate_coverage", "run_dir_name"]
 
 #: Keys of a hyperparameter entry that are not algorithm constructor arguments.
 _RUN_KEYS = ("policy", "n_envs", "n_timesteps", "use_masking", "checkpoint_freq")
+#: Constructor arguments that come from the run, never from a hyperparameter entry.
+_NOT_FROM_HYPERPARAMS = {"seed": "the run's seed is train()'s seed, --seed",
+                         "verbose": "train()'s verbose, --verbose",
+                         "tensorboard_log": "TensorBoard logs go to the run folder's tb/"}
+#: Run keys of an entry and the train() argument (CLI option) that overrides them.
+_OVERRIDDEN = {"n_timesteps": ("timesteps", "--timesteps"), "n_envs": ("n_envs", "--n-envs"),
+               "checkpoint_freq": ("checkpoint_freq", "--checkpoint-freq")}
 
 
 def _check_algo(algo: str) -> str:
@@ -151,9 +164,12 @@ def build_model(algo: str, venv: Any, hyperparams: dict[str, Any], seed: int | N
     if unknown:
         raise ValueError(f"hyperparams: unknown {cls.__name__} argument(s) {unknown}; "
                          f"allowed: {sorted(allowed)}")
+    for key, where in _NOT_FROM_HYPERPARAMS.items():
+        if key in kwargs:  # the run's own argument is passed instead: this one would vanish
+            raise ValueError(f"hyperparams: {key} is not read from the hyperparameters "
+                             f"({where}); drop it from the entry / --set")
     return cls(policy, venv, seed=seed, tensorboard_log=tensorboard_log, verbose=verbose,
-               **{k: v for k, v in kwargs.items() if k not in ("seed", "tensorboard_log",
-                                                              "verbose")})
+               **kwargs)
 
 
 # ---------------------------------------------------------------------- saving
@@ -276,13 +292,23 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     :param argv: the command line, recorded in config.yml.
     :param warm_start: ``"greedy"`` or ``"epg"``: before RL, clone that teacher into the
         policy by DAgger (:func:`uavsb3.training.warm_start.dagger`; history in ``warm_start.yml``);
-        None: train from scratch. The entry's ``warm_start`` mapping (DaggerSettings fields)
-        and ``warm_start_settings`` (which wins) set its knobs.
+        None: train from scratch. The entry's ``warm_start`` mapping (DaggerSettings fields;
+        DemoSettings for DRQN) and ``warm_start_settings`` (which wins) set its knobs.
     :param hyperparams_entry: the entry of the hyperparameter file to use instead of the
         preset's (e.g. ``"paper"`` for A2CLSTM's paper-protocol settings); it must exist.
     :param critic_warmup: UAV-steps of RL with every parameter the action distribution
         depends on frozen, after the warm start and before ``timesteps`` of fine-tuning, so
         the critic fits the clone's returns before the actor moves (0: off).
+
+    A setting that would take no effect is refused (ValueError naming it and what would
+    make it count) before anything is written: a warm_start mapping or setting, or
+    ``critic_warmup``, without ``warm_start``; a DRQN's ``demo_*`` loss settings without
+    demonstrations; a warm-start field the student would not read
+    (:func:`~uavsb3.training.warm_start.dagger_settings`,
+    :func:`~uavsb3.training.dqfd.demo_settings`); ``seed``, ``verbose`` or
+    ``tensorboard_log`` in the hyperparameters (the run's own arguments are used); ``--set``
+    of ``n_timesteps``, ``n_envs`` or ``checkpoint_freq`` beside a different
+    ``timesteps``, ``n_envs`` or ``checkpoint_freq``; ``hyperparams_entry`` with a mapping.
 
     The hyperparameter entry may hold a ``scenario`` mapping of ScenarioConfig fields that
     the recipe trains with (e.g. ``rewards.energy_potential``, ``obs_own_action``); it is
@@ -294,6 +320,10 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     _check_algo(algo)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
+    if isinstance(hyperparams, dict) and hyperparams_entry is not None:
+        raise ValueError(f"hyperparams_entry: {hyperparams_entry!r} names an entry of a "
+                         f"hyperparameter file, but hyperparams is a mapping (the entry "
+                         f"itself); pass the file's path, or drop hyperparams_entry")
     if isinstance(hyperparams, dict):
         hp = copy.deepcopy(hyperparams)
     elif hyperparams_entry is not None:
@@ -311,11 +341,22 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     given = sorted([k for k in (sets or {}) if k.split(".")[0] == "warm_start"]
                    + [f"warm_start.{k}" for k in (warm_start_settings or {})])
     if warm_start is None and given:
-        # The recipe's own warm_start mapping is only read with a teacher; one the caller
-        # set on purpose must not vanish without one.
+        # A warm_start setting is read only with a teacher: without one it would vanish.
         raise ValueError(f"{', '.join(given)}: set, but no warm start was asked for; pass "
                          f"warm_start='greedy' or 'epg' (--warm-start) or drop the setting")
-    ws_settings = {**(hp.pop("warm_start", None) or {}), **(warm_start_settings or {})}
+    recipe_ws = hp.pop("warm_start", None) or {}
+    if not isinstance(recipe_ws, dict):
+        raise ValueError(f"warm_start: expected a mapping of warm-start settings in the "
+                         f"hyperparameters, got {recipe_ws!r}")
+    if warm_start is None and recipe_ws:
+        raise ValueError(f"{', '.join('warm_start.' + k for k in sorted(recipe_ws))}: the "
+                         f"hyperparameters' warm_start mapping is read only with a warm "
+                         f"start; pass warm_start='greedy' or 'epg' (--warm-start), or train "
+                         f"from an entry without a warm_start mapping")
+    _check_no_idle_settings(algo, hp, sets or {}, warm_start, critic_warmup,
+                            {"timesteps": timesteps, "n_envs": n_envs,
+                             "checkpoint_freq": checkpoint_freq})
+    ws_settings = {**recipe_ws, **(warm_start_settings or {})}
     if warm_start is not None and "teacher" in ws_settings:
         # ``--set warm_start.teacher=...`` names the teacher (a DRQN's demonstrator may be a
         # shipped policy); the record, and so the card, must name the one that taught.
@@ -382,6 +423,15 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     checkpoints = (ResumableCheckpointCallback(checkpoint_freq, run / "checkpoints",
                                                name_prefix="model")
                    if checkpoint_freq else None)
+    # The warm start's settings, checked before anything is written.
+    demo = dagger_knobs = None
+    if warm_start is not None and algo == "drqn":
+        if int(critic_warmup) > 0:
+            raise ValueError("critic_warmup: an actor-critic option; DRQN has no critic to "
+                             "warm up")
+        demo = demo_settings({"teacher": warm_start, **ws_settings})
+    elif warm_start is not None:
+        dagger_knobs = dagger_settings(ws_settings, recurrent=is_recurrent(model.policy))
     learn_kwargs: dict[str, Any] = {}
     if "use_masking" in hp:  # a learn() argument (MaskableRecurrentPPO, MaskablePPO style)
         if "use_masking" not in inspect.signature(model.learn).parameters:
@@ -400,12 +450,11 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     t0 = time.perf_counter()
     reset = True
     dqfd_record = None
-    if warm_start is not None and algo == "drqn":
-        dqfd_record = _dqfd_warm_start(model, config, warm_start, ws_settings, run,
-                                       critic_warmup, callbacks)
-    elif warm_start is not None:
-        _warm_start(model, config, warm_start, ws_settings, run, critic_warmup, learn_kwargs,
-                    eval_seeds=eval_on)
+    if demo is not None:
+        dqfd_record = _dqfd_warm_start(model, config, demo, run, callbacks)
+    elif dagger_knobs is not None:
+        _warm_start(model, config, warm_start, dagger_knobs, ws_settings, run, critic_warmup,
+                    learn_kwargs, eval_seeds=eval_on)
         reset = False
     model.learn(timesteps, callback=callbacks, progress_bar=progress_bar,
                 tb_log_name=algo, reset_num_timesteps=reset, **learn_kwargs)
@@ -434,6 +483,29 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     return run
 
 
+def _check_no_idle_settings(algo: str, hp: dict[str, Any], sets: dict[str, Any],
+                            warm_start: str | None, critic_warmup: Any,
+                            arguments: dict[str, Any]) -> None:
+    """Refuse a setting that would take no effect, naming it and what would make it count:
+    ``critic_warmup`` without a warm start, a DRQN's DQfD loss settings without
+    demonstrations, and a ``--set`` of a run key whose train() argument is given too."""
+    if warm_start is None and critic_warmup:
+        raise ValueError(f"critic_warmup: {critic_warmup!r} UAV-steps of critic warm-up run "
+                         f"only after a warm start; pass warm_start='greedy' or 'epg' "
+                         f"(--warm-start), or drop critic_warmup")
+    if algo == "drqn" and warm_start is None:
+        demo = [k for k in DRQN.demo_params if k in hp]
+        if demo:
+            raise ValueError(f"{', '.join(demo)}: DQfD's loss settings are read only with "
+                             f"demonstrations; pass warm_start='epg' or 'greedy' "
+                             f"(--warm-start), or drop them")
+    for key, (arg, option) in _OVERRIDDEN.items():
+        value = arguments[arg]
+        if key in sets and value is not None and sets[key] != value:
+            raise ValueError(f"{key}: --set {key}={sets[key]!r} would take no effect beside "
+                             f"{arg}={value!r} ({option}), which wins; give one of them")
+
+
 def _flatten(mapping: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
     """``{"rewards": {"fly": 0}}`` -> ``[("rewards.fly", 0)]``."""
     out: list[tuple[str, Any]] = []
@@ -445,8 +517,7 @@ def _flatten(mapping: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]
     return out
 
 
-def _dqfd_warm_start(model: Any, config: ScenarioConfig, teacher: str,
-                     settings: dict[str, Any], run: Path, critic_warmup: int,
+def _dqfd_warm_start(model: Any, config: ScenarioConfig, demo: DemoSettings, run: Path,
                      callbacks: list[Any]) -> dict[str, Any]:
     """DRQN from demonstrations (DQfD, Hester et al. 2018): the teacher's episodes into the
     model's demonstration replay, pre-training on them (:mod:`uavsb3.training.dqfd`), then
@@ -454,9 +525,6 @@ def _dqfd_warm_start(model: Any, config: ScenarioConfig, teacher: str,
     :class:`~uavsb3.training.dqfd.MonitorCallback` measures the greedy policy during
     ``learn`` (its best model: ``best_monitor_model.zip``). Returns the record that goes to
     ``run/warm_start.yml`` (written now and again after ``learn``)."""
-    if int(critic_warmup) > 0:
-        raise ValueError("critic_warmup: an actor-critic option; DRQN has no critic to warm up")
-    demo = DemoSettings(**{"teacher": teacher, **settings})
     lines: list[str] = []
 
     def log(line: str) -> None:
@@ -488,9 +556,9 @@ def dqfd_description(demo: DemoSettings, record: dict[str, Any], margin: float) 
             f"{record['monitor_seeds']}; margin {margin:g})")
 
 
-def _warm_start(model: Any, config: ScenarioConfig, teacher: str, settings: dict[str, Any],
-                run: Path, critic_warmup: int, learn_kwargs: dict[str, Any],
-                eval_seeds: Sequence[int]) -> None:
+def _warm_start(model: Any, config: ScenarioConfig, teacher: str, knobs: DaggerSettings,
+                settings: dict[str, Any], run: Path, critic_warmup: int,
+                learn_kwargs: dict[str, Any], eval_seeds: Sequence[int]) -> None:
     """DAgger from ``teacher`` into ``model.policy`` (the clone's coverage on ``eval_seeds``
     after every round, sampled actions), then ``critic_warmup`` UAV-steps of RL with the
     actor frozen; the history goes to ``run/warm_start.yml``."""
@@ -501,7 +569,7 @@ def _warm_start(model: Any, config: ScenarioConfig, teacher: str, settings: dict
 
     lines: list[str] = []
     t0 = time.perf_counter()
-    history = dagger(model.policy, config, teacher, DaggerSettings(**settings),
+    history = dagger(model.policy, config, teacher, knobs,
                      evaluate_fn=clone_coverage, log=lines.append)
     target = getattr(model, "policy_target", None)
     if target is not None:  # A2CLSTM's target critic starts from the clone too

@@ -27,8 +27,8 @@ import contextlib
 import copy
 import math
 import time
-from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -44,8 +44,8 @@ from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
 from uavsb3.schedulers.rollout import RolloutScheduler
 
 __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_parameters",
-           "dagger", "make_teacher", "memory_off", "refresh_states", "round_parts", "train_bc",
-           "TEACHERS"]
+           "dagger", "dagger_settings", "idle_dagger_settings", "make_teacher", "memory_off",
+           "refresh_states", "round_parts", "train_bc", "TEACHERS"]
 
 TEACHERS = ("greedy", "epg", "epg-raster", "epg-async", "epg-lookahead",
             "epg-lookahead-raster")
@@ -148,6 +148,60 @@ class DaggerSettings:
         if self.n_envs * max(1, len(self.n_uavs)) > 1_000:
             raise ValueError(f"n_envs: at most 1000 fields a round (n_envs x len(n_uavs)), got "
                              f"{self.n_envs} x {max(1, len(self.n_uavs))}")
+
+
+def dagger_settings(mapping: Mapping[str, Any], recurrent: bool = True) -> DaggerSettings:
+    """The :class:`DaggerSettings` of a run's ``warm_start`` mapping (the hyperparameter
+    entry's, ``--set warm_start.<field>``), refusing a key that is no field and one that
+    would take no effect on this student (:func:`idle_dagger_settings`).
+
+    :param mapping: the settings given.
+    :param recurrent: whether the student is recurrent (its LSTM trained on chunks).
+    :raises ValueError: naming the key and what would make it take effect.
+    """
+    if not isinstance(mapping, Mapping):
+        raise ValueError(f"warm_start: expected a mapping of DaggerSettings fields, got "
+                         f"{type(mapping).__name__}")
+    known = [f.name for f in fields(DaggerSettings)]
+    unknown = sorted(set(mapping) - set(known))
+    if unknown:
+        raise ValueError(f"warm_start.{unknown[0]}: not a DAgger setting (DaggerSettings "
+                         f"fields: {known})")
+    settings = DaggerSettings(**mapping)
+    idle = idle_dagger_settings(mapping, settings, recurrent)
+    if idle:
+        raise ValueError("; ".join(f"warm_start.{k}: {why}" for k, why in idle.items()))
+    return settings
+
+
+def idle_dagger_settings(given: Iterable[str], settings: DaggerSettings,
+                         recurrent: bool = True) -> dict[str, str]:
+    """The settings among ``given`` that :func:`dagger` would not read with ``settings`` on
+    a student that is ``recurrent`` or not, each with what would make it take effect."""
+    given = set(given)
+    out: dict[str, str] = {}
+    if settings.rounds == 0:
+        for name in ("epochs", "beta_decay"):
+            if name in given:
+                out[name] = ("read only by DAgger rounds after round 0, and rounds is 0; set "
+                             "warm_start.rounds >= 1 or drop it")
+    elif settings.rounds == 1 and "beta_decay" in given:
+        out["beta_decay"] = ("with rounds 1 the only DAgger round is the student's alone "
+                             "(beta 0); it takes effect with warm_start.rounds >= 2")
+    chunks = recurrent and settings.memory
+    for name in ("batch_chunks", "burn_in", "refresh_states"):
+        if name in given and not chunks:
+            out[name] = ("read only when a recurrent student trains with its memory on "
+                         "chunks; this one trains on single samples ("
+                         + ("memory false" if recurrent else "a feed-forward student")
+                         + "): drop it, or use batch_samples")
+    if "batch_samples" in given and chunks:
+        out["batch_samples"] = ("read only when the student trains on single samples "
+                                "(warm_start.memory false, or a feed-forward student); "
+                                "this recurrent student trains on chunks: use batch_chunks")
+    if "memory" in given and not recurrent:
+        out["memory"] = "the student is feed-forward (it has no memory to switch): drop it"
+    return out
 
 
 @dataclass

@@ -243,6 +243,9 @@ class DRQN(RecurrentOffPolicyAlgorithm):
     }
     policy: DualEnergyQPolicy
     default_log_interval: ClassVar[int] = 4
+    #: Arguments read only with a demonstration replay (:meth:`set_demonstrations`).
+    demo_params: ClassVar[tuple[str, ...]] = ("demo_margin", "demo_weight", "demo_l2",
+                                              "demo_fraction", "demo_class_power")
 
     def __init__(
         self,
