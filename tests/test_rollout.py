@@ -430,6 +430,8 @@ FAST_CASES = {
     "greedy, capped": {"greedy_rollouts": True, "max_improved": 2},
     "hinted, learned value": {"hint": "rest", "value_fn": "battery"},
     "batches of 2": {"max_batch": 2},
+    "observing neighbours, own action": {"config": {"obs_neighbours": True,
+                                                    "obs_own_action": True}},
 }
 
 
@@ -439,9 +441,10 @@ def test_the_fast_engine_gives_the_reference_labels(case):
     # on a trajectory the planner executes (a difference would send them apart).
     from uavsb3.training.imitation import student_config
 
-    cfg = student_config(ScenarioConfig.preset("paper-uniform", n_uavs=6, horizon=30))
     kw = {"horizon": 5, "top_k": 3, "p_sure": 0.6, "battery_value": 2.0, "seed": 4,
           **FAST_CASES[case]}
+    cfg = student_config(ScenarioConfig.preset("paper-uniform", n_uavs=6, horizon=30,
+                                               **kw.pop("config", {})))
     runs, stats = [], []
     for engine in ("reference", "fast"):
         args = dict(kw)
@@ -514,3 +517,31 @@ def test_torch_threads_are_restored_and_change_no_label():
         planner(UNIFORM, torch_threads=True)
     with pytest.raises(ValueError, match="engine"):
         planner(UNIFORM, engine="gpu")
+
+
+@pytest.mark.parametrize("options", [{}, {"obs_neighbours": True}, {"obs_own_action": True}])
+def test_shared_rows_are_rows_whose_observation_and_mask_are_equal(options):
+    # Copies of one env driven apart by different actions of one UAV: every row the fast
+    # engine shares with the base copy is equal to it, and most equal rows are found.
+    from uavsb3.schedulers.rollout import _shared_rows
+
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=8, horizon=40, **options)
+    sim = UAVSim(cfg, 2)
+    sim.reset(seeds=[5, 6])
+    rng = np.random.default_rng(2)
+    roll = sim.select(np.repeat([0, 1], 6), copy_rngs=False)
+    for step in range(4):
+        actions = np.repeat(rng.integers(0, N_ACTIONS, (2, 1, 8)), 6, axis=1).reshape(12, 8)
+        if step < 2:  # copies 1-5 of each env: UAV 0 (and 1) does something else
+            actions[1:6, 0] = rng.integers(0, N_ACTIONS, 5)
+            actions[7:12, 1] = rng.integers(0, N_ACTIONS, 5)
+        roll.step(actions)
+    obs, masks = roll.observe(), roll.action_masks()
+    kid = np.array([1, 2, 3, 4, 5, 7, 8, 9, 10, 11])
+    parent = np.where(kid < 6, 0, 6)
+    shared = _shared_rows(roll, obs, masks, kid, parent)
+    flat = obs.reshape(12, 8, -1)
+    equal = ((flat[kid] == flat[parent]).all(-1) & (masks[kid] == masks[parent]).all(-1))
+    assert not (shared & ~equal).any()
+    assert equal.sum() > 0 and shared.sum() >= 0.8 * equal.sum()
+    assert (~equal).sum() > 0  # the copies did drift apart
