@@ -33,9 +33,15 @@ ALIASES = {
 #: Registered commands whose module another change is still writing: their tests skip, naming
 #: the module, until it exists (a module that exists must answer; one not listed here must
 #: exist).
-PENDING = {"uavsb3.cli.imitate", "uavsb3.cli.exit", "uavsb3.experiments.bench_rollout",
-           "uavsb3.experiments.resume_size", "uavsb3.experiments.figures.claims_table",
-           "uavsb3.experiments.figures.claims_power"}
+PENDING = {"uavsb3.experiments.bench_rollout", "uavsb3.experiments.resume_size",
+           "uavsb3.experiments.figures.claims_table", "uavsb3.experiments.figures.claims_power"}
+#: Commands whose parser names itself (``ArgumentParser(prog=...)``), so their usage line says
+#: that name instead of ``uavsb3 SUB``; the rest take the name the registry gives them.
+OWN_PROG = {"uavsb3.experiments.headline", "uavsb3.integrations.torchrl_mappo",
+            "uavsb3.integrations.torchrl_bench"}
+#: Optional extras a command may need; without them the command is skipped, not failed.
+EXTRAS = {"uavsb3.integrations.torchrl_mappo": "torchrl",
+          "uavsb3.integrations.torchrl_bench": "torchrl"}
 
 
 def _subcommands() -> list[tuple[tuple[str, ...], Command]]:
@@ -59,6 +65,14 @@ def _exists(module: str) -> bool:
 def _needs(command: Command) -> None:
     if command.module in PENDING and not _exists(command.module):
         pytest.skip(f"{command.module} is not written yet (registered lazily)")
+    extra = EXTRAS.get(command.module)
+    if extra and importlib.util.find_spec(extra) is None:
+        pytest.skip(f"{command.module} needs the optional package {extra}")
+
+
+def _usage(words: tuple[str, ...], command: Command) -> str:
+    """How the command's help must start."""
+    return "usage: " if command.module in OWN_PROG else f"usage: uavsb3 {' '.join(words)} [-h]"
 
 
 def _entry_point(name: str) -> importlib.metadata.EntryPoint:
@@ -90,13 +104,12 @@ def test_registry_lists_every_top_level_script():
     registered command names its checkout script."""
     registered = {command.script for _, command in SUBCOMMANDS}
     scripts = {p.name for p in (ROOT / "scripts").glob("*.py")}
-    # ship_policy.py ships one trained run (the lead is folding it into a package module);
-    # train_torchrl.py is the TorchRL integration's own entry.
-    unregistered = scripts - registered - {"ship_policy.py", "train_torchrl.py"}
+    unregistered = scripts - registered
     assert unregistered == set(), f"scripts with no uavsb3 subcommand: {sorted(unregistered)}"
     for words, command in SUBCOMMANDS:
         assert ":" in command.target and command.module.startswith("uavsb3."), words
-        assert command.help and "\n" not in command.help and len(command.help) <= 80, words
+        # One line of the listing each, within 100 columns beside the widest name.
+        assert command.help and "\n" not in command.help and len(command.help) <= 76, words
 
 
 @pytest.mark.parametrize("words,command", SUBCOMMANDS, ids=IDS)
@@ -108,7 +121,7 @@ def test_registered_function_exists_and_is_the_scripts_main(words, command):
     _needs(command)
     function = cli_main.load(command, "uavsb3")
     assert callable(function)
-    script = ROOT / "scripts" / command.script
+    script = ROOT / "scripts" / (command.script or "-")
     if script.is_file():
         spec = importlib.util.spec_from_file_location(f"_shim_{script.stem}", script)
         shim = importlib.util.module_from_spec(spec)
@@ -119,7 +132,7 @@ def test_registered_function_exists_and_is_the_scripts_main(words, command):
 def test_shims_are_thin():
     """The scripts whose command lives in the package hold no logic of their own."""
     for _, command in SUBCOMMANDS:
-        script = ROOT / "scripts" / command.script
+        script = ROOT / "scripts" / (command.script or "-")
         if script.is_file() and command.module.split(".")[1] in ("cli", "experiments") \
                 and _exists(command.module):
             text = script.read_text()
@@ -131,8 +144,12 @@ def test_help_lists_every_command_without_importing_them(capsys):
     assert cli_main.main(["--help"]) == 0
     out = capsys.readouterr().out
     assert out.startswith("usage: uavsb3 COMMAND")
-    for name, entry in COMMANDS.items():
-        assert f"  {name} " in out and entry.help in out, name
+    lines = out.splitlines()
+    for words, command in SUBCOMMANDS:  # one line each, a group's as "GROUP SUB"
+        found = [line for line in lines if line.split(None, len(words))[:len(words)] ==
+                 list(words) and line.rstrip().endswith(command.help)]
+        assert len(found) == 1, words
+    assert max(len(line) for line in lines) <= 100
     # The listing itself imports no command module (that is what keeps it fast).
     done = _run([sys.executable, "-c", "import sys; from uavsb3.cli.main import main; "
                  "main(['--help']); print(sorted(m for m in sys.modules if m.startswith("
@@ -174,6 +191,16 @@ def test_a_command_whose_module_is_absent_says_so(monkeypatch, capsys):
     assert "no module 'uavsb3.cli.not_written_yet'" in capsys.readouterr().err
 
 
+def test_a_missing_optional_package_is_named(tmp_path, monkeypatch, capsys):
+    (tmp_path / "uses_an_extra.py").write_text("import surely_not_installed_pkg\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setitem(COMMANDS, "extra", Command("uses_an_extra:main", None, "needs one"))
+    with pytest.raises(SystemExit) as done:
+        cli_main.main(["extra"])
+    assert done.value.code == 2
+    assert "needs the package 'surely_not_installed_pkg'" in capsys.readouterr().err
+
+
 def test_the_subcommand_gets_the_rest_and_its_exit_code(monkeypatch):
     seen = {}
 
@@ -207,7 +234,7 @@ def test_subcommand_help_is_its_own_parser(words, command, capsys, monkeypatch):
         cli_main.main([*words, "--help"])
     out = capsys.readouterr()
     assert done.value.code in (0, None), out.err[-2000:]
-    assert out.out.startswith(f"usage: uavsb3 {' '.join(words)} [-h]"), out.out[:300]
+    assert out.out.startswith(_usage(words, command)), out.out[:300]
 
 
 #: The subcommand started as a program in the default run (the executable's test starts
@@ -231,7 +258,7 @@ def test_every_subcommand_help_as_a_program(words, command, tmp_path):
     _needs(command)
     done = _run([sys.executable, "-m", "uavsb3", *words, "--help"], tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]
-    assert done.stdout.startswith(f"usage: uavsb3 {' '.join(words)} [-h]"), done.stdout[:300]
+    assert done.stdout.startswith(_usage(words, command)), done.stdout[:300]
 
 
 def test_the_uavsb3_executable_answers(tmp_path):

@@ -38,12 +38,13 @@ class Command:
     """One subcommand: where its ``main`` lives and its line in ``uavsb3 --help``.
 
     :param target: ``"package.module:function"``, imported only when the command runs
-    :param script: the checkout script that runs the same function (``scripts/<name>``)
+    :param script: the checkout script that runs the same function (``scripts/<name>``), or
+        None where there is none (``python -m <module>`` then)
     :param help: one line for the listing
     """
 
     target: str
-    script: str
+    script: str | None
     help: str
 
     @property
@@ -59,7 +60,7 @@ class Command:
 class Group:
     """A subcommand whose first argument picks one of its own :class:`Command`\\ s.
 
-    :param help: one line for the listing
+    :param help: a few words on the group (its error messages; the listing names each sub)
     :param commands: sub-choice -> command
     """
 
@@ -81,9 +82,12 @@ COMMANDS: dict[str, Command | Group] = {
     "ship": Command(
         "uavsb3.cli.ship_policies:main", "ship_policies.py",
         "train and ship policies: one job per (preset, k, algo), each a zip + card"),
+    "ship-run": Command(
+        "uavsb3.cli.ship_policy:main", "ship_policy.py",
+        "ship one trained run folder as a policy: policies/<name>.zip + its card"),
     "imitate": Command(
         "uavsb3.cli.imitate:main", "imitate.py",
-        "clone a teacher (EPG or greedy) into a shared student by DAgger: a run folder"),
+        "clone a teacher (EPG or greedy) into a shared student by DAgger"),
     "exit": Command(
         "uavsb3.cli.exit:main", "expert_iteration.py",
         "expert iteration from the rollout planner into a student; or its table"),
@@ -98,15 +102,18 @@ COMMANDS: dict[str, Command | Group] = {
         "`make demo`: a short run, the shipped policies beside the baselines, a GIF"),
     "dropout": Command(
         "uavsb3.experiments.dropout:main", "dropout.py",
-        "UAV drop-out: the shipped policies, EPG and greedy with UAVs failing mid-episode"),
+        "UAV drop-out: shipped policies, EPG and greedy with UAVs failing mid-episode"),
+    "torchrl": Command(
+        "uavsb3.integrations.torchrl_mappo:main", "train_torchrl.py",
+        "MAPPO / IPPO with TorchRL: train a run, or report it beside EPG"),
     "expert-agreement": Command(
         "uavsb3.experiments.expert_agreement:main", "expert_agreement.py",
         "how much of the rollout expert's corrections a student takes in"),
     "table": Group(
-        "a results table (baseline, bound, policy, imitation, rollout, paired-vs-epg, claims)", {
+        "a results table", {
         "baseline": Command(
             "uavsb3.experiments.baseline_table:main", "baseline_table.py",
-            "the baselines (EPG, greedy, random, always-serve) beside the certified bound"),
+            "the baselines (EPG, greedy, random, always-serve) beside the bound"),
         "bound": Command(
             "uavsb3.experiments.bound_table:main", "bound_table.py",
             "the certified coverage upper bound of the paper's scenarios"),
@@ -118,46 +125,55 @@ COMMANDS: dict[str, Command | Group] = {
             "imitation run folders beside EPG and greedy on the same seeds"),
         "rollout": Command(
             "uavsb3.experiments.rollout_table:main", "rollout_table.py",
-            "the rollout scheduler against EPG and its base policy, paired on the same fields"),
+            "the rollout scheduler against EPG and its base policy, paired by field"),
         "paired-vs-epg": Command(
             "uavsb3.experiments.paired_vs_epg:main", "paired_vs_epg.py",
             "shipped policies against EPG, paired on the same fields"),
         "claims": Command(
             "uavsb3.experiments.figures.claims_table:main", "claims_table.py",
-            "claim (b) on paired fields: the figure's dual card against EPG, cell by cell"),
+            "claim (b) on paired fields: the figure's dual card against EPG, by cell"),
         "claims-power": Command(
             "uavsb3.experiments.figures.claims_power:main", "claims_power.py",
             "how many paired fields claim (b) needs, from the committed sweep"),
+        "headline": Command(
+            "uavsb3.experiments.headline:main", None,
+            "the README's headline table from the cards (--check: fail if it differs)"),
+        "rebuild-cost": Command(
+            "uavsb3.experiments.rebuild_cost:main", None,
+            "the cost of rebuilding a cell from EPG, stage by stage (cost.json files)"),
     }),
     "curve": Group(
-        "a training curve (learning, checkpoint, imitation, dqfd)", {
+        "a training curve", {
         "learning": Command(
             "uavsb3.experiments.learning_curve:main", "learning_curve.py",
-            "run folders' eval/coverage_ratio against UAV-steps, EPG and greedy as lines"),
+            "run folders' eval/coverage_ratio by UAV-step, EPG and greedy as lines"),
         "checkpoint": Command(
             "uavsb3.experiments.checkpoint_curve:main", "checkpoint_curve.py",
-            "a run's learning curve from its kept checkpoints, evaluated after the fact"),
+            "a run's learning curve from its kept checkpoints, evaluated afterwards"),
         "imitation": Command(
             "uavsb3.experiments.imitation_curve:main", "imitation_curve.py",
-            "behaviour cloning: each student's coverage and switch accuracy against steps"),
+            "behaviour cloning: each student's coverage and switch accuracy by step"),
         "dqfd": Command(
             "uavsb3.experiments.dqfd_curve:main", "dqfd_curve.py",
             "DRQN from demonstrations (DQfD), from run folders' warm_start.yml"),
     }),
     "bench": Group(
-        "a benchmark printing ratios measured side by side (env, train, rollout)", {
+        "a benchmark, measured side by side in one run", {
         "env": Command(
             "uavsb3.experiments.bench_env:main", "bench_env.py",
-            "env throughput: PettingZoo, SuperSuit, native VecEnv and core, side by side"),
+            "env throughput: PettingZoo, SuperSuit, native VecEnv and core"),
         "train": Command(
             "uavsb3.experiments.bench_train:main", "bench_train.py",
-            "training throughput of A2CLSTM: the paper's settings beside the fast recipe's"),
+            "A2CLSTM training throughput: the paper's settings beside the fast recipe's"),
         "rollout": Command(
             "uavsb3.experiments.bench_rollout:main", "bench_rollout.py",
-            "the rollout planner's labels per second, the reference beside the fast engine"),
+            "the rollout planner's labels/s: the reference beside the fast engine"),
         "resume-size": Command(
             "uavsb3.experiments.resume_size:main", "resume_size.py",
             "the size of a DQfD run's resume state, the old layout beside today's"),
+        "torchrl": Command(
+            "uavsb3.integrations.torchrl_bench:main", None,
+            "step rate of the TorchRL faces beside the bare PettingZoo loop"),
     }),
 }
 
@@ -166,12 +182,24 @@ def _choices(commands: dict) -> str:
     return ", ".join(commands)
 
 
+def _leaves(commands: dict[str, Command | Group]) -> list[tuple[str, str]]:
+    """``(words, help)`` of every command, a group's as ``GROUP SUB``, in registry order."""
+    out = []
+    for name, entry in commands.items():
+        if isinstance(entry, Group):
+            out += [(f"{name} {sub}", command.help) for sub, command in entry.commands.items()]
+        else:
+            out.append((name, entry.help))
+    return out
+
+
 def _listing(commands: dict[str, Command | Group], prog: str) -> str:
-    width = max(len(name) for name in commands) + 2
+    """One line per command (a group's sub-commands each on their own line)."""
+    leaves = _leaves(commands)
+    width = max(len(words) for words, _ in leaves) + 2
     lines = [f"usage: {prog} COMMAND [ARGS ...]", "",
              "commands (`" + prog + " COMMAND --help` for each one's options):"]
-    for name, entry in commands.items():
-        lines.append(f"  {name:<{width}}{entry.help}")
+    lines += [f"  {words:<{width}}{text}" for words, text in leaves]
     return "\n".join(lines)
 
 
@@ -218,10 +246,16 @@ def load(command: Command, prog: str) -> Callable[[list[str]], int]:
     try:
         module = importlib.import_module(command.module)
     except ModuleNotFoundError as err:
-        if err.name and command.module.startswith(err.name) and \
-                importlib.util.find_spec(err.name) is None:
+        missing = err.name or ""
+        if missing == command.module or command.module.startswith(missing + "."):
             print(f"{prog}: error: this installation has no module {command.module!r}, which "
                   "runs this command", file=sys.stderr)
+            raise SystemExit(2) from None
+        if missing and not missing.startswith("uavsb3") and \
+                importlib.util.find_spec(missing.partition(".")[0]) is None:
+            # An optional extra (torchrl, ray, ...) that this installation lacks.
+            print(f"{prog}: error: needs the package {missing.partition('.')[0]!r}, which is "
+                  "not installed (see setup.cfg [options.extras_require])", file=sys.stderr)
             raise SystemExit(2) from None
         raise
     return getattr(module, command.function)
