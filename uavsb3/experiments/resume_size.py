@@ -99,9 +99,17 @@ def main(argv: list[str] | None = None) -> int:
         capacity = model.replay_buffer.n_trajectories * model.replay_buffer.max_length
         filled = model.replay_buffer.n_transitions
         demo = model.demo_buffer.n_transitions
+        t0 = time.perf_counter()
         with legacy_layout():
             old = checkpoint_sizes(save_checkpoint(model, Path(tmp) / "legacy"))
+        t1 = time.perf_counter()
         new = checkpoint_sizes(save_checkpoint(model, Path(tmp) / "packed"))
+        t2 = time.perf_counter()
+        del model
+        restore_checkpoint(DRQN, *latest_checkpoint(Path(tmp) / "legacy"))
+        t3 = time.perf_counter()
+        restore_checkpoint(DRQN, *latest_checkpoint(Path(tmp) / "packed"))
+        t4 = time.perf_counter()
     lines = ["| file | before 2026-12-24 (MB) | today (MB) | today / before |",
              "|---|---:|---:|---:|"]
     for key in ("replay_buffer", "resume", "model"):
@@ -111,6 +119,10 @@ def main(argv: list[str] | None = None) -> int:
     pickles_new = new["replay_buffer"] + new["resume"]
     lines.append(f"| replay + resume pickles | {_mb(pickles_old)} | {_mb(pickles_new)} | "
                  f"{pickles_new / pickles_old:.4f} |")
+    lines += ["", "| seconds, this machine, one after the other | before | today |",
+              "|---|---:|---:|",
+              f"| write the checkpoint | {t1 - t0:.1f} | {t2 - t1:.1f} |",
+              f"| read it back (restore_checkpoint) | {t3 - t2:.1f} | {t4 - t3:.1f} |"]
     command = shlex.join(["python", "scripts/resume_size.py", *argv])
     text = "\n".join([
         "# Resume state of a DQfD run: before 2026-12-24 and today",

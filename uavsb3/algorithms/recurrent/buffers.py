@@ -230,7 +230,10 @@ class TrajectoryReplayBuffer:
             obs_rows, step_rows = self._filled()
             for name, (shape, dtype) in packed["layout"].items():
                 # Masks of unwritten positions read "valid", as a new buffer's (never read).
-                arr = (np.ones if name == "action_masks" else np.zeros)(shape, dtype=dtype)
+                # Every page touched now, as a new buffer's prefault does: a resumed run's
+                # collection then writes as fast as the unbroken run's.
+                arr = np.empty(shape, dtype=dtype)
+                arr.fill(name == "action_masks")
                 rows = obs_rows if name in _PER_OBSERVATION else step_rows
                 arr[rows] = _unshuffle(npz[name], arr.dtype, (int(rows.sum()), *shape[2:]))
                 arrays[name] = arr
