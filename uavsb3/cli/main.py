@@ -28,7 +28,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
 
-__all__ = ["COMMANDS", "Command", "Group", "main", "resolve"]
+__all__ = ["COMMANDS", "Command", "Group", "load", "main", "resolve"]
 
 PROG = "uavsb3"
 
