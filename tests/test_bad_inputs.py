@@ -267,6 +267,8 @@ TRAIN_BAD = [
     ("checkpoint_freq_zero", (*TRAIN, "--checkpoint-freq", "0"), "--checkpoint-freq"),
     ("run_dir_not_empty", (*TRAIN[:-1], "{folder}/full"), "not empty"),
     ("unknown_flag", (*TRAIN, "--learning-rate", "1"), "unrecognized arguments"),
+    ("policies_without_evaluation", (*TRAIN, "--eval-freq", "0", "--policies", "x"),
+     "policies_dir: 'x' is read only by the evaluation"),
     ("critic_warmup_without_warm_start", (*TRAIN, "--critic-warmup", "100"),
      "critic_warmup: 100 UAV-steps .* pass .*--warm-start"),
     ("n_timesteps_set_beside_timesteps", (*TRAIN, "--set", "n_timesteps=20"),
@@ -375,6 +377,8 @@ def _api(name: str):
         "train.hyperparams_entry_of_a_mapping": lambda: train(
             "a2c_lstm", small, 10, 0, hyperparams={"learning_starts": 0},
             hyperparams_entry="paper"),
+        "train.policies_dir_without_evaluation": lambda: train(
+            "a2c_lstm", small, 10, 0, eval_freq=0, policies_dir="elsewhere"),
         "train.dagger_unknown_setting": lambda: train(
             "a2c_lstm", small, 10, 0, warm_start="greedy",
             warm_start_settings={"roundz": 1}),
@@ -420,6 +424,8 @@ API_BAD = [
     ("train.checkpoint_freq_set_beside_it",
      r"checkpoint_freq: --set checkpoint_freq=0 .* \(--checkpoint-freq\)"),
     ("train.hyperparams_entry_of_a_mapping", "hyperparams_entry: 'paper' names an entry"),
+    ("train.policies_dir_without_evaluation",
+     r"policies_dir: 'elsewhere' is read only by the evaluation callback.*\(--eval-freq\)"),
     ("train.dagger_unknown_setting", "warm_start.roundz: not a DAgger setting"),
     ("train.dagger_epochs_without_rounds",
      "warm_start.epochs: read only by DAgger rounds after round 0, and rounds is 0"),

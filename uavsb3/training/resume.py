@@ -268,8 +268,8 @@ class ResumableCheckpointCallback(BaseCallback):
     :param save_path: the checkpoint folder.
     :param name_prefix: prefix of the model zips (``<prefix>_<n>_steps.zip``).
     :param keep_last: keep the replay and resume files of this many newest checkpoints (a
-        full replay is still hundreds of MB compressed); older checkpoints keep their model
-        zip only.
+        replay pickles to what it holds: a full one to its whole capacity, compressed); older
+        checkpoints keep their model zip only.
     """
 
     def __init__(self, save_freq: int, save_path: str | Path, name_prefix: str = "model",

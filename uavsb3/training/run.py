@@ -308,7 +308,8 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     :func:`~uavsb3.training.dqfd.demo_settings`); ``seed``, ``verbose`` or
     ``tensorboard_log`` in the hyperparameters (the run's own arguments are used); ``--set``
     of ``n_timesteps``, ``n_envs`` or ``checkpoint_freq`` beside a different
-    ``timesteps``, ``n_envs`` or ``checkpoint_freq``; ``hyperparams_entry`` with a mapping.
+    ``timesteps``, ``n_envs`` or ``checkpoint_freq``; ``hyperparams_entry`` with a mapping;
+    a ``policies_dir`` other than ``"policies"`` with the evaluation off.
 
     The hyperparameter entry may hold a ``scenario`` mapping of ScenarioConfig fields that
     the recipe trains with (e.g. ``rewards.energy_potential``, ``obs_own_action``); it is
@@ -412,6 +413,10 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
         eval_freq = _to_int("eval_freq", eval_freq)
         if eval_freq < 1:
             raise ValueError(f"eval_freq: expected an integer >= 0, got {eval_freq}")
+    if not eval_freq and str(policies_dir) != "policies":
+        raise ValueError(f"policies_dir: {str(policies_dir)!r} is read only by the evaluation "
+                         f"callback, and eval_freq is {eval_freq!r} (off); set eval_freq "
+                         f"(--eval-freq), or drop policies_dir (--policies)")
     eval_on = list(eval_seeds) or list(range(10_000, 10_005))
     # What --resume needs to re-create the evaluation callback.
     record["eval"] = ({"eval_freq": int(eval_freq), "seeds": eval_on,
