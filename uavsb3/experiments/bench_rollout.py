@@ -220,7 +220,8 @@ def markdown(args: argparse.Namespace, argv: list[str], battery_value: float,
         f"- teacher: the rollout planner over `{args.base}` (sampled), "
         f"H {planner_settings()['horizon']}, "
         f"top 4 below 0.97, EPG's hint, terminal value {battery_value:.3f} SSL per kJ "
-        "(`battery_value_of` on seeds 700-701)",
+        + ("(`battery_value_of` on seeds 700-701)" if args.battery_value is None
+           else "(`--battery-value`)"),
         f"- labels: fields {args.fields}, {args.slots} slots from each of the slots "
         f"{', '.join(map(str, args.starts))} (reached by the sampled clone), the planners "
         f"taking turns slot by slot; the whole run took {seconds:.0f} s", "",
@@ -289,6 +290,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="slots of those episodes (0: the scenario's, 1000)")
     p.add_argument("--profile-slots", type=int, default=3,
                    help="slots profiled per planner (0: no profile)")
+    p.add_argument("--battery-value", type=float, default=None,
+                   help="the terminal value per kJ (default: measured on the base, seeds "
+                        "700-701)")
     p.add_argument("--top", type=int, default=12, help="functions listed per profile")
     p.add_argument("--out", type=Path, default=Path("results/bench_rollout"),
                    help="writes OUT.md and OUT.csv")
@@ -301,14 +305,23 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"--profile-slots: expected an integer >= 0, got {args.profile_slots}")
     if any(s < 0 for s in args.starts):
         p.error(f"--starts: expected slots >= 0, got {args.starts}")
+    horizon = ScenarioConfig.preset("paper-uniform").horizon
+    if max(args.starts) + args.slots > horizon:
+        p.error(f"--starts, --slots: the labelling must end by slot {horizon}")
+    cov_fields = parse_seeds(args.coverage_fields) if args.coverage_fields else []
+    if len(cov_fields) == 1:
+        p.error("--coverage-fields: a paired interval needs at least 2 fields")
+    if args.coverage_horizon < 0:
+        p.error(f"--coverage-horizon: expected an integer >= 0, got {args.coverage_horizon}")
+    if args.battery_value is not None and not args.battery_value >= 0:
+        p.error(f"--battery-value: expected a number >= 0, got {args.battery_value}")
     t0 = time.perf_counter()
     load = {"start": os.getloadavg()}
     policy, config = load_teacher_base(args.base)
-    if max(args.starts) + args.slots > config.horizon:
-        p.error(f"--starts, --slots: the labelling must end by slot {config.horizon}")
     base = PolicyScheduler(copy_policy(policy), deterministic=False)
     with one_thread():
-        c = battery_value_of(base, config, (700, 701))
+        c = (battery_value_of(base, config, (700, 701)) if args.battery_value is None
+             else args.battery_value)
         warm = _advance(policy, config, fields, 0)
     planners = {name: make_planner(policy, c, *spec) for name, spec in PLANNERS.items()}
     for ro in planners.values():  # first calls (allocations, torch's first passes) untimed
@@ -324,11 +337,6 @@ def main(argv: list[str] | None = None) -> int:
             prof[name] = profile(planners[name], sim, fields, config, args.profile_slots,
                                  args.top)
     cov = None
-    cov_fields = parse_seeds(args.coverage_fields) if args.coverage_fields else []
-    if len(cov_fields) == 1:
-        p.error("--coverage-fields: a paired interval needs at least 2 fields")
-    if args.coverage_horizon < 0:
-        p.error(f"--coverage-horizon: expected an integer >= 0, got {args.coverage_horizon}")
     cov_config = (config.replace(horizon=args.coverage_horizon) if args.coverage_horizon
                   else config)
     if cov_fields:
