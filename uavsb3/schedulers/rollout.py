@@ -134,11 +134,12 @@ def _shared_rows(roll: UAVSim, obs: np.ndarray, masks: np.ndarray, kid: np.ndarr
 
     Read off the state where the observation is a function of it (docs/model.md §7: the
     maps of remaining demand and free slots over the UAV's window, its cell and battery, and
-    where observed its last action and what that action did): the maps are compared cell by cell between the two
-    copies, and a row is shared when its UAV has the same cell, battery and last action and
-    no cell of its window differs. The action masks follow from the cell and the battery
-    (the copies share the stations and the failure slots). With the neighbour channels (the
-    other UAVs over the window) the observations themselves are compared.
+    where observed its last action and what that action did): the maps are compared cell by
+    cell between the two copies, and a row is shared when its UAV has the same cell, battery
+    (and observed last action and its effect) and no cell of its window differs. The action
+    masks follow from the cell and the battery (the copies share the stations and the
+    failure slots). With the neighbour channels (the other UAVs over the window) the
+    observations themselves are compared.
     """
     if roll.config.obs_neighbours:
         flat = obs.reshape(*obs.shape[:2], -1)
@@ -353,7 +354,11 @@ class RolloutScheduler:
         sim = full_state
         E, U = obs.shape[:2]
         masks = sim.action_masks()
-        p = base_probabilities(self.base.policy, obs, masks)
+        if self.engine == "fast":
+            p = _fast_probabilities(self.base.policy, obs.reshape(E * U, *obs.shape[2:]),
+                                    masks).reshape(E, U, N_ACTIONS)
+        else:
+            p = base_probabilities(self.base.policy, obs, masks)
         actions = _draw(p, self._rng.random((E, U)))
         base_actions = actions.copy()
         # One uniform per (repeat, env, slot ahead, UAV), shared by all candidates of an env.
