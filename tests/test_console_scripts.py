@@ -33,8 +33,7 @@ ALIASES = {
 #: Registered commands whose module another change is still writing: their tests skip, naming
 #: the module, until it exists (a module that exists must answer; one not listed here must
 #: exist).
-PENDING = {"uavsb3.experiments.bench_rollout", "uavsb3.experiments.resume_size",
-           "uavsb3.experiments.figures.claims_table", "uavsb3.experiments.figures.claims_power"}
+PENDING = {"uavsb3.integrations.torchrl_bench"}
 #: Commands whose parser names itself (``ArgumentParser(prog=...)``), so their usage line says
 #: that name instead of ``uavsb3 SUB``; the rest take the name the registry gives them.
 OWN_PROG = {"uavsb3.experiments.headline", "uavsb3.integrations.torchrl_mappo",
