@@ -21,7 +21,13 @@ from uavsb3.integrations.torchrl import (  # noqa: E402
     make_actor,
     make_pettingzoo_env,
 )
-from uavsb3.integrations.torchrl_mappo import TorchRLConfig, load_run, train  # noqa: E402
+from uavsb3.integrations.torchrl_mappo import (  # noqa: E402
+    TorchRLConfig,
+    _rising,
+    load_run,
+    train,
+    write_report,
+)
 from uavsb3.schedulers.base import Scheduler  # noqa: E402
 
 SMALL = {"n_uavs": 3, "horizon": 12}
@@ -150,3 +156,29 @@ def test_bad_configs_and_calls_are_clear_errors(tmp_path):
         sched.reset(1, config=uavsb3.ScenarioConfig(n_uavs=4))
     with pytest.raises(ValueError, match="obs: expected shape"):
         sched.act(np.zeros((1, 4, 4, 9, 9), dtype=np.float32), None)
+
+
+def test_report_measures_the_run_beside_epg(tmp_path):
+    run = train(_tiny("ippo"), tmp_path / "run", log=None)
+    rows = write_report(run, tmp_path / "rep", seeds="9000-9001", command="the command")
+    assert [r["method"] for r in rows] == ["ippo (argmax)", "ippo (sampled)", "EPG"]
+    assert rows[-1]["coverage_mean"] > 0 and rows[-1]["ratio_to_epg"] == 1.0
+    assert rows[0]["uav_steps"] == "720" and rows[0]["seeds"] == "9000-9001"
+    md = (tmp_path / "rep.md").read_text()
+    assert "the command" in md and "| EPG |" in md and md.count("\n| 2 | 240 |") == 1
+    assert len((tmp_path / "rep.csv").read_text().strip().splitlines()) == 4
+
+
+def test_rising_compares_the_same_slots_of_two_episodes():
+    # 20 slots an episode, 40 frames / 4 fields = 10 slots a batch: two batches an episode.
+    cfg = TorchRLConfig(horizon=20, n_envs=4, frames_per_batch=40, minibatch_size=20)
+
+    def curve(*rewards):
+        return [{"reward_per_uav_step": r, "train_coverage": ""} for r in rewards]
+
+    assert "still rising" in _rising(cfg, curve(1, 0, 2, 0))
+    assert ": not rising" in _rising(cfg, curve(2, 0, 1, 0))
+    assert ": not rising" in _rising(cfg, curve(1, 2, 0, 3))  # equal is not rising
+    assert "slots 0-10 of the last episode 3.0000 vs the same slots one episode earlier " \
+           "1.0000: still rising" in _rising(cfg, curve(1, 2, 3))
+    assert "not shown" in _rising(cfg, curve(1, 0))

@@ -89,6 +89,8 @@ class TorchRLConfig:
     :param num_cells: hidden width; ``depth``: hidden layers (actor and critic alike).
     :param seed: torch's seed and the envs' (env ``e`` resets with ``seed + e``).
     :param device: torch device of the networks and the loss.
+    :param max_wall_s: stop after the first batch that ends past this many seconds of
+        training (None: only ``frames`` stops it); the curve records what was done.
     :param torch_threads: ``torch.set_num_threads`` for the run. 1 by default: on a small
         shared CPU, torch's thread pool spinning against other processes made one actor
         forward pass 20-40 x slower than a single thread did (measured 2026-12-24 on the
@@ -117,6 +119,7 @@ class TorchRLConfig:
     depth: int = 2
     seed: int = 0
     device: str = "cpu"
+    max_wall_s: float | None = None
     torch_threads: int = 1
 
     def __post_init__(self) -> None:
@@ -143,6 +146,10 @@ class TorchRLConfig:
                     or not math.isfinite(value) or value <= lo or (hi is not None and value > hi):
                 bounds = f"in ({lo}, {hi}]" if hi is not None else f"> {lo}"
                 raise ValueError(f"{name}: expected a number {bounds}, got {value!r}")
+        if self.max_wall_s is not None and (not isinstance(self.max_wall_s, (int, float))
+                                            or not self.max_wall_s > 0):
+            raise ValueError(f"max_wall_s: expected a number > 0 or None, got "
+                             f"{self.max_wall_s!r}")
         if not isinstance(self.entropy_coef, (int, float)) or self.entropy_coef < 0:
             raise ValueError(f"entropy_coef: expected a number >= 0, got {self.entropy_coef!r}")
         if not isinstance(self.scenario, dict):
@@ -228,6 +235,8 @@ def train(cfg: TorchRLConfig, out: str | Path, log: Any = print) -> Path:
         atomic_write_csv(out / "curve.csv", rows, CURVE_FIELDS)
         if log is not None:
             log(" ".join(f"{k}={v}" for k, v in row.items()))
+        if cfg.max_wall_s is not None and row["wall_s"] >= cfg.max_wall_s:
+            break
     collector.shutdown()
     buffer_bytes = io.BytesIO()
     torch.save(actor.state_dict(), buffer_bytes)
@@ -310,18 +319,28 @@ def _read_curve(path: Path) -> list[dict[str, Any]]:
     return [dict(zip(head, line.split(","))) for line in lines[1:]]
 
 
-def _rising(curve: list[dict[str, Any]]) -> str:
-    """Whether the training coverage still rose over the run's last quarter (a plain
-    comparison of the mean of the last quarter's batches with the quarter before)."""
-    cov = [float(r["train_coverage"]) for r in curve if r["train_coverage"] != ""]
-    if len(cov) < 8:
-        return (f"too few finished training episodes ({len(cov)} batches with one) to "
-                f"say whether the curve was still rising")
-    q = len(cov) // 4
-    last, before = float(np.mean(cov[-q:])), float(np.mean(cov[-2 * q:-q]))
-    verdict = "still rising" if last > before else "not rising any more"
-    return (f"training coverage {before:.4f} -> {last:.4f} over the last two quarters of the "
-            f"batches with finished episodes: {verdict}")
+def _rising(cfg: TorchRLConfig, curve: list[dict[str, Any]]) -> str:
+    """Whether the run was still improving when it stopped, in plain words.
+
+    Every field is reset together, so a batch's mean reward depends on where in the episode
+    its slots lie (full batteries early, flat ones late). The last episode's batches are
+    therefore compared with the batches at the same slots one episode earlier; the training
+    coverage of each round of finished episodes is listed beside."""
+    steps = cfg.frames_per_batch // cfg.n_envs
+    reward = [float(r["reward_per_uav_step"]) for r in curve]
+    rounds = [f"{float(r['train_coverage']):.4f}" for r in curve if r["train_coverage"] != ""]
+    cover = (f"training coverage per round of finished episodes: {', '.join(rounds)}"
+             if rounds else "no training episode finished")
+    if cfg.horizon % steps or len(reward) <= cfg.horizon // steps:
+        return (f"{cover}; fewer batches than one episode and a half, so no slot-matched "
+                f"comparison of the reward: not shown to be rising or flat")
+    period = cfg.horizon // steps
+    n = (len(reward) - 1) % period + 1  # the batches of the last (maybe partial) episode
+    last, before = reward[-n:], reward[-n - period:-period]
+    verdict = "still rising" if np.mean(last) > np.mean(before) else "not rising"
+    return (f"mean reward per UAV-step over slots 0-{n * steps} of the last episode "
+            f"{np.mean(last):.4f} vs the same slots one episode earlier "
+            f"{np.mean(before):.4f}: {verdict}; {cover}")
 
 
 def _report_md(cfg: TorchRLConfig, curve: list[dict[str, Any]], rows: list[dict[str, Any]],
@@ -339,10 +358,12 @@ def _report_md(cfg: TorchRLConfig, curve: list[dict[str, Any]], rows: list[dict[
     lines += [
         f"Budget: {curve[-1]['frames']} frames = {curve[-1]['uav_steps']} UAV-steps in "
         f"{curve[-1]['wall_s']} s of training ({len(curve)} PPO batches of "
-        f"{cfg.frames_per_batch} frames, {cfg.n_envs} fields, {cfg.epochs} epochs), on "
-        f"{platform.machine()} with {torch.get_num_threads()} torch threads.",
+        f"{cfg.frames_per_batch} frames, {cfg.n_envs} fields, {cfg.epochs} epochs), "
+        f"{cfg.torch_threads} torch thread(s); report written on {platform.machine()}, "
+        f"Python {platform.python_version()}, torch {torch.__version__}. The wall time "
+        f"depends on what else the machine runs.",
         "",
-        f"Curve: {_rising(curve)}.",
+        f"Curve: {_rising(cfg, curve)}.",
         "",
         "| method | coverage (95 % t interval) | residual energy | × EPG |",
         "|---|---|---|---|",
@@ -351,6 +372,13 @@ def _report_md(cfg: TorchRLConfig, curve: list[dict[str, Any]], rows: list[dict[
         lines.append(f"| {r['method']} | {r['coverage_mean']:.4f} [{r['coverage_ci95_lo']:.4f}, "
                      f"{r['coverage_ci95_hi']:.4f}] | {r['residual_energy_mean']:.4f} | "
                      f"{r['ratio_to_epg']} |")
+    lines += ["", "Training curve (`curve.csv` of the run; reward as the env paid it, before "
+              "`RewardScaling`; coverage of the training episodes that ended in the batch, "
+              "sampled actions):", "",
+              "| batch | frames | UAV-steps | wall s | reward / UAV-step | train coverage |",
+              "|---:|---:|---:|---:|---:|---:|"]
+    lines += [f"| {r['batch']} | {r['frames']} | {r['uav_steps']} | {r['wall_s']} | "
+              f"{r['reward_per_uav_step']} | {r['train_coverage'] or '–'} |" for r in curve]
     lines += ["", "Config: " + ", ".join(f"{k}={v}" for k, v in dataclasses.asdict(cfg).items()),
               ""]
     return "\n".join(lines)
@@ -366,7 +394,8 @@ def _parser() -> argparse.ArgumentParser:
         if f.name == "scenario":
             continue
         default = f.default
-        t.add_argument(f"--{f.name.replace('_', '-')}", type=type(default), default=default)
+        kind = float if f.name == "max_wall_s" else type(default)
+        t.add_argument(f"--{f.name.replace('_', '-')}", type=kind, default=default)
     r = sub.add_parser("report", help="measure a run beside EPG; write --out .md and .csv")
     r.add_argument("--run", required=True)
     r.add_argument("--out", default="results/torchrl_mappo")
