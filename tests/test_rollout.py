@@ -398,29 +398,53 @@ def _assert_same_labels(a: list[tuple[np.ndarray, ...]], b: list[tuple[np.ndarra
             assert np.array_equal(x, y, equal_nan=True)
 
 
-def test_fast_probabilities_are_the_base_probabilities_bit_for_bit():
-    from uavsb3.schedulers.rollout import _fast_probabilities, _padded_probabilities
+def _shipped_clone() -> tuple[object, ScenarioConfig]:
+    """The MLP clone today's uniform U = 12 teacher plans over, and its scenario."""
+    from uavsb3.algorithms.registry import algo_class
+    from uavsb3.schedulers.card import read_card, with_card_observation
     from uavsb3.training.imitation import student_config
 
-    cfg = student_config(ScenarioConfig.preset("paper-uniform", n_uavs=6, horizon=30))
-    policy = _mlp_base(cfg).policy
-    sim = UAVSim(cfg, 8)
-    sim.reset(seeds=list(range(8)))
+    path = "policies/mlp_dagger-paper-uniform-U12-k1.zip"
+    card = read_card(path)
+    cfg = with_card_observation(card, student_config(
+        ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)))
+    return algo_class(card["algo"]).load(path, device="cpu").policy, cfg
+
+
+def test_fast_probabilities_are_the_base_probabilities_bit_for_bit():
+    from uavsb3.schedulers.rollout import _fast_probabilities, _padded_probabilities
+
+    policy, cfg = _shipped_clone()
+    sim = UAVSim(cfg, 16)
+    sim.reset(seeds=list(range(16)))
     rng = np.random.default_rng(1)
-    for _ in range(3):
-        sim.step(rng.integers(0, N_ACTIONS, (8, 6)))
-    obs, masks = sim.observe(), sim.action_masks()
-    want = base_probabilities(policy, obs, masks).reshape(48, N_ACTIONS)
-    rows, row_masks = obs.reshape(48, *obs.shape[2:]), masks.reshape(48, N_ACTIONS)
-    assert np.array_equal(_fast_probabilities(policy, rows, row_masks), want)
-    # A few rows alone (padded to a matrix product) give what they give in the batch.
-    for n in (1, 2, 3, 5):
+    for step in range(6):
+        obs, masks = sim.observe(), sim.action_masks()
+        want = base_probabilities(policy, obs, masks).reshape(-1, N_ACTIONS)
+        rows, row_masks = obs.reshape(-1, *obs.shape[2:]), masks.reshape(-1, N_ACTIONS)
+        assert np.array_equal(_fast_probabilities(policy, rows, row_masks), want)
+        # A few rows alone (padded to a matrix product) give what they give in the batch.
+        n = 1 + step
         assert np.array_equal(_padded_probabilities(policy, rows[:n], row_masks[:n]),
                               want[:n])
-    # Another kind of policy goes through base_probabilities.
+        sim.step(rng.integers(0, N_ACTIONS, (16, 12)))
+    # A random student of the other kind (SB3's maskable actor-critic too), and a policy
+    # of no known kind, which goes through base_probabilities.
+    student = _mlp_base(student_config_for_tests()).policy
+    small = sim.observe()[:4, :6]
+    small_masks = sim.action_masks()[:4, :6]
+    assert np.array_equal(
+        _fast_probabilities(student, small.reshape(24, *small.shape[2:]), small_masks),
+        base_probabilities(student, small, small_masks).reshape(24, N_ACTIONS))
     fixed = FixedPolicy(np.log(np.arange(1, N_ACTIONS + 1)))
     assert np.array_equal(_fast_probabilities(fixed, rows, row_masks),
                           base_probabilities(fixed, rows, row_masks))
+
+
+def student_config_for_tests() -> ScenarioConfig:
+    from uavsb3.training.imitation import student_config
+
+    return student_config(ScenarioConfig.preset("paper-uniform", n_uavs=6, horizon=30))
 
 
 FAST_CASES = {
@@ -470,16 +494,9 @@ def test_the_fast_engine_gives_the_reference_labels(case):
 def test_the_fast_engine_on_the_shipped_teacher_gives_its_labels():
     # Today's uniform U = 12, k = 1 teacher: H 20, top 4 below 0.97 over the MLP clone,
     # EPG's hint, on two fields for three slots.
-    from uavsb3.algorithms.registry import algo_class
-    from uavsb3.schedulers.card import read_card, with_card_observation
     from uavsb3.training.expert_iteration import ExpertIterationSettings, make_expert
-    from uavsb3.training.imitation import student_config
 
-    path = "policies/mlp_dagger-paper-uniform-U12-k1.zip"
-    card = read_card(path)
-    cfg = with_card_observation(card, student_config(
-        ScenarioConfig.preset("paper-uniform", n_uavs=12, charge_kj=1.0)))
-    policy = algo_class(card["algo"]).load(path, device="cpu").policy
+    policy, cfg = _shipped_clone()
     settings = ExpertIterationSettings(hint="epg", battery_value=11.8)
     runs, stats = [], []
     for engine in ("reference", "fast"):

@@ -113,6 +113,10 @@ def _fast_probabilities(policy: Any, obs: np.ndarray, masks: np.ndarray) -> np.n
         latent = policy.mlp_extractor.forward_actor(policy.pi_features_extractor(x))
         logits = policy.action_net(latent)
         logits = logits - logits.logsumexp(dim=-1, keepdim=True)
+        if isinstance(policy, MaskableActorCriticPolicy):
+            # MaskableCategorical normalises twice (built, then rebuilt unmasked), and the
+            # second pass moves the last bits: so here too.
+            logits = logits - logits.logsumexp(dim=-1, keepdim=True)
         logits = mask_logits(logits, masks.reshape(-1, N_ACTIONS))
         return th.softmax(logits, dim=-1).numpy()
 
