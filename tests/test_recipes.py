@@ -182,10 +182,22 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
     assert manifest_problems(policies) == []
     assert "| tiny-paper-uniform-U3-k1 | 2 |" in (tmp_path / "pairs.md").read_text()
 
+    # A stage cache (committed, say) lets a fresh checkout go on: with the run folders gone,
+    # the stages come from the cache, not from training again.
+    cache = tmp_path / "cache"
+    run_recipe("tiny", cell, **{**kw, "stage_cache": cache, "ship": False})
+    shutil.rmtree(tmp_path / "runs")
+    logs.clear()
+    cached = run_recipe("tiny", cell, **{**kw, "stage_cache": cache, "log": logs.append,
+                                         "out": tmp_path / "from_cache"})
+    assert sum("done before" in line for line in logs) == 2
+    assert _weights(tmp_path / "from_cache" / f"{names[1]}.zip") == final_weights
+    assert [s["sha256"] for s in cached["stages"]] == [s["sha256"] for s in again["stages"]]
+
     # A child whose parent is not in the manifest is held, never adopted alone.
     write_manifest([ManifestEntry("tiny", "paper-uniform", 1.0, (3,), False, names[1],
                                   file_sha256(policies / f"{names[1]}.zip"))], policies)
-    held = adopt([out / f"{names[1]}.zip"], policies, [9000, 9001], None, log=lambda _: None)
+    held = adopt([tmp_path / "from_cache" / f"{names[1]}.zip"], policies, [9000, 9001], None, log=lambda _: None)
     assert held[0]["decision"].startswith("held: parent")
 
 

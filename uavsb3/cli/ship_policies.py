@@ -60,6 +60,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--adopt", action="store_true",
                    help="with a family recipe: pair each shipped card with the manifest's card "
                         "of that name on --eval-seeds and replace it where it is not worse")
+    p.add_argument("--stage-cache", type=Path, default=None,
+                   help="with a family recipe: copy each finished stage here and take missing "
+                        "ones from here (e.g. policies/stages, committed, so another checkout "
+                        "goes on where this one stopped)")
     p.add_argument("--policies", type=Path, default=Path("policies"),
                    help="the shipped policies and their manifest (--adopt)")
     p.add_argument("--pairs-table", type=Path, default=Path("results/rebuild_pairs"),
@@ -113,7 +117,8 @@ def _recipe_main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
 
     kwargs = {"runs_root": runs_root, "out": args.out,
               "eval_seeds": parse_seeds(args.eval_seeds), "size_n_uavs": args.sizes,
-              "size_seeds": parse_seeds(args.size_seeds), "log": log}
+              "size_seeds": parse_seeds(args.size_seeds), "stage_cache": args.stage_cache,
+              "log": log}
     # Each card names its own cell's command line (recipe_command); on Ray the cells train
     # at once, one task each.
     results = run_recipe_cells(args.recipe, cells, backend=args.backend,
@@ -142,8 +147,8 @@ def main(argv: list[str] | None = None) -> int:
         return _recipe_main(p, args)
     if not args.algo:
         p.error(f"--algo: required with --recipe {args.recipe}")
-    if args.train_n_uavs or args.adopt:
-        p.error("--train-n-uavs / --adopt: only with a family recipe "
+    if args.train_n_uavs or args.adopt or args.stage_cache:
+        p.error("--train-n-uavs / --adopt / --stage-cache: only with a family recipe "
                 f"({', '.join(FAMILIES)})")
     args.runs_root = args.runs_root or Path("runs/ship")
     args.out = args.out or Path("policies")

@@ -341,6 +341,38 @@ def _finished(stage_dir: Path, key: str) -> dict[str, Any] | None:
     return record if file_sha256(policy) == record.get("sha256") else None
 
 
+#: What a stage cache keeps of a stage folder: its policy, card and record, and the run
+#: folder's small files (ship_run reads them; its model.zip is the policy again).
+_CACHED = ("policy.zip", "policy.json", "stage.json")
+_CACHED_RUN = ("config.yml", "summary.yml", "warm_start.yml", "iterations.csv")
+
+
+def _to_cache(stage_dir: Path, cached: Path) -> None:
+    """Copy a finished stage into the cache (its record last, as in the stage folder)."""
+    cached.mkdir(parents=True, exist_ok=True)
+    for name in _CACHED_RUN:
+        if (stage_dir / "run" / name).is_file():
+            atomic_write_bytes(cached / "run" / name, (stage_dir / "run" / name).read_bytes())
+    for name in _CACHED:
+        atomic_write_bytes(cached / name, (stage_dir / name).read_bytes())
+
+
+def _from_cache(cached: Path, stage_dir: Path, key: str) -> dict[str, Any] | None:
+    """A finished stage from the cache, copied into ``stage_dir`` (its run folder's
+    ``model.zip`` restored from the policy); None when the cache has no such stage."""
+    if _finished(cached, key) is None:
+        return None
+    if stage_dir.exists():
+        shutil.rmtree(stage_dir)
+    for name in _CACHED_RUN:
+        if (cached / "run" / name).is_file():
+            atomic_write_bytes(stage_dir / "run" / name, (cached / "run" / name).read_bytes())
+    atomic_write_bytes(stage_dir / "run" / "model.zip", (cached / "policy.zip").read_bytes())
+    for name in _CACHED:
+        atomic_write_bytes(stage_dir / name, (cached / name).read_bytes())
+    return _finished(stage_dir, key)
+
+
 def _run_stage(stage: Stage, cell: RecipeCell, stage_dir: Path, key: str,
                inputs: dict[str, Path], command: str, provenance: dict[str, Any],
                log: Callable[[str], None]) -> dict[str, Any]:
@@ -400,7 +432,7 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
                out: str | Path | None = None, eval_seeds: Sequence[int] = EVAL_SEEDS,
                size_n_uavs: Sequence[int] = (), size_seeds: Sequence[int] = SIZE_SEEDS,
                command: str | None = None, ship: bool = True,
-               recipes_dir: str | Path | None = None,
+               recipes_dir: str | Path | None = None, stage_cache: str | Path | None = None,
                log: Callable[[str], None] = print) -> dict[str, Any]:
     """Build ``family``'s policy for ``cell`` from EPG by its recipe; ship what it makes.
 
@@ -410,6 +442,9 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
         ``uavsb3 ship --recipe`` line for this family and cell).
     :param ship: measure and ship (False: only build the stages).
     :param recipes_dir: read the recipe from this folder instead of the package's (tests).
+    :param stage_cache: a folder (e.g. committed, so a later checkout goes on where this one
+        stopped) that each finished stage is copied to and a missing stage is taken from when
+        its key and its policy's sha256 match: the same stage of the same command.
     :returns: ``{"stages": [stage records], "shipped": {name: card}, "out": path}``.
     """
     stages = cell_stages(family, cell, recipes_dir)
@@ -437,6 +472,12 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
     for stage in stages:
         stage_dir = root / f"{stage.name}-{keys[stage.name][:12]}"
         record = _finished(stage_dir, keys[stage.name])
+        cached = None if stage_cache is None else Path(stage_cache) / root.name / stage_dir.name
+        if record is None and cached is not None:
+            record = _from_cache(cached, stage_dir, keys[stage.name])
+        elif record is not None and cached is not None and _finished(cached, keys[stage.name]) \
+                is None:
+            _to_cache(stage_dir, cached)  # built before the cache was asked for
         if record is not None:
             log(f"{stage.name}: done before ({record['wall_s']} s), reused from {stage_dir}")
             done[stage.name] = record
@@ -448,6 +489,8 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
         done[stage.name] = _run_stage(stage, cell, stage_dir, keys[stage.name], inputs,
                                       command, provenance(stage), log)
         log(f"{stage.name}: {done[stage.name]['wall_s']} s")
+        if cached is not None:
+            _to_cache(stage_dir, cached)
     shipped: dict[str, Any] = {}
     ship_s: dict[str, float] = {}
     if ship:
