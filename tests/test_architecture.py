@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "uavsb3"
 
 #: Layer of each top-level folder, lowest first (docs/architecture.md).
 LAYERS = {"core": 0, "envs": 1, "policies": 2, "algorithms": 3, "schedulers": 4,
-          "evaluation": 5, "training": 6, "experiments": 7, "cli": 8}
+          "evaluation": 5, "training": 6, "experiments": 7, "integrations": 7, "cli": 8}
 
 
 def _module_name(path: Path) -> str:
@@ -75,7 +75,9 @@ def _layer(module: str) -> int | None:
 
 
 def test_every_module_lives_in_a_layer_folder():
-    flat = sorted(p.name for p in PACKAGE.glob("*.py") if p.name != "__init__.py")
+    # __main__.py is `python -m uavsb3`: it only calls uavsb3.cli.main
+    flat = sorted(p.name for p in PACKAGE.glob("*.py")
+                  if p.name not in ("__init__.py", "__main__.py"))
     assert flat == [], f"modules outside the layer folders: {flat}"
     folders = sorted(p.name for p in PACKAGE.iterdir()
                      if p.is_dir() and (p / "__init__.py").exists())

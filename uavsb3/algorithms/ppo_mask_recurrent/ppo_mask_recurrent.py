@@ -128,7 +128,8 @@ class MaskableRecurrentPPO(RecurrentPPO):
             n_steps += 1
             actions = actions.reshape(-1, 1)
 
-            # Timeout bootstrap with the value function (as RecurrentPPO, SB3 issue #633).
+            # Timeout bootstrap with the value function, as RecurrentPPO does
+            # (https://github.com/DLR-RM/stable-baselines3/issues/633).
             for idx, done_ in enumerate(dones):
                 if (done_ and infos[idx].get("terminal_observation") is not None
                         and infos[idx].get("TimeLimit.truncated", False)):
