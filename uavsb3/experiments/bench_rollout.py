@@ -23,8 +23,9 @@ the same trajectory). The planners:
 *Coverage*: episodes (``--coverage-horizon`` slots, the scenario's 1000 by default) of
 ``today``'s computation (on one thread, which gives its labels:
 tested) and of the fast engine on ``--coverage-fields``, the paired difference with its 95 %
-t-interval. *Profile*: cProfile of ``today`` and ``fast`` over ``--profile-slots`` slots from
-the last start. Writes ``--out``.md and .csv (with the command, the machine and its load).
+t-interval. *Profile*: cProfile (CPU time) of ``today`` and ``fast`` over ``--profile-slots``
+slots from ``--profile-start``. Writes ``--out``.md and .csv (with the command, the machine
+and its load).
 
     python scripts/bench_rollout.py --out results/bench_rollout
 """
@@ -271,7 +272,7 @@ def markdown(args: argparse.Namespace, argv: list[str], battery_value: float,
         ]
     for name, rows in prof.items():
         lines += ["", f"## Top costs: cProfile of `{name}`, {args.profile_slots} slots from "
-                  f"slot {args.starts[-1]} (CPU seconds)", "", *_fmt_profile(rows)]
+                  f"slot {args.profile_start} (CPU seconds)", "", *_fmt_profile(rows)]
     return "\n".join(lines) + "\n"
 
 
@@ -293,6 +294,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--battery-value", type=float, default=None,
                    help="the terminal value per kJ (default: measured on the base, seeds "
                         "700-701)")
+    p.add_argument("--profile-start", type=int, default=300,
+                   help="the slot the profiles start from")
     p.add_argument("--top", type=int, default=12, help="functions listed per profile")
     p.add_argument("--out", type=Path, default=Path("results/bench_rollout"),
                    help="writes OUT.md and OUT.csv")
@@ -303,6 +306,9 @@ def main(argv: list[str] | None = None) -> int:
             p.error(f"--{name}: expected an integer >= 1, got {getattr(args, name)}")
     if args.profile_slots < 0:
         p.error(f"--profile-slots: expected an integer >= 0, got {args.profile_slots}")
+    if not 0 <= args.profile_start <= 1000 - args.profile_slots:
+        p.error(f"--profile-start: expected a slot in [0, {1000 - args.profile_slots}], got "
+                f"{args.profile_start}")
     if any(s < 0 for s in args.starts):
         p.error(f"--starts: expected slots >= 0, got {args.starts}")
     horizon = ScenarioConfig.preset("paper-uniform").horizon
@@ -333,7 +339,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.profile_slots:
         for name in ("today", "fast"):
             with one_thread():
-                sim = _advance(policy, config, fields, args.starts[-1])
+                sim = _advance(policy, config, fields, args.profile_start)
             prof[name] = profile(planners[name], sim, fields, config, args.profile_slots,
                                  args.top)
     cov = None
