@@ -6,11 +6,12 @@ two pickles per checkpoint: the replay (``replay_buffer_<n>_steps.pkl``) and the
 (``resume_<n>_steps.pkl``, which holds the demonstration replay). Before 2026-12-24 both
 pickled every array of a :class:`~uavsb3.algorithms.recurrent.TrajectoryReplayBuffer` at full
 capacity; today they hold each slot's filled part, compressed. This script trains a short
-run (a few demonstration fields, a few pre-training steps, one slot of RL) with checkpoints,
-restores its last checkpoint, and writes that same state twice: once in the old layout (the
-buffers' ``__getstate__`` replaced by the plain ``__dict__``, which is what pickle stored
-before) and once in today's; it prints both sizes per file and their ratio, and writes them
-with the command to ``--out``::
+run (the recipe's 16 demonstration fields, a few pre-training steps, its one slot of RL) with
+checkpoints, restores its last checkpoint, and writes that same state twice: once in the old
+layout (the buffers' ``__getstate__`` replaced by the plain ``__dict__``, which is what pickle
+stored before, and the resume state an uncompressed pickle) and once in today's; it prints
+both sizes per file and their ratio and the seconds to write and read each, and writes them
+with the command to ``--out`` (about 4 minutes on the 2-core machine)::
 
     python scripts/resume_size.py --out results/resume_size.md
 """
@@ -77,8 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     sizes; the exit code."""
     argv = sys.argv[1:] if argv is None else argv
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--demo-fields", type=int, default=2,
-                   help="EPG demonstration fields (the dqfd recipe: 16)")
+    p.add_argument("--demo-fields", type=int, default=16,
+                   help="EPG demonstration fields (16: the dqfd recipe's)")
     p.add_argument("--pretrain-steps", type=int, default=20)
     p.add_argument("--n-uavs", type=int, default=12)
     p.add_argument("--seed", type=int, default=200000)

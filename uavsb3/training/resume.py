@@ -24,8 +24,9 @@ Size: a replay pickles as its filled part only, compressed
 (:class:`~uavsb3.algorithms.recurrent.TrajectoryReplayBuffer`'s pickled layout; the DRQN's
 demonstration replay travels in the resume pickle the same way), so a checkpoint costs what
 the run has stored, not the capacity it reserved; the resume pickle is zlib-compressed too.
-A short DQfD run's pickles, 1354.5 MB in the layout before 2026-12-24, are 9.2 MB
-(``results/resume_size.md``, ``scripts/resume_size.py``). Checkpoints written before then
+A short DQfD run's pickles (the recipe's 16 demonstration fields, its one slot of RL),
+2407.4 MB in the layout before 2026-12-24, are 65.8 MB (``results/resume_size.md``,
+``scripts/resume_size.py``). Checkpoints written before then
 (``version`` 1: full arrays, an uncompressed pickle) still resume.
 
 The pickles are the run's own files, read back only by :func:`resume` on the machine that
