@@ -29,6 +29,10 @@ def test_agents_and_cached_spaces():
     assert env.observation_space("uav_0").shape == (4, 9, 9)
     assert env.action_space("uav_1").n == 11
     assert env.unwrapped.render_mode is None
+    # The global state (docs/environment.md, "Global state"): a cached Box, an array.
+    assert env.state_space is env.state_space and env.state_space.shape == (8, 10, 10)
+    env.reset(seed=0)
+    assert env.state_space.contains(env.state())
 
 
 def test_infos_carry_battery_position_ssl_and_final_metrics():

@@ -359,7 +359,10 @@ def _report_md(cfg: TorchRLConfig, curve: list[dict[str, Any]], rows: list[dict[
         f"Budget: {curve[-1]['frames']} frames = {curve[-1]['uav_steps']} UAV-steps in "
         f"{curve[-1]['wall_s']} s of training ({len(curve)} PPO batches of "
         f"{cfg.frames_per_batch} frames, {cfg.n_envs} fields, {cfg.epochs} epochs), "
-        f"{cfg.torch_threads} torch thread(s); report written on {platform.machine()}, "
+        f"{cfg.torch_threads} torch thread(s): "
+        f"{float(curve[-1]['uav_steps']) / float(curve[-1]['wall_s']):,.0f} UAV-steps per "
+        f"second of training, collection and PPO updates together; report written on "
+        f"{platform.machine()}, "
         f"Python {platform.python_version()}, torch {torch.__version__}. The wall time "
         f"depends on what else the machine runs.",
         "",
