@@ -130,7 +130,7 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
           "log": lambda _: None}
     first = run_recipe("tiny", cell, **kw)
     out = Path(first["out"])
-    cost = json.loads(next((tmp_path / "runs").glob("tiny-*/cost.json")).read_text())
+    cost = json.loads(next((tmp_path / "runs").glob("*/cost-tiny.json")).read_text())
     assert [s["stage"] for s in cost["stages"]] == ["clone", "improve"]
     assert set(cost["ship_s"]) == {"clone_family-paper-uniform-U3-k1", "tiny-paper-uniform-U3-k1"}
     assert len(write_cost_table([cost], tmp_path / "cost")) == 4
@@ -153,7 +153,7 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
     # Killed during the last stage: its folder lacks stage.json. Rerun: the first stage is
     # reused, the last runs again from its seed to the same weights.
     final_weights = _weights(out / f"{names[1]}.zip")
-    stage_dir = next((tmp_path / "runs").glob("tiny-*/improve-*"))
+    stage_dir = next((tmp_path / "runs").glob("paper-uniform-U3-k1/improve-*"))
     (stage_dir / "stage.json").unlink()
     (stage_dir / "leftover.tmp").write_text("partial")
     logs: list[str] = []

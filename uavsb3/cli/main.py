@@ -140,7 +140,7 @@ COMMANDS: dict[str, Command | Group] = {
             "the README's headline table from the cards (--check: fail if it differs)"),
         "rebuild-cost": Command(
             "uavsb3.experiments.rebuild_cost:main", None,
-            "the cost of rebuilding a cell from EPG, stage by stage (cost.json files)"),
+            "the cost of rebuilding a cell from EPG, stage by stage (cost-*.json files)"),
     }),
     "curve": Group(
         "a training curve", {

@@ -91,7 +91,7 @@ def parser() -> argparse.ArgumentParser:
                    help="run folders (default runs/ship; a family recipe: runs/recipes)")
     p.add_argument("--out", type=Path, default=None,
                    help="where the cards go (default policies/; a family recipe: "
-                        "<runs-root>/<family>-<cell>/shipped, then --adopt)")
+                        "<runs-root>/<cell>/shipped, then --adopt)")
     return p
 
 

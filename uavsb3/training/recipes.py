@@ -15,7 +15,8 @@ student is the ``mlp_dagger`` card and the first stage of ``dual_exit``). A cell
 ``{from: <family>, until: <stage>}``: the stages of that recipe's matching cell up to and
 including ``until`` (so ``mlp_dagger`` is a prefix of ``dual_exit``, and both build it once).
 
-:func:`run_recipe` runs a cell's stages in ``runs_root/<family>-<cell>/<stage>-<key>/``. A
+:func:`run_recipe` runs a cell's stages in ``runs_root/<cell>/<stage>-<key>/`` (one folder a
+cell, whichever family's command runs: a prefix recipe finds the stages another built). A
 stage's key is the sha256 of its kind, arguments, cell and the sha256 of every policy it reads,
 so a stage is reused only when it would compute the same thing. A stage that finished wrote
 ``stage.json`` (its key, its policy's sha256, its wall time); one killed part-way is removed and
@@ -436,8 +437,9 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
                log: Callable[[str], None] = print) -> dict[str, Any]:
     """Build ``family``'s policy for ``cell`` from EPG by its recipe; ship what it makes.
 
-    :param runs_root: the stage folders go to ``runs_root/<family>-<cell>/``.
-    :param out: where the shipped cards go (default ``runs_root/<family>-<cell>/shipped``).
+    :param runs_root: the stage folders go to ``runs_root/<cell>/`` (e.g.
+        ``paper-uniform-U12-k1``), shared by the families' commands.
+    :param out: where the shipped cards go (default ``runs_root/<cell>/shipped``).
     :param command: the recipe command as the cards name it (default: the
         ``uavsb3 ship --recipe`` line for this family and cell).
     :param ship: measure and ship (False: only build the stages).
@@ -450,7 +452,7 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
     stages = cell_stages(family, cell, recipes_dir)
     keys = stage_keys(stages, cell)
     by_name = {s.name: s for s in stages}
-    root = Path(runs_root) / f"{family}-{cell.label}"
+    root = Path(runs_root) / cell.label
     out = Path(out) if out is not None else root / "shipped"
     command = command or recipe_command(family, cell)
     recipe_sha = file_sha256(recipe_path(family, recipes_dir))
@@ -509,10 +511,10 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
 
 def _write_cost(root: Path, family: str, cell: RecipeCell, command: str,
                 stages: list[dict[str, Any]], ship_s: dict[str, float]) -> None:
-    """``root/cost.json``: each stage's wall time as it was when built (a reused stage keeps
+    """``root/cost-<family>.json``: each stage's wall time as it was when built (a reused stage keeps
     the time of the run that built it) and each card's shipping time of this command, for
     the pipeline's cost table (``uavsb3.experiments.rebuild_cost``)."""
-    atomic_write_json(root / "cost.json", {
+    atomic_write_json(root / f"cost-{family}.json", {
         "family": family, "cell": cell.as_dict(), "command": command,
         "stages": [{k: s.get(k) for k in ("stage", "kind", "wall_s", "finished", "load")}
                    for s in stages],
