@@ -197,7 +197,8 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
     # A child whose parent is not in the manifest is held, never adopted alone.
     write_manifest([ManifestEntry("tiny", "paper-uniform", 1.0, (3,), False, names[1],
                                   file_sha256(policies / f"{names[1]}.zip"))], policies)
-    held = adopt([tmp_path / "from_cache" / f"{names[1]}.zip"], policies, [9000, 9001], None, log=lambda _: None)
+    held = adopt([tmp_path / "from_cache" / f"{names[1]}.zip"], policies, [9000, 9001], None,
+                 log=lambda _: None)
     assert held[0]["decision"].startswith("held: parent")
 
 

@@ -1,10 +1,10 @@
 """The cost of rebuilding a cell from EPG, stage by stage: ``results/rebuild_cost.{csv,md}``.
 
 Reads the ``cost-<family>.json`` that ``uavsb3 ship --recipe FAMILY ...`` writes into each
-cell's run folder (:func:`uavsb3.training.recipes.run_recipe`): every stage's wall time as it was built,
-the machine's load when it ended, and each card's shipping (evaluation) time. The times are
-this machine's under the load they ran with, not a benchmark: the load column says how many
-other processes shared its two cores.
+cell's run folder (:func:`uavsb3.training.recipes.run_recipe`): every stage's wall time as it
+was built, the machine's load when it ended, and each card's shipping (evaluation) time. The
+times are this machine's under the load they ran with, not a benchmark: the load column says
+how many other processes shared its two cores.
 
     python -m uavsb3.experiments.rebuild_cost runs/recipes/*/cost-*.json --out results/rebuild_cost
 """
@@ -54,11 +54,11 @@ def write_cost_table(records: Sequence[dict[str, Any]], out: str | Path) -> list
     md = ["# Rebuilding a cell from EPG: the pipeline's cost, stage by stage", "",
           "Written by `python -m uavsb3.experiments.rebuild_cost runs/recipes/*/cost-*.json "
           "--out results/rebuild_cost` from the `cost-<family>.json` of each `uavsb3 ship "
-          "--recipe` run (the commands below). Wall seconds on this machine (2 cores) under the load given: "
-          "the 1-minute load average when the stage ended (about 1 means the stage had a core "
-          "to itself; more means it shared the two with other jobs). A stage reused from an "
-          "earlier run keeps the time of the run that built it. `ship` rows measure the card "
-          "on the evaluation seeds beside EPG and greedy.", ""]
+          "--recipe` run (the commands below). Wall seconds on this machine (2 cores) under "
+          "the load given: the 1-minute load average when the stage ended (about 1 means the "
+          "stage had a core to itself; more means it shared the two with other jobs). A stage "
+          "reused from an earlier run keeps the time of the run that built it. `ship` rows "
+          "measure the card on the evaluation seeds beside EPG and greedy.", ""]
     for record in records:
         md += [f"`{record['command']}`", ""]
     md += ["| family | cell | step | kind | wall s | cumulative s | load (1 min) | finished |",

@@ -512,8 +512,8 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
 def _write_cost(root: Path, family: str, cell: RecipeCell, command: str,
                 stages: list[dict[str, Any]], ship_s: dict[str, float]) -> None:
     """``root/cost-<family>.json``: each stage's wall time as it was when built (a reused
-    stage keeps the time of the run that built it) and each card's shipping time of this command, for
-    the pipeline's cost table (``uavsb3.experiments.rebuild_cost``)."""
+    stage keeps the time of the run that built it) and each card's shipping time of this
+    command, for the pipeline's cost table (``uavsb3.experiments.rebuild_cost``)."""
     atomic_write_json(root / f"cost-{family}.json", {
         "family": family, "cell": cell.as_dict(), "command": command,
         "stages": [{k: s.get(k) for k in ("stage", "kind", "wall_s", "finished", "load")}
