@@ -238,7 +238,6 @@ def test_memoryless_distillation_trains_on_samples_and_keeps_the_memory_off():
 
 # ---------------------------------------------------------------------- settings that count
 ROOT = Path(__file__).resolve().parents[1]
-SCRATCH_CARD = "a2c_lstm-scratch-paper-uniform-U12-k1.json"
 
 
 class _Validated(Exception):
@@ -279,11 +278,7 @@ def _train_cards() -> list:
     for path in sorted((ROOT / "policies").glob("*.json")):
         command = json.loads(path.read_text()).get("command")
         if isinstance(command, str) and command.startswith("scripts/train.py"):
-            mark = pytest.mark.xfail(strict=True, raises=ValueError, reason=(
-                "trains a2c_lstm_recipe.yml's default entry, which holds a warm_start mapping, "
-                "without --warm-start: the mapping is refused until the recipe file has an "
-                "entry without one")) if path.name == SCRATCH_CARD else ()
-            cards.append(pytest.param(path.name, command, id=path.stem, marks=mark))
+            cards.append(pytest.param(path.name, command, id=path.stem))
     return cards
 
 

@@ -349,7 +349,11 @@ def train(algo: str, config: ScenarioConfig, timesteps: int | None, seed: int,
     if not isinstance(recipe_ws, dict):
         raise ValueError(f"warm_start: expected a mapping of warm-start settings in the "
                          f"hyperparameters, got {recipe_ws!r}")
-    if warm_start is None and recipe_ws:
+    # A preset's entry may hold the DaggerSettings an optional --warm-start would use (its
+    # defaults); an entry named for its warm start (--hyperparams-entry dqfd) or a mapping
+    # given in code without one would silently train otherwise.
+    chosen = isinstance(hyperparams, dict) or hyperparams_entry is not None
+    if warm_start is None and recipe_ws and chosen:
         raise ValueError(f"{', '.join('warm_start.' + k for k in sorted(recipe_ws))}: the "
                          f"hyperparameters' warm_start mapping is read only with a warm "
                          f"start; pass warm_start='greedy' or 'epg' (--warm-start), or train "
