@@ -25,6 +25,9 @@ def test_a_tiny_benchmark_writes_its_tables_and_the_planners_agree(tmp_path):
     for row in labels.values():  # 2 starts x 1 slot x 1 field x 12 UAVs
         assert int(row["labels"]) == 24 and int(row["same_slots"]) == int(row["slots"]) == 2
     assert int(labels["fast"]["policy_rows"]) < int(labels["today"]["policy_rows"])
+    episodes = {r["planner"]: r for r in rows if r["kind"] == "episodes"}
+    assert set(episodes) == {"reference", "fast"}
+    assert all(int(r["same_slots"]) == int(r["slots"]) == 2 for r in episodes.values())
     cov = [r for r in rows if r["kind"] == "coverage"]
     assert [r["field"] for r in cov] == ["9000", "9000", "9001", "9001"]
     assert cov[0]["coverage"] == cov[1]["coverage"] and cov[2]["coverage"] == cov[3]["coverage"]

@@ -21,11 +21,11 @@ the same trajectory). The planners:
 - ``fast`` (the new default): the fast engine on one torch thread.
 
 *Coverage*: episodes (``--coverage-horizon`` slots, the scenario's 1000 by default) of
-``today``'s computation (on one thread, which gives its labels:
-tested) and of the fast engine on ``--coverage-fields``, the paired difference with its 95 %
-t-interval. *Profile*: cProfile (CPU time) of ``today`` and ``fast`` over ``--profile-slots``
-slots from ``--profile-start``. Writes ``--out``.md and .csv (with the command, the machine
-and its load).
+``today``'s computation (on one thread, which gives its labels: tested) and of the fast engine
+on ``--coverage-fields``, executing their own choices and taking turns slot by slot as above,
+the paired difference of their coverage with its 95 % t-interval. *Profile*: cProfile (CPU
+time) of ``today`` and ``fast`` over ``--profile-slots`` slots from ``--profile-start``.
+Writes ``--out``.md and .csv (with the command, the machine and its load).
 
     python scripts/bench_rollout.py --out results/bench_rollout
 """
@@ -51,7 +51,7 @@ import torch as th
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.core.sim import UAVSim
-from uavsb3.evaluation.runner import evaluate, paired_difference, parse_seeds
+from uavsb3.evaluation.runner import paired_difference, parse_seeds
 from uavsb3.schedulers.policy import PolicyScheduler, copy_policy
 from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
 
@@ -161,6 +161,9 @@ def time_labels(planners: dict[str, RolloutScheduler], policy: Any, config: Scen
             st = planners[name].stats
             for key in ("copy_slots", "policy_rows", "sim_slots"):
                 out[name][key] += getattr(st, key)
+            # The coverage so far of each field (an episode's, after a whole one from 0).
+            out[name]["coverage"] = [sims[name].episode_metrics(e)["coverage_ratio"]
+                                     for e in range(len(fields))]
     for row in out.values():
         row["labels_per_s"] = row["labels"] / max(row["wall_s"], 1e-9)
         row["labels_per_cpu_s"] = row["labels"] / max(row["cpu_s"], 1e-9)
@@ -183,14 +186,6 @@ def profile(planner: RolloutScheduler, sim: UAVSim, fields: list[int], config: S
     return [{"function": f"{Path(file).name}:{line}({fn})" if line else fn,
              "calls": v[1], "own_s": v[2], "share": v[2] / total, "cumulative_s": v[3]}
             for (file, line, fn), v in rows]
-
-
-def coverage(planner: RolloutScheduler, config: ScenarioConfig,
-             fields: list[int]) -> tuple[np.ndarray, float]:
-    """Per-field coverage of full episodes of ``planner``, and their wall seconds."""
-    t0 = time.perf_counter()
-    values = evaluate(planner, config, fields).values("coverage_ratio")
-    return np.asarray(values, dtype=np.float64), time.perf_counter() - t0
 
 
 def _fmt_profile(rows: list[dict[str, Any]]) -> list[str]:
@@ -257,18 +252,30 @@ def markdown(args: argparse.Namespace, argv: list[str], battery_value: float,
         lines += [
             "", f"## Coverage: episodes of {cov['horizon']} slots on fields "
             f"{args.coverage_fields}", "",
-            "| planner | coverage (mean) | wall s | labels / s over the episodes |",
-            "|---|---:|---:|---:|",
-            f"| reference (today's computation, 1 thread) | {cov['reference'].mean():.4f} | "
-            f"{cov['reference_s']:.0f} | {cov['labels'] / cov['reference_s']:.0f} |",
-            f"| fast | {cov['fast'].mean():.4f} | {cov['fast_s']:.0f} | "
-            f"{cov['labels'] / cov['fast_s']:.0f} |",
+            "| planner | coverage (mean) | labels | wall s | labels / s | labels / CPU s | "
+            "slots with the reference's labels | copy slots | policy rows |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        ]
+        for name, title in (("reference", "reference (today's computation, 1 thread)"),
+                            ("fast", "fast")):
+            r = cov["runs"][name]
+            lines.append(
+                f"| {title} | {cov[name].mean():.4f} | {r['labels']} | {r['wall_s']:.0f} | "
+                f"{r['labels_per_s']:.0f} | {r['labels_per_cpu_s']:.0f} | {r['same_slots']} / "
+                f"{r['slots']} | {r['copy_slots']} | {r['policy_rows']} |")
+        ratio = cov["runs"]["fast"]["labels_per_s"] / cov["runs"]["reference"]["labels_per_s"]
+        cpu = (cov["runs"]["fast"]["labels_per_cpu_s"]
+               / cov["runs"]["reference"]["labels_per_cpu_s"])
+        lines += [
             "",
             f"fast − reference, paired over {d['n']} fields: {d['mean']:+.4f} "
             f"[{d['ci_lo']:+.4f}, {d['ci_hi']:+.4f}] (95 % t-interval; "
-            f"{int(np.sum(cov['fast'] == cov['reference']))} of {d['n']} fields identical).",
-            "The episodes ran one after the other, not in turns: their labels / s shows the "
-            "load of its time as well as the engine.",
+            f"{int(np.sum(cov['fast'] == cov['reference']))} of {d['n']} fields identical). "
+            f"Both planners executed their own choices over whole episodes, taking turns slot "
+            f"by slot as above; on one thread each, the fast engine labels {ratio:.2f} × as "
+            f"fast ({cpu:.2f} × per CPU second). The reference runs on one thread here "
+            "because on the process's threads its episodes would not fit in the run "
+            "(the threads change no label: `tests/test_rollout.py`).",
         ]
     for name, rows in prof.items():
         lines += ["", f"## Top costs: cProfile of `{name}`, {args.profile_slots} slots from "
@@ -346,12 +353,12 @@ def main(argv: list[str] | None = None) -> int:
     cov_config = (config.replace(horizon=args.coverage_horizon) if args.coverage_horizon
                   else config)
     if cov_fields:
-        ref, ref_s = coverage(make_planner(policy, c, "reference", 1), cov_config, cov_fields)
-        fast, fast_s = coverage(make_planner(policy, c, "fast", 1), cov_config, cov_fields)
-        cov = {"reference": ref, "fast": fast, "reference_s": ref_s, "fast_s": fast_s,
-               "labels": len(cov_fields) * config.n_uavs * cov_config.horizon,
-               "horizon": cov_config.horizon,
-               "diff": paired_difference(fast, ref)}
+        episodes = time_labels({"reference": make_planner(policy, c, "reference", 1),
+                                "fast": make_planner(policy, c, "fast", 1)},
+                               policy, cov_config, cov_fields, [0], cov_config.horizon)
+        ref, fast = (np.asarray(episodes[k]["coverage"]) for k in ("reference", "fast"))
+        cov = {"reference": ref, "fast": fast, "runs": episodes,
+               "horizon": cov_config.horizon, "diff": paired_difference(fast, ref)}
         load["after the coverage"] = os.getloadavg()
     seconds = time.perf_counter() - t0
     text = markdown(args, argv, c, labels, cov, prof, load, seconds)
@@ -360,6 +367,11 @@ def main(argv: list[str] | None = None) -> int:
              **{k: (round(v, 3) if isinstance(v, float) else v) for k, v in row.items()},
              "coverage": ""} for name, row in labels.items()]
     if cov is not None:
+        for name, row in cov["runs"].items():
+            rows.append({"kind": "episodes", "planner": name, "engine": name,
+                         "torch_threads": 1, "field": "",
+                         **{k: (round(v, 3) if isinstance(v, float) else v)
+                            for k, v in row.items() if k != "coverage"}})
         for i, seed in enumerate(cov_fields):
             for name in ("reference", "fast"):
                 rows.append({"kind": "coverage", "planner": name, "field": seed,

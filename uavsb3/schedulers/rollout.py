@@ -23,6 +23,14 @@ UAV then takes its best-scoring candidate.
 turn order, each against the improved actions of the UAVs before it (one batch per position,
 the multi-agent rollout of Bertsekas 2020, which keeps the cost linear in U).
 
+The scores are computed by one of two engines with the same results (``engine``): the
+``"reference"`` one simulates every candidate's copy and evaluates the base policy on all of
+its UAVs; the ``"fast"`` one (the default since 2026-12-24) simulates each env's *base
+rollout* (the joint base action, which every candidate equal to its UAV's base draw plays)
+once, and in a candidate's copy evaluates only the UAVs whose observed state differs from the
+base rollout's, the others taking its actions (same probabilities, same common random numbers:
+the same draw). ``results/bench_rollout.md`` measures both (``scripts/bench_rollout.py``).
+
 This is a *planner*: it reads the simulator state (and copies it, never writing to it), so
 it is a complete-information method like EPG, labelled as such in every table, and a teacher
 for the decentralised students (:func:`uavsb3.training.expert_iteration.expert_iteration`).
