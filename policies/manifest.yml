@@ -5,7 +5,7 @@
 version: 1
 cards:
 - {family: mlp_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k0.5, sha256: b1954533cbcd09aaccf6ec42fe5a35795c09594ce672b48c4c5a797eb9bff239}
-- {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-uniform-U12-k1, sha256: 3f6dc43d22949cf1b83a5d54369c22c2d172007f4d0813ec0a3befb3a984244f}
+- {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-uniform-U12-k1, sha256: d8e5f8cc13efa29fc4589be421b54f49c085047364d10414de3bbbb14b6d387b}
 - {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k1, sha256: 036e0a93e8d870cb38bfdb1fb918bb3f4568d06f95dcf950162a44846b2b6a16}
 - {family: mlp_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k2, sha256: 98fe20fc332f2d1558069c66f2116df2d29df28a52e42f8210f29450af3d698f}
 - {family: mlp_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k0.5, sha256: 0c602434d41c9a7569d235d58edd3cb5e59a7256eaee6c8b42516943ac2caed7}
