@@ -7,6 +7,7 @@ cache and errors."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,6 +23,7 @@ from uavsb3.experiments.figures.claims import (
 )
 from uavsb3.experiments.figures.claims_power import power_markdown, power_rows
 from uavsb3.experiments.figures.claims_table import (
+    carry_over,
     claim_b_cells,
     claim_b_rows,
     claims_b_markdown,
@@ -158,6 +160,9 @@ def test_aggregate_drops_epg_zero_and_checks_shapes():
         aggregate_vs_epg([([0.1, 0.2], [0.1])])
 
 
+POLICIES = Path(__file__).resolve().parents[1] / "policies"
+
+
 # ---------------------------------------------------------------------------------- power
 def test_n_for_half_width():
     n = n_for_half_width(0.05, 0.01)
@@ -236,22 +241,55 @@ def test_claim_b_rows_verdicts_and_unmeasured_cells():
 def test_claims_table_runs_resumes_and_refuses_other_cells(tmp_path, capsys):
     """Tiny episodes of the shipped dual_exit card and EPG at one cell: the table is written,
     a rerun evaluates nothing (the per-cell cache), and a U outside claim (b) is an error."""
-    common = ["--seeds", "0-1", "--horizon", "5", "--uavs", "12", "--rates", "1", "--presets",
-              "paper-uniform", "--out", str(tmp_path), "--no-progress"]
+    common = ["--seeds", "0-1", "--horizon", "5", "--uavs", "12", "--rates", "1", "--out",
+              str(tmp_path), "--no-progress"]
+    assert main(common) == 0  # both presets: the same cell keys in two figures
+    assert "4 evaluations asked (4 run now)" in capsys.readouterr().out
+    md = (tmp_path / "claims_b.md").read_text()
+    assert "Measured: 2 of 32 cells" in md
+    assert "| paper-uniform | 1 | 12 | `dual_exit-paper-uniform-U12-k1` | 2 |" in md
+    assert "| paper-clustered | 1 | 12 | `dual_exit-paper-clustered-U12-k1` | 2 |" in md
+    for fig in (2, 3):  # one folder per figure: neither overwrites the other's files
+        assert len(list((tmp_path / "cache" / "claims_b" / f"fig{fig}").glob("*.json"))) == 2
     assert main(common) == 0
+    assert "4 evaluations asked (0 run now)" in capsys.readouterr().out
+    # The other cells are read from the cache only: asking for another lists these too.
+    assert main([*common[:4], "--uavs", "16", "--rates", "1", "--presets", "paper-clustered",
+                 "--out", str(tmp_path), "--no-progress"]) == 0
     assert "2 evaluations asked (2 run now)" in capsys.readouterr().out
     md = (tmp_path / "claims_b.md").read_text()
-    assert "Measured: 1 of 32 cells" in md
-    assert "| paper-uniform | 1 | 12 | `dual_exit-paper-uniform-U12-k1` | 2 |" in md
-    assert len(list((tmp_path / "cache" / "claims_b").glob("*.json"))) == 2
-    assert main(common) == 0
-    assert "2 evaluations asked (0 run now)" in capsys.readouterr().out
-    # The other cells are read from the cache only: asking for none still lists this one.
-    assert main([*common[:4], "--uavs", "16", "--rates", "1", "--presets", "paper-clustered",
-                 "--out", str(tmp_path), "--no-progress", "--horizon", "5"]) == 0
-    md = (tmp_path / "claims_b.md").read_text()
-    assert "Measured: 2 of 32 cells" in md  # the new cell and the cached one
+    assert "Measured: 3 of 32 cells" in md  # the new cell and the two cached ones
     assert "| paper-uniform | 1 | 12 | `dual_exit-paper-uniform-U12-k1` | 2 |" in md
     with pytest.raises(SystemExit):
         main([*common, "--uavs", "13"])
     assert "--uavs: 13 is not a claim-(b) U" in capsys.readouterr().err
+
+
+def test_carry_over_keeps_rows_whose_cache_is_gone(tmp_path):
+    """A cell measured by an earlier table but missing from the cache now keeps its row, if
+    the card, seeds and T are the same; another card or other seeds drop it."""
+    cells = claim_b_cells("dual_exit", range(4), horizon=10, uavs=(12, 16), rates=(1.0,),
+                          policies_dir=POLICIES)[:2]
+    epg = _rec("epg", [0.5, 0.6, 0.7, 0.8], u=12)
+    dual = {**_rec("dual_exit", [0.52, 0.62, 0.72, 0.82], u=12),
+            "source": str(POLICIES / "dual_exit-paper-uniform-U12-k1.zip")}
+    measured = claim_b_rows([(dual, epg), (None, None)], cells)
+    assert measured[0]["card_sha256"] == ""  # the hand-made record has no fingerprint
+    write_csv(carry_over(measured, cells, tmp_path / "none.csv"), tmp_path / "claims_b.csv")
+    now = claim_b_rows([(None, None), (None, None)], cells)  # the cache is gone
+    kept = carry_over(now, cells, tmp_path / "claims_b.csv")
+    assert kept[0]["from"] == "previous table" and kept[0]["measured"] == "yes"
+    assert kept[0]["difference"] == pytest.approx(0.02) and kept[0]["n"] == 4
+    sha = kept[0]["card_sha256"]
+    assert len(sha) == 64  # taken from the card now; later carry-overs check it
+    write_csv([{**kept[0], "card_sha256": "0" * 64}, kept[1]], tmp_path / "other_card.csv")
+    assert carry_over(now, cells, tmp_path / "other_card.csv")[0]["measured"] == "no"
+    assert kept[1]["measured"] == "no" and kept[1]["from"] == "this run or the cache"
+    md = claims_b_markdown(kept, "pytest", "dual_exit", horizon=10)
+    assert "| from the previous table |" in md and "Measured: 1 of 2 cells" in md
+    other_seeds = claim_b_cells("dual_exit", range(5), horizon=10, uavs=(12, 16), rates=(1.0,),
+                                policies_dir=POLICIES)[:2]
+    assert carry_over(now, other_seeds, tmp_path / "claims_b.csv")[0]["measured"] == "no"
+    other_t = claim_b_cells("dual_exit", range(4), horizon=20, uavs=(12, 16), rates=(1.0,),
+                            policies_dir=POLICIES)[:2]
+    assert carry_over(now, other_t, tmp_path / "claims_b.csv")[0]["measured"] == "no"

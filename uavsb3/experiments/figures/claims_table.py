@@ -4,14 +4,14 @@ The paper's claim (b): the dual CNN-LSTM "matches or beats EPG from U = 12 when 
 16 cells per preset (U = 12, 16, …, 40 × k = 1, 2). For each cell asked for, the card the
 figure uses there (:meth:`Cell.policy`: ``policies/manifest.yml``) and EPG are evaluated on
 the same fields (default seeds 9600-9623, 24 fields) through :func:`run_cells`, each (method,
-cell) cached in its own file under ``--cache`` (``results/cache/claims_b/``, gitignored), so a
-stopped run resumes where it stopped. ``results/claims_b.csv`` / ``.md`` list every claim-(b)
-cell: measured ones with n, both means, the paired difference dual − EPG with its 95 %
-t-interval, the Wilcoxon signed-rank p, the verdict (:class:`~.claims.Diff`: ``>`` / ``<``
-only where the interval excludes 0) and the standard deviation of the differences with the n
-that would give a ±0.01 interval; the others as not measured (cells run earlier with the same
-seeds and policy are read from the cache without being asked for again). Run from the
-repository root::
+cell) cached in its own file under ``--cache`` (``results/cache/claims_b/fig<N>/``,
+gitignored), so a stopped run resumes where it stopped. ``results/claims_b.csv`` / ``.md``
+list every claim-(b) cell: measured ones with n, both means, the paired difference
+dual − EPG with its 95 % t-interval, the Wilcoxon signed-rank p, the verdict
+(:class:`~.claims.Diff`: ``>`` / ``<`` only where the interval excludes 0) and the standard
+deviation of the differences with the n that would give a ±0.01 interval; the others as not
+measured (cells run earlier with the same seeds and policy are read from the cache without
+being asked for again). Run from the repository root::
 
     python scripts/claims_table.py --uavs 12 24 40      # 12 cells: both presets, k = 1, 2
     python scripts/claims_table.py --uavs 16 20          # more cells; the table keeps all
@@ -20,6 +20,7 @@ repository root::
 from __future__ import annotations
 
 import argparse
+import csv
 import math
 import shlex
 import sys
@@ -28,13 +29,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from uavsb3.core.io import atomic_write_text
+from uavsb3.core.io import atomic_write_text, file_sha256
 from uavsb3.experiments.figures.cells import FAMILIES, FIGURES, Cell, cached_record, run_cells
 from uavsb3.experiments.figures.claims import CLAIM_B, Diff, n_for_half_width, paired
 from uavsb3.experiments.figures.tables import write_csv
 from uavsb3.training.cli import positive_int
 
-__all__ = ["CLAIM_B_RATES", "CLAIM_B_UAVS", "claim_b_cells", "claim_b_rows",
+__all__ = ["CLAIM_B_RATES", "CLAIM_B_UAVS", "claim_b_cells", "claim_b_rows", "carry_over",
            "claims_b_markdown", "main"]
 
 #: The k and U of claim (b)'s cells.
@@ -81,7 +82,9 @@ def claim_b_rows(pairs: Sequence[tuple[dict[str, Any] | None, dict[str, Any] | N
             diffs = [a[s] - b[s] for s in seeds]
             sd = float(_sd(diffs))
             row.update(
-                card=Path(rec["source"]).stem, measured="yes", n=d.n,
+                card=Path(rec["source"]).stem, measured="yes",
+                card_sha256=(rec.get("fingerprint") or {}).get("policy_sha256") or "",
+                horizon=cell.horizon, n=d.n,
                 seeds=f"{seeds[0]}-{seeds[-1]}" if seeds == list(range(seeds[0], seeds[-1] + 1))
                 else " ".join(map(str, seeds)),
                 dual=sum(a[s] for s in seeds) / d.n, epg=sum(b[s] for s in seeds) / d.n,
@@ -91,6 +94,47 @@ def claim_b_rows(pairs: Sequence[tuple[dict[str, Any] | None, dict[str, Any] | N
                 seconds=float(rec.get("seconds", math.nan)) + float(epg.get("seconds", math.nan)))
         rows.append(row)
     return rows
+
+
+def carry_over(rows: Sequence[dict[str, Any]], cells: Sequence[tuple[Cell, Cell]],
+               previous: str | Path) -> list[dict[str, Any]]:
+    """``rows`` with each cell not measured now taken from the ``previous`` table (its CSV),
+    where that table measured it with the same family, seeds, T and card (name and sha256),
+    so a cell whose cache files are gone is not dropped from the table; such rows say
+    ``from = previous table``. A row written before the table recorded the card's sha256
+    takes the card's current one (the first table, 2026-12-24, whose cards were unchanged
+    when it was rebuilt); every later carry-over checks it."""
+    path = Path(previous)
+    if not path.is_file():
+        return [{**r, "from": "this run or the cache"} for r in rows]
+    with open(path, newline="") as fh:
+        old = {(r["preset"], float(r["k"]), int(r["U"]), r["method"]): r
+               for r in csv.DictReader(fh) if r.get("measured") == "yes"}
+    out = []
+    for row, (cell, _) in zip(rows, cells, strict=True):
+        prev = old.get((row["preset"], float(row["k"]), int(row["U"]), row["method"]))
+        if row["measured"] == "yes" or prev is None:
+            out.append({**row, "from": "this run or the cache"})
+            continue
+        policy = cell.policy()
+        seeds = f"{cell.seeds[0]}-{cell.seeds[-1]}" if list(cell.seeds) == list(
+            range(cell.seeds[0], cell.seeds[-1] + 1)) else " ".join(map(str, cell.seeds))
+        sha = "" if policy is None else file_sha256(policy)
+        same = (policy is not None and prev.get("card") == policy.stem
+                and prev.get("seeds") == seeds
+                and int(prev.get("horizon") or 1000) == cell.horizon
+                and prev.get("card_sha256", "") in ("", sha))
+        if not same:
+            out.append({**row, "from": "this run or the cache"})
+            continue
+        typed: dict[str, Any] = dict(prev)
+        for k in ("k", "dual", "epg", "difference", "ci_low", "ci_high", "wilcoxon_p",
+                  "sd_difference", "seconds"):
+            typed[k] = float(prev[k])
+        for k in ("U", "n", "above", "n_for_half_width"):
+            typed[k] = int(prev[k])
+        out.append({**typed, "card_sha256": sha, "from": "previous table"})
+    return out
 
 
 def _sd(values: Sequence[float]) -> float:
@@ -125,22 +169,25 @@ def claims_b_markdown(rows: Sequence[dict[str, Any]], command: str, family: str,
           "interval excludes 0; `≈` where it contains 0 (the claim's \"matches\" is then "
           "not contradicted, and not shown to within the interval either). `sd` is the "
           "standard deviation of the differences and `n ±0.01` the fields a paired 95 % "
-          f"interval of half-width {HALF_WIDTH:g} would need at that sd. T = {horizon}.", "",
+          f"interval of half-width {HALF_WIDTH:g} would need at that sd. T = {horizon}. A "
+          "row `from the previous table` was measured by an earlier run whose cache files are "
+          "gone; it is kept from that run's claims_b.csv (same card, seeds and T).", "",
           f"Measured: {len(measured)} of {len(rows)} cells"
           + (", evaluation time " + f"{sum(r['seconds'] for r in measured):.0f} s (the cells' "
              "own times, one process)" if measured else "") + ".", "",
           "| preset | k | U | card | n | dual | EPG | difference [95 % CI] | p | above | "
-          "verdict | sd | n ±0.01 |", "|---" * 13 + "|"]
+          "verdict | sd | n ±0.01 | from |", "|---" * 14 + "|"]
     for r in rows:
         if r["measured"] != "yes":
             md.append(f"| {r['preset']} | {r['k']:g} | {r['U']} | – | – | – | – | – | – | – | "
-                      f"{r['verdict']} | – | – |")
+                      f"{r['verdict']} | – | – | |")
             continue
         md.append(f"| {r['preset']} | {r['k']:g} | {r['U']} | `{r['card']}` | {r['n']} | "
                   f"{r['dual']:.4f} | {r['epg']:.4f} | {r['difference']:+.4f} "
                   f"[{r['ci_low']:+.4f}, {r['ci_high']:+.4f}] | {r['wilcoxon_p']:.2g} | "
                   f"{r['above']}/{r['n']} | {r['symbol']} {r['verdict']} | "
-                  f"{r['sd_difference']:.4f} | {r['n_for_half_width']} |")
+                  f"{r['sd_difference']:.4f} | {r['n_for_half_width']} |"
+                  + (" |" if r.get("from") != "previous table" else " from the previous table |"))
     md += ["", "## Summary", ""]
     for preset in FIGURES.values():
         mine = [r for r in measured if r["preset"] == preset]
@@ -207,17 +254,22 @@ def main(argv: list[str] | None = None) -> int:
     wanted = [i for i, (c, _) in enumerate(cells) if c.preset in args.presets
               and c.charge_kj in args.rates and c.n_uavs in args.uavs]
     # The asked cells run (or come from the cache); every other cell only from the cache.
+    # A cell's key does not name its figure (the sweep keeps a cache folder per figure), so
+    # each figure's cells have their own folder too.
     todo = [c for i in wanted for c in cells[i]]
     start = time.perf_counter()
-    done = run_cells(todo, cache, progress=not args.no_progress)
+    done = []
+    for fig in sorted({c.figure for c in todo}):
+        done += run_cells([c for c in todo if c.figure == fig], cache / f"fig{fig}",
+                          progress=not args.no_progress)
     by_key = {(r["figure"], r["method"], r["charge_kj"], r["n_uavs"]): r for r in done}
 
     def record(cell: Cell) -> dict[str, Any] | None:
         key = (cell.figure, cell.method, cell.charge_kj, cell.n_uavs)
-        return by_key.get(key) or cached_record(cell, cache)
+        return by_key.get(key) or cached_record(cell, cache / f"fig{cell.figure}")
 
     pairs = [(record(c), record(e)) for c, e in cells]
-    rows = claim_b_rows(pairs, cells)
+    rows = carry_over(claim_b_rows(pairs, cells), cells, args.out / "claims_b.csv")
     command = ("python scripts/claims_table.py " + shlex.join(argv)).strip()
     write_csv(rows, args.out / "claims_b.csv")
     md_path = args.out / "claims_b.md"
