@@ -182,10 +182,13 @@ def profile(planner: RolloutScheduler, sim: UAVSim, fields: list[int], config: S
     prof.disable()
     stats = pstats.Stats(prof, stream=io.StringIO())
     total = max(sum(v[2] for v in stats.stats.values()), 1e-9)
-    rows = sorted(stats.stats.items(), key=lambda kv: -kv[1][2])[:top]
+    rows = sorted(stats.stats.items(), key=lambda kv: -kv[1][2])
+    # torch's own operations (its built-in methods, where the forward passes spend).
+    in_torch = sum(v[2] for (_, line, fn), v in rows if not line and "torch" in fn) / total
     return [{"function": f"{Path(file).name}:{line}({fn})" if line else fn,
-             "calls": v[1], "own_s": v[2], "share": v[2] / total, "cumulative_s": v[3]}
-            for (file, line, fn), v in rows]
+             "calls": v[1], "own_s": v[2], "share": v[2] / total, "cumulative_s": v[3],
+             "torch_share": in_torch, "total_s": total}
+            for (file, line, fn), v in rows[:top]]
 
 
 def _fmt_profile(rows: list[dict[str, Any]]) -> list[str]:
@@ -279,7 +282,10 @@ def markdown(args: argparse.Namespace, argv: list[str], battery_value: float,
         ]
     for name, rows in prof.items():
         lines += ["", f"## Top costs: cProfile of `{name}`, {args.profile_slots} slots from "
-                  f"slot {args.profile_start} (CPU seconds)", "", *_fmt_profile(rows)]
+                  f"slot {args.profile_start} (CPU seconds)", "",
+                  f"{rows[0]['total_s']:.2f} CPU s in all, {rows[0]['torch_share']:.0%} of it "
+                  f"in torch's own operations (the base policy's forward passes).", "",
+                  *_fmt_profile(rows)]
     return "\n".join(lines) + "\n"
 
 

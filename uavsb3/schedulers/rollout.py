@@ -254,10 +254,12 @@ class RolloutScheduler:
         copy simulated and evaluated in full, the computation the fast one is tested against).
     :param torch_threads: torch's intra-op threads while :meth:`act` runs (restored after);
         None: the process's setting (what the planner used before 2026-12-24). Its forward
-        passes are matrices of a few thousand rows: on a few cores that other jobs share, a
-        pool of several threads waits at every operation for its descheduled threads (10x
-        slower labels measured on a loaded 2-core machine, ``results/bench_rollout.md``), so
-        one thread is the default; the results do not depend on it.
+        passes are matrices of a few thousand rows or fewer: on a few cores that other jobs
+        share, a pool of several threads spends most of every operation waiting for its
+        threads (the ``today`` and ``reference 1 thread`` rows of
+        ``results/bench_rollout.md``: the same computation), so one thread is the default;
+        the results do not depend on it. On a machine of its own with many cores, None may
+        be faster.
     """
 
     def __init__(self, base: PolicyScheduler, horizon: int = 20, top_k: int = 4,
