@@ -168,7 +168,7 @@ def _claims(figure: int, k: float, u: int) -> list[tuple[str, str, str, str]]:
 def _ours(a: str, b: str, d: Diff | None) -> str:
     """The "ours" cell of a claim row: ``A > B (+0.050 [+0.020, +0.080], n 5)``."""
     return (f"{a} {d.symbol} {b} ({d.text()})" if d is not None
-            else f"{a} ? {b} (no per-seed pairs)")
+            else f"{a} ? {b} (no pairs: a cell skipped, missing or without per-seed values)")
 
 
 def figures_markdown(tables: dict[int, list[dict[str, Any]]], command: str | dict[int, str],
