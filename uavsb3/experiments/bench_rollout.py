@@ -48,12 +48,17 @@ from typing import Any
 import numpy as np
 import torch as th
 
+from uavsb3.algorithms.registry import algo_class
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.core.sim import UAVSim
 from uavsb3.evaluation.runner import paired_difference, parse_seeds
+from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers.card import read_card, with_card_observation
 from uavsb3.schedulers.policy import PolicyScheduler, copy_policy
 from uavsb3.schedulers.rollout import RolloutScheduler, battery_value_of
+from uavsb3.training.expert_iteration import ExpertIterationSettings
+from uavsb3.training.imitation import student_config
 
 __all__ = ["PLANNERS", "main", "planner_settings"]
 
@@ -70,8 +75,6 @@ BASE = "policies/mlp_dagger-paper-uniform-U12-k1.zip"
 def planner_settings() -> dict[str, Any]:
     """The teacher's settings of the uniform U = 12, k = 1 card (``ExpertIterationSettings``'
     defaults with ``hint=epg``), as :class:`RolloutScheduler` keywords."""
-    from uavsb3.training.expert_iteration import ExpertIterationSettings
-
     s = ExpertIterationSettings(hint="epg")
     return {"horizon": s.horizon, "top_k": s.top_k, "p_sure": s.p_sure, "p_min": s.p_min,
             "mode": s.mode, "sharpen": s.sharpen, "n_rollouts": s.n_rollouts,
@@ -82,10 +85,6 @@ def load_teacher_base(path: str | Path, n_uavs: int = 12, charge_kj: float = 1.0
                       ) -> tuple[Any, ScenarioConfig]:
     """The base policy at ``path`` (as ``expert_iteration`` loads ``expert_base``) and the
     paper-uniform scenario observed as its card says."""
-    from uavsb3.algorithms.registry import algo_class
-    from uavsb3.schedulers.card import read_card, with_card_observation
-    from uavsb3.training.imitation import student_config
-
     card = read_card(path)
     config = with_card_observation(card, student_config(ScenarioConfig.preset(
         "paper-uniform", n_uavs=n_uavs, charge_kj=charge_kj)))
@@ -95,7 +94,6 @@ def load_teacher_base(path: str | Path, n_uavs: int = 12, charge_kj: float = 1.0
 def make_planner(policy: Any, battery_value: float, engine: str,
                  torch_threads: int | None) -> RolloutScheduler:
     """The teacher over a frozen copy of ``policy`` (as ``make_expert`` builds it)."""
-    from uavsb3.schedulers import make_scheduler
 
     base = PolicyScheduler(copy_policy(policy), deterministic=False)
     return RolloutScheduler(base, battery_value=battery_value, hint=make_scheduler("epg"),
