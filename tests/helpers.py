@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import importlib.util
+import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from uavsb3 import RewardConfig, ScenarioConfig
 from uavsb3.core import UAVSim
@@ -54,3 +57,27 @@ def load_script(name: str):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def tracked_files(root: Path) -> list[str]:
+    """``git ls-files`` of ``root`` (skips the test outside a git checkout, e.g. an sdist)."""
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed")
+    proc = subprocess.run(["git", "ls-files", "-z"], cwd=root, capture_output=True, check=False)
+    if proc.returncode != 0:
+        pytest.skip("not a git checkout (e.g. an installed sdist)")
+    return [p for p in proc.stdout.decode("utf-8").split("\0") if p]
+
+
+def text_or_none(path: Path) -> str | None:
+    """The file's text, or None for a binary (NUL byte or not UTF-8) or missing file."""
+    try:
+        data = path.read_bytes()
+    except (FileNotFoundError, IsADirectoryError):
+        return None
+    if b"\0" in data[:8192]:
+        return None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        return None

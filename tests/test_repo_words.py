@@ -8,11 +8,9 @@ Every tracked text file (``git ls-files``; binaries skipped) is read, research l
 from __future__ import annotations
 
 import re
-import shutil
-import subprocess
 from pathlib import Path
 
-import pytest
+from helpers import text_or_none, tracked_files
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -23,29 +21,6 @@ WORDS = re.compile("|".join((r"\b" + "sess" + r"ion\b",
 SKIP_SUFFIXES = (".zip", ".png", ".gif", ".pth", ".pt")
 
 
-def _tracked_files() -> list[str]:
-    if shutil.which("git") is None:
-        pytest.skip("git is not installed")
-    proc = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=False)
-    if proc.returncode != 0:
-        pytest.skip("not a git checkout (e.g. an installed sdist)")
-    return [p for p in proc.stdout.decode("utf-8").split("\0") if p]
-
-
-def _text(path: Path) -> str | None:
-    """The file's text, or None for a binary (NUL byte or not UTF-8) or missing file."""
-    try:
-        data = path.read_bytes()
-    except (FileNotFoundError, IsADirectoryError):
-        return None
-    if b"\0" in data[:8192]:
-        return None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        return None
-
-
 def tracker_words(files: list[str], root: Path = ROOT) -> list[str]:
     """``file:line: word: text`` for every line of ``files`` (relative to ``root``) with a
     tracker word; binary and missing files are not read."""
@@ -53,7 +28,7 @@ def tracker_words(files: list[str], root: Path = ROOT) -> list[str]:
     for name in files:
         if name.lower().endswith(SKIP_SUFFIXES):
             continue
-        text = _text(root / name)
+        text = text_or_none(root / name)
         if text is None:
             continue
         for lineno, line in enumerate(text.splitlines(), start=1):
@@ -63,8 +38,8 @@ def tracker_words(files: list[str], root: Path = ROOT) -> list[str]:
     return hits
 
 
-def test_no_tracker_words_in_tracked_files():
-    files = _tracked_files()
+def test_no_tracker_words_intracked_files(ROOT):
+    files = tracked_files(ROOT)
     assert files, "git ls-files listed nothing"
     hits = tracker_words(files)
     assert not hits, (f"{len(hits)} line(s) name a work period or a ticket; name the work by "

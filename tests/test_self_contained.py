@@ -9,11 +9,9 @@ the log of ``research/`` are.
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 from pathlib import Path
 
-import pytest
+from helpers import text_or_none, tracked_files
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -29,29 +27,6 @@ SKIP_DIRS = ("research/results/",)
 SKIP_SUFFIXES = (".zip", ".png", ".gif")
 
 
-def _tracked_files() -> list[str]:
-    if shutil.which("git") is None:
-        pytest.skip("git is not installed")
-    proc = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=False)
-    if proc.returncode != 0:
-        pytest.skip("not a git checkout (e.g. an installed sdist)")
-    return [p for p in proc.stdout.decode("utf-8").split("\0") if p]
-
-
-def _text(path: Path) -> str | None:
-    """The file's text, or None for a binary (NUL byte or not UTF-8) or missing file."""
-    try:
-        data = path.read_bytes()
-    except (FileNotFoundError, IsADirectoryError):
-        return None
-    if b"\0" in data[:8192]:
-        return None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        return None
-
-
 def outside_references(files: list[str], root: Path = ROOT) -> list[str]:
     """``file:line: ...`` for every line of ``files`` (relative to ``root``) that holds a
     forbidden string; skipped folders, binary and missing files are not read."""
@@ -59,7 +34,7 @@ def outside_references(files: list[str], root: Path = ROOT) -> list[str]:
     for name in files:
         if name.startswith(SKIP_DIRS) or name.lower().endswith(SKIP_SUFFIXES):
             continue
-        text = _text(root / name)
+        text = text_or_none(root / name)
         if text is None:
             continue
         for lineno, line in enumerate(text.splitlines(), start=1):
@@ -70,7 +45,7 @@ def outside_references(files: list[str], root: Path = ROOT) -> list[str]:
 
 
 def test_no_reference_outside_the_repository():
-    files = _tracked_files()
+    files = tracked_files(ROOT)
     assert files, "git ls-files listed nothing"
     hits = outside_references(files)
     if hits:
