@@ -38,7 +38,7 @@ def tracker_words(files: list[str], root: Path = ROOT) -> list[str]:
     return hits
 
 
-def test_no_tracker_words_intracked_files(ROOT):
+def test_no_tracker_words_in_tracked_files():
     files = tracked_files(ROOT)
     assert files, "git ls-files listed nothing"
     hits = tracker_words(files)
