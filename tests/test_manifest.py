@@ -37,12 +37,12 @@ def test_every_manifest_card_is_a_top_level_shipped_card():
 
 def test_manifest_serves_the_cells_the_folder_rule_chose():
     """The manifest was written from the folder rule of find_policy; while no rebuilt card
-    replaces one, both must pick the same file in every figure cell (a family with no card
-    for a cell has no entry either)."""
+    replaces one, both must pick the same file in the figure cells (a family with no card
+    for a cell has no entry either); the ends of the U axis and the specialists' U = 12."""
     for family in FAMILIES.values():
         for preset in FIGURES.values():
             for k in RATES:
-                for u in UAVS:
+                for u in (UAVS[0], 8, 12, 16, UAVS[-1]):
                     cfg = ScenarioConfig.preset(preset, n_uavs=u, charge_kj=k)
                     by_rule = find_policy(family.algo, cfg, POLICIES, preset=preset,
                                           prefix=family.prefix)

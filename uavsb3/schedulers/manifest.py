@@ -152,6 +152,19 @@ def write_manifest(entries: Sequence[ManifestEntry], policies_dir: str | Path = 
     return atomic_write_text(Path(policies_dir) / MANIFEST_FILE, _HEADER + body)
 
 
+_HASHES: dict[tuple[str, int, int], str] = {}
+
+
+def _zip_sha256(path: Path) -> str:
+    """``file_sha256(path)``, remembered while the file's size and mtime stay the same (a
+    figure asks for the same 24 MB zip in every cell it serves)."""
+    stat = path.stat()
+    key = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
+    if key not in _HASHES:
+        _HASHES[key] = file_sha256(path)
+    return _HASHES[key]
+
+
 def manifest_entry(family: str, preset: str, charge_kj: float, n_uavs: int,
                    policies_dir: str | Path = "policies") -> ManifestEntry | None:
     """The entry that serves the cell, or None (no manifest file counts as no entry)."""
@@ -176,7 +189,7 @@ def manifest_policy(family: str, preset: str, charge_kj: float, n_uavs: int,
     if not zip_path.is_file():
         raise CardError(f"manifest: card {entry.card!r} ({family}, {preset}, k {charge_kj:g}) "
                         f"has no zip {str(zip_path)!r}")
-    actual = file_sha256(zip_path)
+    actual = _zip_sha256(zip_path)
     if actual != entry.sha256:
         raise CardError(f"manifest: {zip_path} has sha256 {actual[:12]}..., the manifest says "
                         f"{entry.sha256[:12]}...: the zip was replaced without updating "
