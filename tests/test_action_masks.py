@@ -1,4 +1,4 @@
-"""Action masks (docs/model.md §8) on hand-built scenarios, their agreement with the rules of
+"""Action masks (docs/obs.md §8) on hand-built scenarios, their agreement with the rules of
 §5, the faces that expose them, and the energy potential term of RewardConfig."""
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ def test_masks_follow_the_state_after_a_step():
 @given(scenarios(), st.integers(0, 2**31 - 1))
 def test_masked_actions_are_exactly_those_that_cannot_take_effect(case, action_seed):
     """Every slot, a random valid action never earns no_energy or off_grid and a CHARGE only
-    fails by contention; every invalid action fails (docs/model.md §8 against the rules of §5)."""
+    fails by contention; every invalid action fails (docs/obs.md §8 against the rules of §5)."""
     cfg, seed, _ = case
     sim = UAVSim(cfg, 1)
     sim.reset(seeds=[seed])

@@ -1,4 +1,4 @@
-"""Action masks inside the recurrent policies (uavsb3.policies.masking, docs/model.md §8)."""
+"""Action masks inside the recurrent policies (uavsb3.policies.masking, docs/obs.md §8)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """The optional neighbour observation channels (ScenarioConfig.obs_neighbours), on a hand-built
-field: four UAVs on a 7x7 grid, the observation disk of radius 4.5 cells (docs/model.md §7)."""
+field: four UAVs on a 7x7 grid, the observation disk of radius 4.5 cells (docs/obs.md §7)."""
 
 from __future__ import annotations
 

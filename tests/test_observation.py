@@ -1,4 +1,4 @@
-"""Observation channels (docs/model.md §7): what each holds, and that nothing outside the
+"""Observation channels (docs/obs.md §7): what each holds, and that nothing outside the
 disk leaks in."""
 
 from __future__ import annotations

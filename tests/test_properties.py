@@ -2,7 +2,7 @@
 
 The vectorised core is checked slot by slot against the loop-per-UAV reference of
 ``tests/reference.py`` (written from docs/model.md §4–§5 alone), and against the invariants
-of eq. (9), constraint (3) and the metric definitions of docs/model.md §10.
+of eq. (9), constraint (3) and the metric definitions of docs/obs.md §10.
 """
 
 from __future__ import annotations

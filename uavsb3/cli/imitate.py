@@ -63,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="the clone is measured here after every round")
     p.add_argument("--scenario-set", nargs="*", default=[], metavar="KEY=VALUE",
                    help="ScenarioConfig fields over the preset's, e.g. obs_neighbours=true "
-                        "(an observation option: docs/model.md §7)")
+                        "(an observation option: docs/obs.md §7)")
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                    help="more DaggerSettings fields, e.g. chunk=50 burn_in=10")
     p.add_argument("--policy-set", nargs="*", default=[], metavar="KEY=VALUE",

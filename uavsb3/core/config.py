@@ -136,15 +136,15 @@ class ScenarioConfig:
     :param charge_kj: charging rate k_u per slot.
     :param service_radius_m: a UAV serves the cells whose centres are this close.
     :param obs_radius_m: a UAV observes the cells whose centres are this close.
-    :param obs_own_action: add three observation channels (docs/model.md §7) holding what
+    :param obs_own_action: add three observation channels (docs/obs.md §7) holding what
         the UAV's own last action did: served, charged, moved (1.0 broadcast over the window,
         else 0). A UAV knows its own past, so this stays decentralised; off by default (the
         paper's four channels).
-    :param obs_last_action: add one observation channel (docs/model.md §7) holding the id of
+    :param obs_last_action: add one observation channel (docs/obs.md §7) holding the id of
         the action the UAV chose last slot, ``a / 10`` broadcast over the window (REST, 0, at
         an episode's start) -- whether or not it took effect. Decentralised for the same
         reason; off by default.
-    :param obs_neighbours: add two observation channels (docs/model.md §7) showing the other
+    :param obs_neighbours: add two observation channels (docs/obs.md §7) showing the other
         UAVs inside the observation disk: how many hover over each cell (``1 - 2**-count``)
         and their mean battery there (``b / b_max``, 0 where none). A departure from the
         paper's observation (it sees no other UAV), off by default; still local: a UAV sees
@@ -419,7 +419,7 @@ PRESETS: dict[str, dict[str, Any]] = {
 
 #: The fields that choose only what a UAV observes: every ``obs_*`` field of
 #: :class:`ScenarioConfig` but ``obs_radius_m`` (the radius sets the window, i.e. a policy's
-#: input size; a policy trained with another window does not fit, see docs/model.md §7).
+#: input size; a policy trained with another window does not fit, see docs/obs.md §7).
 #: They add observation channels and never change the rules: the simulator's step, action
 #: masks, rewards and metrics read none of them, so the same seeds and actions give the same
 #: fields, trajectories and coverage whatever they are (tests/test_observation_options.py).

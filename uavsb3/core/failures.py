@@ -1,9 +1,9 @@
 """UAV drop-out, the ``ScenarioConfig.failures`` option: UAVs that break down mid-episode
-(docs/model.md §12).
+(docs/obs.md §12).
 
 A failed UAV is down for the rest of the episode: from the slot it fails in, its action is
 replaced by a REST without any effect (it does not serve, charge, take a charging slot or
-move, spends and earns nothing), and its action mask is REST only (docs/model.md §8). Three forms,
+move, spends and earns nothing), and its action mask is REST only (docs/obs.md §8). Three forms,
 drawn at every reset from the env's seeded generator *after* every other draw, so a seed
 gives the same field, cells, batteries and turn order with or without failures:
 
@@ -16,7 +16,7 @@ gives the same field, cells, batteries and turn order with or without failures:
     every working UAV fails before each slot with probability ``p`` (a geometric failure
     slot per UAV; ``p = 1``: all down from slot 0).
 
-Metrics (docs/model.md §10) with failures: coverage is unchanged (demand-based); the
+Metrics (docs/obs.md §10) with failures: coverage is unchanged (demand-based); the
 residual energy ratio averages ``b / b_max`` over the *working* UAV-slots (a failed UAV's
 battery is out of reach; 0 when no UAV worked); the action shares are shares of the working
 UAV-slots (they sum to 1 unless every UAV was down all episode, then all are 0);

@@ -31,7 +31,7 @@ REST, SERVE, CHARGE = 0, 1, 2
 N_ACTIONS = 11
 ACTION_NAMES = ("rest", "serve", "charge", "fly_n", "fly_ne", "fly_e", "fly_se", "fly_s",
                 "fly_sw", "fly_w", "fly_nw")
-#: Observation channels (docs/model.md §7): remaining demand, free slots, mask, own battery.
+#: Observation channels (docs/obs.md §7): remaining demand, free slots, mask, own battery.
 N_OBS_CHANNELS = 4
 #: Their names, then those of the optional own-last-action channels (``obs_own_action``).
 OBS_CHANNEL_NAMES = ("remaining_demand", "free_slots", "mask", "battery")
@@ -141,7 +141,7 @@ class UAVSim:
         self.needs_reset = np.ones(E, dtype=bool)
         # Chebyshev distance of every cell to the nearest station (for rewards.station_shaping).
         self.station_dist = np.zeros((E, n), dtype=np.float64)
-        # Episode accumulators for the metrics of docs/model.md §10.
+        # Episode accumulators for the metrics of docs/obs.md §10.
         self.ssl_sum = np.zeros(E, dtype=np.float64)
         self.battery_ratio_sum = np.zeros(E, dtype=np.float64)
         self.action_counts = np.zeros((E, 4), dtype=np.int64)  # rest, serve, charge, fly
@@ -157,7 +157,7 @@ class UAVSim:
         if self._demand_fixed is not None:
             self._demand_fixed = self._demand_fixed.ravel()
         # Observation scales are config constants, not maxima of the drawn field: a per-field
-        # maximum would leak what lies outside the observation disk (docs/model.md §7).
+        # maximum would leak what lies outside the observation disk (docs/obs.md §7).
         self.demand_scale = max(1, CLUSTER_PEAK if self._demand_fixed is None
                                 else int(self._demand_fixed.max()))
         self.slot_scale = (config.slots[1] if config.stations is None
@@ -442,7 +442,7 @@ class UAVSim:
         return self.slots[rows] - self.chargers_last[rows]
 
     def observe(self, as_config: ScenarioConfig | None = None) -> np.ndarray:
-        """``(E, U, C, W, W)`` float32 observations (docs/model.md §7).
+        """``(E, U, C, W, W)`` float32 observations (docs/obs.md §7).
 
         :param as_config: observe as an agent of this scenario would: it may differ from the
             simulator's config in the observation options only
@@ -496,7 +496,7 @@ class UAVSim:
 
     def _neighbour_maps(self, flat: np.ndarray, cell: np.ndarray) -> np.ndarray:
         """``(E, U, 2, W*W)``: the other UAVs over each window cell, ``1 - 2**-count``, and
-        their mean ``b / b_max`` there (0 where none); 0 outside the disk (docs/model.md §7).
+        their mean ``b / b_max`` there (0 where none); 0 outside the disk (docs/obs.md §7).
 
         ``flat`` indexes the ``(E, n_cells + 1)`` maps of :meth:`observe` (the last column is
         the sentinel of positions off the grid or outside the disk, kept empty here)."""
@@ -515,7 +515,7 @@ class UAVSim:
 
     # ------------------------------------------------------------------ action masks
     def action_masks(self) -> np.ndarray:
-        """``(E, U, 11)`` bool: the actions each UAV knows can take effect (docs/model.md §8).
+        """``(E, U, 11)`` bool: the actions each UAV knows can take effect (docs/obs.md §8).
 
         From the UAV's own knowledge only: REST always; SERVE when ``b >= serve_kj``; FLY in a
         direction when ``b >= fly_kj`` and the target cell exists; CHARGE when its cell holds a
@@ -541,7 +541,7 @@ class UAVSim:
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(self, e: int) -> dict[str, float | int]:
-        """The metrics (docs/model.md §10) of env ``e``'s episode so far (final at truncation)."""
+        """The metrics (docs/obs.md §10) of env ``e``'s episode so far (final at truncation)."""
         t = max(1, int(self.t[e]))
         total_demand = float(self.demand[e].sum())
         counts = self.action_counts[e]

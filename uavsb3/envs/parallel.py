@@ -16,7 +16,7 @@ station, or fly to a neighbouring cell; the UAVs act in a fresh random turn orde
 which decides who counts among the first d_a servers of a subarea and who gets a free charging
 slot (docs/model.md §4–§5). A subarea is satisfied (z_a = d_a) when at least d_a UAVs serve it.
 
-Observation (docs/model.md §7), centred on the UAV: channel 0 remaining demand d'_a / max d,
+Observation (docs/obs.md §7), centred on the UAV: channel 0 remaining demand d'_a / max d,
 channel 1 free charging slots / max slots, channel 2 mask of existing cells within
 ``obs_radius_m``, channel 3 own battery b / b_max broadcast. Nothing outside the observation
 disk leaks in.
@@ -181,7 +181,7 @@ class UAVParallelEnv(ParallelEnv):
         final = self.sim.episode_metrics(0) if truncated else None
         infos = dict(zip(self.possible_agents, uav_infos(
             self.sim.battery[0], self.sim.row_col[0], float(result.ssl[0]), final)))
-        masks = self.sim.action_masks()[0]  # docs/model.md §8: the valid actions of the next slot
+        masks = self.sim.action_masks()[0]  # docs/obs.md §8: the valid actions of the next slot
         for agent, u in self._index.items():
             infos[agent]["action_mask"] = masks[u].astype(np.int8)
         if truncated:

@@ -172,7 +172,7 @@ class UAVVecEnv(VecEnv):
         return self._mask_cache
 
     def action_masks(self) -> np.ndarray:
-        """``(num_envs, 11)`` bool valid-action masks of every UAV sub-env (docs/model.md §8),
+        """``(num_envs, 11)`` bool valid-action masks of every UAV sub-env (docs/obs.md §8),
         for the state the latest observation was taken in (after an auto-reset, the new
         episode's). Computed once per step or reset and shared with the step's infos: read,
         do not modify (the next step makes a new array)."""
@@ -237,7 +237,7 @@ def _supersuit_vec_env(config: ScenarioConfig, n_envs: int, seed: int | None) ->
 
         def action_masks(self) -> np.ndarray:
             """``(num_envs, 11)`` masks read from each PettingZoo env's simulator
-            (docs/model.md §8); the same as the native backend's."""
+            (docs/obs.md §8); the same as the native backend's."""
             return np.concatenate([vec.par_env.unwrapped.sim.action_masks()[0]
                                    for vec in self.venv.vec_envs])
 

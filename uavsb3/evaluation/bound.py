@@ -1,4 +1,4 @@
-"""A certified upper bound on the coverage ratio (docs/model.md §10, §13; derivation in
+"""A certified upper bound on the coverage ratio (docs/obs.md §10, §13; derivation in
 docs/upper_bound.md).
 
 No schedule under the slot rules of docs/model.md §5 (paper constraints (2)–(9)) can reach a higher
@@ -414,7 +414,7 @@ def _certify(f: list[int], config: ScenarioConfig, B: Fraction, L: int,
 def coverage_upper_bound(config: ScenarioConfig, seed: int | None = None, *,
                          state: Mapping[str, Any] | None = None,
                          time_limit: float | None = None) -> Bound:
-    """A certified upper bound on the coverage ratio of ``config`` (docs/model.md §10, §13).
+    """A certified upper bound on the coverage ratio of ``config`` (docs/obs.md §10, §13).
 
     No schedule under the rules of docs/model.md §5 can exceed ``Bound.value``; the derivation is in
     ``docs/upper_bound.md`` and in :meth:`Bound.explain`.

@@ -1,4 +1,4 @@
-"""One evaluation path for every method (docs/model.md §10 and §13).
+"""One evaluation path for every method (docs/obs.md §10 and §13).
 
 :func:`evaluate` steps the batched simulator :class:`~uavsb3.core.sim.UAVSim` directly, one
 env per seed, and reads every number from :meth:`UAVSim.episode_metrics` — nothing else in
@@ -27,7 +27,7 @@ from uavsb3.schedulers.base import Scheduler, observed_config
 __all__ = ["evaluate", "EvaluationResult", "EpisodeRecord", "mean_ci", "METRICS",
            "paired_columns_vs_epg", "parse_seeds"]
 
-#: The per-episode metrics of docs/model.md §10, in table order (keys of ``episode_metrics``).
+#: The per-episode metrics of docs/obs.md §10, in table order (keys of ``episode_metrics``).
 METRICS = ("coverage_ratio", "residual_energy_ratio", "share_rest", "share_serve",
            "share_charge", "share_fly", "no_energy_count", "off_grid_count",
            "charge_fail_count")
@@ -86,7 +86,7 @@ class EpisodeRecord:
 
     :ivar seed: the seed env ``e`` was reset with (the first episode of that env).
     :ivar episode: index of the episode within that env (0 for the seeded one).
-    :ivar metrics: :meth:`UAVSim.episode_metrics` at truncation (docs/model.md §10).
+    :ivar metrics: :meth:`UAVSim.episode_metrics` at truncation (docs/obs.md §10).
     :ivar initial_state: :meth:`UAVSim.full_state` right after reset — the field the
         method was shown (demand map, stations, initial cells and batteries).
     :ivar ssl: per-slot SSL ``sum_a z_a^t`` (length T) when ``record_ssl`` was asked.

@@ -4,10 +4,10 @@ Every method plays the same fields (one env per seed) with no failure and with e
 ``--fractions`` share of the UAVs failing at slot ``--at-slot`` (default T/2; the failed UAVs
 are drawn per episode from the env's seeded generator, after every other draw, so the fields
 are the same with and without failures). A failed UAV stops acting, serving and charging for
-the rest of the episode (``ScenarioConfig.failures``, docs/model.md §12).
+the rest of the episode (``ScenarioConfig.failures``, docs/obs.md §12).
 
 Writes ``<out>.md`` (the table and the command that made it) and ``<out>.csv`` (one row per
-method and fraction). Coverage is the episode's (docs/model.md §10); ``after`` is the
+method and fraction). Coverage is the episode's (docs/obs.md §10); ``after`` is the
 coverage of the slots from the failure on, ``before`` that of the slots before it. Shipped
 policies are every ``<name>.zip`` + ``<name>.json`` card in ``--policies``, loaded with
 :func:`uavsb3.load_policy` (nothing unpickled); none, or one that does not fit the scenario,

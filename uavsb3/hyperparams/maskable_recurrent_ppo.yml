@@ -1,5 +1,5 @@
 # MaskableRecurrentPPO (uavsb3.algorithms.ppo_mask_recurrent): sb3-contrib's RecurrentPPO with the action
-# masks of docs/model.md §8, on the paper's dual-energy CNN-LSTM policy. RL-Zoo style: one entry per
+# masks of docs/obs.md §8, on the paper's dual-energy CNN-LSTM policy. RL-Zoo style: one entry per
 # scenario preset, `default` for everything else. `policy`, `n_envs`, `n_timesteps`,
 # `use_masking` and `policy_kwargs` are read by uavsb3.training.run; every other key is a
 # MaskableRecurrentPPO (= RecurrentPPO) constructor argument.

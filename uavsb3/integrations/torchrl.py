@@ -258,7 +258,7 @@ class TorchRLScheduler:
     """A TorchRL actor (:func:`make_actor`) as a :class:`~uavsb3.schedulers.base.Scheduler`.
 
     Decentralised: each UAV's action comes from its own observation; the masks are the ones a
-    UAV knows (``UAVSim.action_masks()``, docs/model.md §8), as in training.
+    UAV knows (``UAVSim.action_masks()``, docs/obs.md §8), as in training.
 
     :param actor: the policy, reading ``(GROUP, "observation")`` and ``(GROUP, "action_mask")``.
     :param n_uavs: the swarm size it was built for (checked against ``obs``).

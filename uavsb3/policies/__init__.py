@@ -1,6 +1,6 @@
 """Policies: the dual high/low-energy CNN-LSTM trunk (paper §V-A) and its actor-critic policy.
 
-Every actor-critic policy here takes ``action_masks=None`` (docs/model.md §8,
+Every actor-critic policy here takes ``action_masks=None`` (docs/obs.md §8,
 :mod:`uavsb3.policies.masking`).
 
 ``policy_aliases`` maps the string name to the class for our own algorithms (``A2CLSTM``);

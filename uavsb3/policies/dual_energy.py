@@ -51,7 +51,7 @@ __all__ = ["DualEnergyCnnLstmPolicy"]
 class DualEnergyCnnLstmPolicy(MaskableRecurrentMixin, RecurrentActorCriticPolicy):
     """Dual high/low-energy CNN-LSTM actor-critic (paper §V-A, docs/model.md §13).
 
-    :param observation_space: ``Box(0, 1, (C >= 4, W, W))`` of docs/model.md §7.
+    :param observation_space: ``Box(0, 1, (C >= 4, W, W))`` of docs/obs.md §7.
     :param action_space: ``Discrete`` (the UAV actions, docs/model.md §3).
     :param lr_schedule: learning-rate schedule.
     :param low_energy_threshold: gate, fraction of b_max: samples with
@@ -171,7 +171,7 @@ class DualEnergyCnnLstmPolicy(MaskableRecurrentMixin, RecurrentActorCriticPolicy
     def _build(self, lr_schedule: Schedule) -> None:
         # ActorCriticPolicy._build with the two output layers replaced by gated per-branch FCs
         # (a Discrete action space only needs a logits layer: no log_std, no gSDE), and
-        # sb3-contrib's MaskableCategoricalDistribution for the action masks (docs/model.md §8).
+        # sb3-contrib's MaskableCategoricalDistribution for the action masks (docs/obs.md §8).
         self._use_maskable_distribution()
         self._build_mlp_extractor()
         self.action_net = GatedHead(self.mlp_extractor.latent_dim_pi, int(self.action_space.n))

@@ -1,6 +1,6 @@
 """Shared policies on a UAV's local window plus what it knows of itself: the imitation students.
 
-Every UAV runs the same network on its own observation (docs/model.md §7). Besides the window's
+Every UAV runs the same network on its own observation (docs/obs.md §7). Besides the window's
 maps, two inputs matter for imitating a scheduler that plans ahead, and both are the UAV's own
 knowledge, so the policy stays decentralised:
 
@@ -56,7 +56,7 @@ class LocalFeaturesExtractor(BaseFeaturesExtractor):
     :param observation_space: ``Box`` of shape ``(C, W, W)``.
     :param trunk: ``"flat"`` (the map channels flattened) or ``"cnn"`` (two 3x3 valid
         convolutions with ``conv_channels`` outputs, ReLU, flattened).
-    :param map_channels: the channels the trunk reads (default: the four of docs/model.md §7).
+    :param map_channels: the channels the trunk reads (default: the four of docs/obs.md §7).
     :param last_action_channel: the ``last_action`` channel (``a / 10`` broadcast), one-hot
         encoded from its centre; None: the observation has none.
     :param battery_kj: b_max of the scenario, for the log-scaled battery values.

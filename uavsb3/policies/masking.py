@@ -1,4 +1,4 @@
-"""Action masks inside the recurrent actor-critic policies (docs/model.md §8).
+"""Action masks inside the recurrent actor-critic policies (docs/obs.md §8).
 
 :class:`MaskableRecurrentMixin` adds a keyword ``action_masks=None`` to every entry point of
 sb3-contrib's ``RecurrentActorCriticPolicy``::
@@ -75,7 +75,7 @@ def as_mask_tensor(action_masks: np.ndarray | th.Tensor, n_actions: int,
     if bool(empty.any()):
         rows = th.nonzero(empty).flatten()[:5].tolist()
         raise ValueError(f"action_masks rows {rows} have no valid action "
-                         f"(REST is always valid, docs/model.md §8)")
+                         f"(REST is always valid, docs/obs.md §8)")
     return masks
 
 

@@ -12,7 +12,7 @@ built from the three pieces here, chained as::
                      ──per-branch FC──GatedHead──▶ output of the gated branch
 
 The gate bit ``battery < low_energy_threshold`` (battery = ``obs[:, 3, W//2, W//2]``, i.e.
-b/b_max, docs/model.md §7) is computed once from the observation and carried through the recurrent
+b/b_max, docs/obs.md §7) is computed once from the observation and carried through the recurrent
 layer as the last feature column, so that the heads after the LSTM can pick the branch per
 sample. This lets the trunk fit sb3-contrib's ``RecurrentActorCriticPolicy`` unchanged, whose
 LSTM sits between the features extractor and the MLP/heads and sees nothing but the features.
@@ -48,7 +48,7 @@ __all__ = [
     "check_threshold",
 ]
 
-#: Observation channels (docs/model.md §7).
+#: Observation channels (docs/obs.md §7).
 DEMAND_CHANNEL, SLOT_CHANNEL, MASK_CHANNEL, BATTERY_CHANNEL = 0, 1, 2, 3
 
 #: Default gate, as a fraction of b_max. The paper gives no value. With the paper's scenario
@@ -76,7 +76,7 @@ def check_threshold(low_energy_threshold: float) -> float:
 
 
 def battery_of(obs: th.Tensor) -> th.Tensor:
-    """``(B,)`` own battery b/b_max of each sample: the centre of channel 3 (docs/model.md §7)."""
+    """``(B,)`` own battery b/b_max of each sample: the centre of channel 3 (docs/obs.md §7)."""
     half_r, half_c = obs.shape[-2] // 2, obs.shape[-1] // 2
     return obs[:, BATTERY_CHANNEL, half_r, half_c]
 
@@ -174,7 +174,7 @@ class DualEnergyExtractor(BaseFeaturesExtractor):
         n_ch, rows, cols = observation_space.shape
         if n_ch < 4 or rows != cols or rows < 5 or rows % 2 == 0:
             raise ValueError(f"observation_space shape must be (C >= 4, W, W) with W odd and >= 5 "
-                             f"(docs/model.md §7 channels), got {observation_space.shape}")
+                             f"(docs/obs.md §7 channels), got {observation_space.shape}")
         if not isinstance(branch_features_dim, int) or branch_features_dim < 1:
             raise ValueError(f"branch_features_dim must be a positive int, "
                              f"got {branch_features_dim!r}")

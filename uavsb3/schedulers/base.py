@@ -7,12 +7,12 @@ A :class:`Scheduler` picks the actions of *all* UAVs of a batch of envs at once:
     was reset with (None where unseeded) and the scenario. A scheduler with memory (LSTM
     state, a charging latch, a random generator) clears it here.
 ``act(obs, full_state) -> actions``
-    ``obs`` is ``UAVSim.observe()``, shape ``(E, U, 4, 9, 9)`` float32 (docs/model.md §7); the
+    ``obs`` is ``UAVSim.observe()``, shape ``(E, U, 4, 9, 9)`` float32 (docs/obs.md §7); the
     return value is an ``(E, U)`` integer array of action ids in ``[0, 10]`` (docs/model.md §3).
 
 ``full_state`` format
     the :class:`~uavsb3.core.sim.UAVSim` itself, **read-only by convention**. It is the
-    complete information of docs/model.md §11 (``row_col``, ``battery``, ``demand``, ``slots``,
+    complete information of docs/obs.md §11 (``row_col``, ``battery``, ``demand``, ``slots``,
     ``servers_last``, ``chargers_last``, ``t``, ``turn_rank()``, ``remaining_demand()``,
     ``free_slots()``, ``geometry``, ``config``), batched ``(E, ...)``, with no copy per slot.
     Decentralised methods (learned policies, the greedy and random heuristics) must ignore
@@ -131,7 +131,7 @@ class SB3Scheduler:
     models ignore both and return None), so RecurrentPPO, A2CLSTM and DRQN need no special
     case. ``episode_start`` is True for every UAV on the first call after :meth:`reset`.
 
-    Action masks (docs/model.md §8): when ``model.predict`` takes an ``action_masks`` keyword
+    Action masks (docs/obs.md §8): when ``model.predict`` takes an ``action_masks`` keyword
     (``MaskableRecurrentPPO``, sb3-contrib's ``MaskablePPO``, ...) and ``act`` gets the
     simulator, each call passes ``full_state.action_masks().reshape(-1, 11)`` (a UAV's own
     knowledge, so the method stays decentralised). Models without it (PPO, DQN, ...) are

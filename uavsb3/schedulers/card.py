@@ -16,7 +16,7 @@ containers, nothing else), and rebuilds the policy from the card:
   gymnasium spaces.
 
 The result is a :class:`~uavsb3.schedulers.base.Scheduler` (:class:`CardPolicyScheduler`) that
-acts with the card's ``deterministic`` and applies the action masks of docs/model.md §8 when the
+acts with the card's ``deterministic`` and applies the action masks of docs/obs.md §8 when the
 policy's ``predict`` takes ``action_masks``. A policy is refused, with a message naming the
 difference, for a scenario whose observation space, action space or channel layout is not the
 card's.
@@ -69,7 +69,7 @@ __all__ = ["write_card", "read_card", "load_policy", "card_for", "check_compatib
 
 CARD_VERSION = 1
 
-#: The observation channels of docs/model.md §7, in order (a card's ``obs_channels`` says these,
+#: The observation channels of docs/obs.md §7, in order (a card's ``obs_channels`` says these,
 #: plus the own-last-action ones when its scenario has ``obs_own_action``).
 OBS_CHANNELS: tuple[str, ...] = OBS_CHANNEL_NAMES
 
@@ -419,7 +419,7 @@ def check_compatible(card: dict[str, Any], config: ScenarioConfig | None = None)
     """Refuse a card whose channel layout is not this project's, or whose spaces are not the
     scenario's (when ``config`` is given). :raises CardError: naming the difference."""
     problems = []
-    # This project's layouts: the channels of docs/model.md §7, optionally the own-last-action ones.
+    # This project's layouts: the channels of docs/obs.md §7, optionally the own-last-action ones.
     layouts = [list(OBS_CHANNELS + own + last) for own in ((), OWN_ACTION_CHANNEL_NAMES)
                for last in ((), LAST_ACTION_CHANNEL_NAMES)]
     if config is not None:
@@ -710,7 +710,7 @@ class CardPolicyScheduler(PolicyScheduler):
     :param policy: the rebuilt SB3 policy.
     :param card: its card.
     :param deterministic: greedy (True) or sampled actions.
-    :param use_masks: apply ``full_state.action_masks()`` (docs/model.md §8).
+    :param use_masks: apply ``full_state.action_masks()`` (docs/obs.md §8).
     :param name: shown in evaluation tables.
     :param seed: seed of the sampling generator (combined with each reset's seeds).
     """

@@ -1,6 +1,6 @@
 """Simple reference schedulers: random, always-serve and a decentralised greedy rule.
 
-All three are decentralised: they read only the local observation of docs/model.md §7 (and their
+All three are decentralised: they read only the local observation of docs/obs.md §7 (and their
 own memory), never ``full_state``. Their random draws come from one generator per env,
 seeded from that env's seed, so a result does not depend on how envs are batched.
 """

@@ -63,7 +63,7 @@ class PolicyScheduler:
 
     With a recurrent policy every UAV is one sequence of its LSTM; the state is kept between
     calls and zeroed at :meth:`reset`. Actions are drawn from the masked distribution
-    (docs/model.md §8, masks from ``full_state.action_masks()``).
+    (docs/obs.md §8, masks from ``full_state.action_masks()``).
 
     :param policy: the policy (e.g. :class:`~uavsb3.policies.DualEnergyCnnLstmPolicy`).
     :param deterministic: argmax (True) or sampling (False).

@@ -144,7 +144,7 @@ def _shared_rows(roll: UAVSim, obs: np.ndarray, masks: np.ndarray, kid: np.ndarr
     """``(K, U)`` bool: UAV ``u`` of copy ``kid[k]`` observes and may do exactly what it
     does in copy ``parent[k]`` (a copy of the same env).
 
-    Read off the state where the observation is a function of it (docs/model.md §7: the
+    Read off the state where the observation is a function of it (docs/obs.md §7: the
     maps of remaining demand and free slots over the UAV's window, its cell and battery, and
     where observed its last action and what that action did): the maps are compared cell by
     cell between the two copies, and a row is shared when its UAV has the same cell, battery

@@ -6,7 +6,7 @@
     :func:`uavsb3.evaluate` reads):
 
     =========================== =================================================================
-    tag                         meaning (docs/model.md §10)
+    tag                         meaning (docs/obs.md §10)
     =========================== =================================================================
     ``uav/coverage_ratio``      Σ_t Σ_a z_a^t / (T Σ_a d_a) of the episode
     ``uav/residual_energy_ratio`` mean over slots and UAVs of b_u^t / b_max
@@ -102,7 +102,7 @@ def _tb_writers(logger: Any) -> list[Any]:
 
 
 class CoverageCallback(BaseCallback):
-    """Log the metrics (docs/model.md §10) of every finished episode (tags: :data:`EPISODE_TAGS`).
+    """Log the metrics (docs/obs.md §10) of every finished episode (tags: :data:`EPISODE_TAGS`).
 
     Sub-env ``i`` of the VecEnv is UAV ``i % U`` of physical env ``i // U`` (the layout of
     :func:`uavsb3.make_vec_env`); every UAV of an env carries the same episode metrics, so

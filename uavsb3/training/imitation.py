@@ -10,7 +10,7 @@ reads: ``config.yml`` (algo, scenario, settings, command), ``warm_start.yml`` (t
 ``summary.yml`` (wall time) and ``model.zip``.
 
 Every student observes with ``obs_last_action=True`` (the id of the action the UAV chose last
-slot, docs/model.md §7): the imitation probe measured the previous action as the input that
+slot, docs/obs.md §7): the imitation probe measured the previous action as the input that
 lifts a cloned EPG from 0.17 to 0.27 coverage before DAgger.
 """
 

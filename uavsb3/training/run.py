@@ -197,7 +197,7 @@ class AtomicCheckpointCallback(CheckpointCallback):
 # ---------------------------------------------------------------------- evaluation
 def evaluate_coverage(model: Any, config: ScenarioConfig, seeds: Sequence[int],
                       baselines: bool = True) -> dict[str, Any]:
-    """Mean coverage (docs/model.md §10, via :func:`uavsb3.evaluation.evaluate`) of ``model``
+    """Mean coverage (docs/obs.md §10, via :func:`uavsb3.evaluation.evaluate`) of ``model``
     (sampled and greedy actions) and, with ``baselines``, of uniformly random actions and
     always-SERVE, all on the same ``seeds``."""
 

@@ -22,7 +22,7 @@ module holds the Q-learning parts:
   termination), which carries reward back n slots per update instead of one; with
   ``double_q`` the argmax comes from the online network (Double DQN), else from ``Q'``
   itself; with masks the argmax / max runs over the valid actions of the bootstrap observation
-  only (:meth:`DRQN.target_q`). A time-limit truncation (our only episode end, docs/model.md §9)
+  only (:meth:`DRQN.target_q`). A time-limit truncation (our only episode end, docs/obs.md §9)
   bootstraps from the ``terminal_observation`` of the info dict (whose masks are unknown: all
   actions count there); only a true termination stops it.
 - **Target network**: every ``target_update_interval`` *gradient steps*,

@@ -90,7 +90,7 @@ class DualEnergyQNetwork(nn.Module):
 class DualEnergyQPolicy(BasePolicy):
     """Online and target dual-energy recurrent Q-networks, and the optimizer of the online one.
 
-    :param observation_space: ``Box(0, 1, (C >= 4, W, W))`` of docs/model.md §7.
+    :param observation_space: ``Box(0, 1, (C >= 4, W, W))`` of docs/obs.md §7.
     :param action_space: ``Discrete``.
     :param lr_schedule: learning-rate schedule.
     :param low_energy_threshold: gate, fraction of b_max (default 0.3, see

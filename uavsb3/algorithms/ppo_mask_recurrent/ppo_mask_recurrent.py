@@ -44,7 +44,7 @@ SelfMaskableRecurrentPPO = TypeVar("SelfMaskableRecurrentPPO", bound="MaskableRe
 
 
 class MaskableRecurrentPPO(RecurrentPPO):
-    """Recurrent PPO (sb3-contrib's ``RecurrentPPO``) that honours action masks (docs/model.md §8).
+    """Recurrent PPO (sb3-contrib's ``RecurrentPPO``) that honours action masks (docs/obs.md §8).
 
     Takes exactly ``RecurrentPPO``'s arguments. With ``learn(use_masking=True)`` (default) the
     env must answer ``env_method("action_masks")`` (sb3-contrib's ``get_action_masks``; both

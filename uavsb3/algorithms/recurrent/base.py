@@ -49,7 +49,7 @@ __all__ = ["RecurrentOffPolicyAlgorithm", "EPISODE_INFO_KEYS", "env_action_masks
 
 SelfRecurrentOffPolicy = TypeVar("SelfRecurrentOffPolicy", bound="RecurrentOffPolicyAlgorithm")
 
-#: Episode-end info keys logged as ``rollout/ep_<name>_mean`` (docs/model.md §10 metrics).
+#: Episode-end info keys logged as ``rollout/ep_<name>_mean`` (docs/obs.md §10 metrics).
 EPISODE_INFO_KEYS = {
     "coverage_ratio": "rollout/ep_coverage_mean",
     "residual_energy_ratio": "rollout/ep_residual_energy_mean",
