@@ -9,7 +9,7 @@ cards:
 - {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k1, sha256: 036e0a93e8d870cb38bfdb1fb918bb3f4568d06f95dcf950162a44846b2b6a16}
 - {family: mlp_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k2, sha256: 98fe20fc332f2d1558069c66f2116df2d29df28a52e42f8210f29450af3d698f}
 - {family: mlp_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k0.5, sha256: 0c602434d41c9a7569d235d58edd3cb5e59a7256eaee6c8b42516943ac2caed7}
-- {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-clustered-U12-k1, sha256: b6835b42a6963ceca7f7bc0f03d337fbba501c024f9ec6a417fbc7f10e67504c}
+- {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-clustered-U12-k1, sha256: 8213dd21d50d9784161977cb934e1cb82bdf20da0b12a82414187bc8fa2ece20}
 - {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k1, sha256: dec4b0f6c2dd3a2a6818a7d4e832e9bfcd217b26e956ff8eb8fb1b37b538af4d}
 - {family: mlp_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k2, sha256: 1d6729a670c428c9133acff6cfc286b58e6e49b368372237bd700462ca4f2188}
 - {family: mlp_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k0.5, sha256: 71e621ae0403af1ba150b5b4c755cdfeed2d50b46c5a91c61bc3ba3964951ada}
