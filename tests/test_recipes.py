@@ -51,6 +51,14 @@ cells:
 """
 
 
+def _redated(src: Path, dst: Path) -> None:
+    """``src``'s members in another zip file, re-dated: the same weights, other bytes (an
+    "old" card to pair a rebuilt one with)."""
+    with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
+        for info in a.infolist():
+            b.writestr(zipfile.ZipInfo(info.filename, (2000, 1, 1, 0, 0, 0)), a.read(info))
+
+
 def _weights(zip_path: Path) -> bytes:
     with zipfile.ZipFile(zip_path) as archive:
         return archive.read("policy.pth")
@@ -169,9 +177,8 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
     policies = tmp_path / "policies"
     policies.mkdir()
     for name in names:
-        for suffix in (".zip", ".json"):
-            shutil.copy(out / f"{name}{suffix}", policies / f"{name}{suffix}")
-    # The old child card is another file of the same weights (its bytes differ by one member).
+        shutil.copy(out / f"{name}.json", policies / f"{name}.json")
+        _redated(out / f"{name}.zip", policies / f"{name}.zip")
     write_manifest([ManifestEntry(fam, "paper-uniform", 1.0, (3,), False, n,
                                   file_sha256(policies / f"{n}.zip"))
                     for fam, n in zip(["clone_family", "tiny"], names)], policies)
@@ -194,7 +201,12 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
     assert _weights(tmp_path / "from_cache" / f"{names[1]}.zip") == final_weights
     assert [s["sha256"] for s in cached["stages"]] == [s["sha256"] for s in again["stages"]]
 
+    # Adopting the same weights again pairs nothing (a prefix stage already adopted).
+    assert adopt([tmp_path / "from_cache" / f"{names[0]}.zip"], policies, [9000, 9001], None,
+                 log=lambda _: None) == []
+
     # A child whose parent is not in the manifest is held, never adopted alone.
+    _redated(policies / f"{names[0]}.zip", policies / f"{names[1]}.zip")  # another old card
     write_manifest([ManifestEntry("tiny", "paper-uniform", 1.0, (3,), False, names[1],
                                   file_sha256(policies / f"{names[1]}.zip"))], policies)
     held = adopt([tmp_path / "from_cache" / f"{names[1]}.zip"], policies, [9000, 9001], None,

@@ -591,6 +591,10 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
         config = eval_config(card["scenario"]["config"])
         mine = [e for e in entries if e.card == name]
         old_zip = folder / f"{name}.zip"
+        if mine and mine[0].sha256 == file_sha256(zip_path):
+            # a prefix stage another recipe command built and adopted already
+            log(f"{name}: the manifest's card already holds these weights; nothing to pair")
+            continue
         row: dict[str, Any] = {"card": name, "preset": card["scenario"]["preset"],
                                "k": card["scenario"]["charge_kj"],
                                "cell": (card.get("provenance") or {}).get("cell"),
