@@ -12,6 +12,7 @@ import pytest
 
 from uavsb3.experiments import demo as demo_module
 from uavsb3.schedulers.card import read_card
+from uavsb3.schedulers.manifest import manifest_entry, read_manifest
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "policies").glob("*.json"))
@@ -42,15 +43,20 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     by = {(r["preset"], r["method"]) for r in rows}
     every = {p.stem: read_card(p) for p in SHIPPED}
     summary = (out / "summary.md").read_text()
-    for stem, card in every.items():  # each shipped policy on the preset it was trained on
-        if card["scenario"]["preset"] not in ("paper-uniform", "paper-clustered"):
-            continue
-        if card["scenario"]["charge_kj"] != 1.0:  # named, with the reason it is not in the table
-            assert f"`{stem}`: trained at k = {card['scenario']['charge_kj']:g}" in summary
-        elif card.get("coverage") is None:  # a card still being measured (shipping) is named
-            assert f"`{stem}`: its card has no coverage" in summary
-        else:  # the demo's k
-            assert (card["scenario"]["preset"], stem) in by
+    # The manifest's card of each family for the demo's cell (U = 12, k = 1), on its preset;
+    # a card the manifest does not name for that cell is not in the table.
+    for preset in ("paper-uniform", "paper-clustered"):
+        named = {e.card for e in read_manifest(ROOT / "policies") if e.preset == preset
+                 and manifest_entry(e.family, preset, 1.0, 12, ROOT / "policies") == e}
+        assert named
+        for stem in named:
+            if every[stem].get("coverage") is None:  # a card still being measured is named
+                assert f"`{stem}`: its card has no coverage" in summary
+            else:
+                assert (preset, stem) in by
+        others = {s for s, c in every.items() if s not in named
+                  and c["scenario"]["preset"] == preset}
+        assert not {(preset, s) for s in others} & by
     cards = {s: c for s, c in every.items() if c.get("coverage") is not None}
     for preset in ("paper-uniform", "paper-clustered"):
         for method in ("EPG (complete information)", "always-SERVE", "certified upper bound"):

@@ -53,6 +53,7 @@ from uavsb3.experiments.figures import FAMILIES, ROLLOUT, make_rollout
 from uavsb3.schedulers import SB3Scheduler, make_scheduler
 from uavsb3.schedulers.base import observed_config
 from uavsb3.schedulers.card import load_policy, policy_misfit, read_card, with_card_observation
+from uavsb3.schedulers.manifest import MANIFEST_FILE, manifest_entry, read_manifest
 from uavsb3.training.run import train
 
 __all__ = ["main"]
@@ -202,12 +203,26 @@ def _config(preset: str, args: argparse.Namespace) -> ScenarioConfig:
     return ScenarioConfig.preset(preset, **overrides)
 
 
+def _candidate_cards(folder: Path, preset: str, config: ScenarioConfig) -> list[Path]:
+    """The cards to consider: with a manifest (``policies/manifest.yml``), the one it names
+    for each family in this cell, as the figures use them; without one, every card at the top
+    of ``folder``."""
+    if not folder.is_dir():
+        return []
+    if not (folder / MANIFEST_FILE).is_file():
+        return sorted(folder.glob("*.json"))
+    families = dict.fromkeys(e.family for e in read_manifest(folder))
+    chosen = [manifest_entry(f, preset, config.charge_kj, config.n_uavs, folder)
+              for f in families]
+    return sorted({folder / f"{e.card}.json" for e in chosen if e is not None})
+
+
 def _shipped(folder: Path, preset: str, config: ScenarioConfig
              ) -> tuple[list[dict[str, Any]], list[str]]:
     """The shipped policies trained on ``preset`` (same k) that fit ``config``, and why others
     are left out."""
     found, notes = [], []
-    for card_path in sorted(folder.glob("*.json")) if folder.is_dir() else []:
+    for card_path in _candidate_cards(folder, preset, config):
         try:
             card = read_card(card_path)
         except ValueError as err:
