@@ -201,6 +201,11 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
     assert _weights(tmp_path / "from_cache" / f"{names[1]}.zip") == final_weights
     assert [s["sha256"] for s in cached["stages"]] == [s["sha256"] for s in again["stages"]]
 
+    # --last-only ships the family's own card alone.
+    last = run_recipe("tiny", cell, **{**kw, "stage_cache": cache, "last_only": True,
+                                       "out": tmp_path / "last_only"})
+    assert sorted(last["shipped"]) == [names[1]]
+
     # Adopting the same weights again pairs nothing (a prefix stage already adopted).
     assert adopt([tmp_path / "from_cache" / f"{names[0]}.zip"], policies, [9000, 9001], None,
                  log=lambda _: None) == []

@@ -60,6 +60,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--adopt", action="store_true",
                    help="with a family recipe: pair each shipped card with the manifest's card "
                         "of that name on --eval-seeds and replace it where it is not worse")
+    p.add_argument("--last-only", action="store_true",
+                   help="with a family recipe: ship only the family's own card, not the earlier "
+                        "stages that are other families' cards")
     p.add_argument("--stage-cache", type=Path, default=None,
                    help="with a family recipe: copy each finished stage here and take missing "
                         "ones from here (e.g. policies/stages, committed, so another checkout "
@@ -118,6 +121,7 @@ def _recipe_main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     kwargs = {"runs_root": runs_root, "out": args.out,
               "eval_seeds": parse_seeds(args.eval_seeds), "size_n_uavs": args.sizes,
               "size_seeds": parse_seeds(args.size_seeds), "stage_cache": args.stage_cache,
+              "last_only": args.last_only,
               "log": log}
     # Each card names its own cell's command line (recipe_command); on Ray the cells train
     # at once, one task each.
@@ -147,8 +151,9 @@ def main(argv: list[str] | None = None) -> int:
         return _recipe_main(p, args)
     if not args.algo:
         p.error(f"--algo: required with --recipe {args.recipe}")
-    if args.train_n_uavs or args.adopt or args.stage_cache:
-        p.error("--train-n-uavs / --adopt / --stage-cache: only with a family recipe "
+    if args.train_n_uavs or args.adopt or args.stage_cache or args.last_only:
+        p.error("--train-n-uavs / --adopt / --stage-cache / --last-only: only with a family "
+                "recipe "
                 f"({', '.join(FAMILIES)})")
     args.runs_root = args.runs_root or Path("runs/ship")
     args.out = args.out or Path("policies")

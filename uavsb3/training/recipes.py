@@ -432,7 +432,7 @@ def _chain(stage: Stage, by_name: dict[str, Stage]) -> list[str]:
 def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/recipes",
                out: str | Path | None = None, eval_seeds: Sequence[int] = EVAL_SEEDS,
                size_n_uavs: Sequence[int] = (), size_seeds: Sequence[int] = SIZE_SEEDS,
-               command: str | None = None, ship: bool = True,
+               command: str | None = None, ship: bool = True, last_only: bool = False,
                recipes_dir: str | Path | None = None, stage_cache: str | Path | None = None,
                log: Callable[[str], None] = print) -> dict[str, Any]:
     """Build ``family``'s policy for ``cell`` from EPG by its recipe; ship what it makes.
@@ -443,6 +443,8 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
     :param command: the recipe command as the cards name it (default: the
         ``uavsb3 ship --recipe`` line for this family and cell).
     :param ship: measure and ship (False: only build the stages).
+    :param last_only: ship only the family's own card (the last stage), not the earlier
+        stages that are other families' cards (their own commands ship those).
     :param recipes_dir: read the recipe from this folder instead of the package's (tests).
     :param stage_cache: a folder (e.g. committed, so a later checkout goes on where this one
         stopped) that each finished stage is copied to and a missing stage is taken from when
@@ -497,7 +499,7 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
     ship_s: dict[str, float] = {}
     if ship:
         for stage in stages:
-            if stage.name not in names:
+            if stage.name not in names or (last_only and stage is not stages[-1]):
                 continue
             t0 = time.perf_counter()
             shipped[names[stage.name]] = _ship(stage, root / f"{stage.name}-"
