@@ -42,6 +42,26 @@ test-long: install
 test-research: install
 	$(BIN)/pytest -q research/tests
 
+# RLlib in a venv of its own: ray[rllib] pins Gymnasium (2.61: gymnasium==1.2.2, below the
+# 1.4 of .venv), so the `rllib` extra never goes into .venv. torch stays at the exact CPU pin.
+RLLIB_VENV ?= .venv-rllib
+RLLIB_BIN := $(RLLIB_VENV)/bin
+
+.PHONY: install-rllib test-rllib
+
+$(RLLIB_BIN)/.installed: setup.cfg pyproject.toml
+	$(PYTHON) -m venv $(RLLIB_VENV)
+	$(RLLIB_BIN)/pip install --quiet --upgrade pip setuptools wheel
+	$(RLLIB_BIN)/pip install --quiet -e '.[test,rllib]' torch==2.13.0
+	touch $@
+
+install-rllib: $(RLLIB_BIN)/.installed
+
+# The RLlib test (one tiny PPO iteration) and the env's quick tests on RLlib's Gymnasium.
+test-rllib: install-rllib
+	$(RLLIB_BIN)/pytest -q tests/test_rllib.py tests/test_registry.py \
+		tests/test_pettingzoo_api.py tests/test_action_masks.py
+
 lint: install
 	$(BIN)/ruff check uavsb3 scripts tests
 
