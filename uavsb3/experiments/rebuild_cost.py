@@ -20,7 +20,10 @@ from typing import Any
 
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 
-__all__ = ["cost_rows", "write_cost_table", "main"]
+__all__ = ["cost_rows", "newest_records", "write_cost_table", "main"]
+
+#: The pipeline's goal for one U = 12, k = 1 cell, EPG to the shipped card, on the 2 cores.
+GOAL_S = 3600.0
 
 COLUMNS = ["family", "cell", "step", "kind", "wall_s", "cumulative_s", "load_1min", "finished"]
 
@@ -46,8 +49,34 @@ def cost_rows(record: dict[str, Any]) -> list[dict[str, Any]]:
     return rows
 
 
+def newest_records(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One record per (family, cell): the newest by its ``written`` time (the same cell's
+    folder may be globbed twice, or a cell rebuilt), in first-seen order."""
+    newest: dict[tuple, dict[str, Any]] = {}
+    for record in records:
+        key = (record["family"], json.dumps(record["cell"], sort_keys=True))
+        if key not in newest or str(record.get("written")) > str(newest[key].get("written")):
+            newest[key] = record
+    return list(newest.values())
+
+
+def _totals(record: dict[str, Any]) -> str:
+    train = sum(float(s["wall_s"]) for s in record["stages"])
+    ship = sum(float(v) for v in (record.get("ship_s") or {}).values())
+    loads = [s["load"][0] for s in record["stages"] if s.get("load")]
+    load = f", 1-minute load {min(loads):g}-{max(loads):g} at the stages' ends" if loads else ""
+    n = len(record["stages"])
+    return (f"- {record['family']}, {cost_rows(record)[0]['cell']}: {n} "
+            f"stage{'s' if n != 1 else ''} {train:,.0f} s + shipping {ship:,.0f} s = "
+            f"{train + ship:,.0f} s "
+            f"({(train + ship) / 3600:.2f} h; {(train + ship) / GOAL_S:.2f} x the "
+            f"{GOAL_S / 3600:g} h goal){load}")
+
+
 def write_cost_table(records: Sequence[dict[str, Any]], out: str | Path) -> list[dict]:
-    """Write ``out``.csv and ``out``.md from the cells' cost records; return the rows."""
+    """Write ``out``.csv and ``out``.md from the cells' cost records (the newest per family
+    and cell); return the rows."""
+    records = newest_records(records)
     rows = [row for record in records for row in cost_rows(record)]
     prefix = Path(out)
     atomic_write_csv(prefix.with_suffix(".csv"), rows, COLUMNS)
@@ -61,6 +90,8 @@ def write_cost_table(records: Sequence[dict[str, Any]], out: str | Path) -> list
           "measure the card on the evaluation seeds beside EPG and greedy.", ""]
     for record in records:
         md += [f"`{record['command']}`", ""]
+    md += ["## Totals, EPG to the shipped card", ""] + [_totals(r) for r in records] + [
+        "", "## Stage by stage", ""]
     md += ["| family | cell | step | kind | wall s | cumulative s | load (1 min) | finished |",
            "|---|---|---|---|---:|---:|---:|---|"]
     for r in rows:

@@ -65,7 +65,7 @@ __all__ = ["write_card", "read_card", "load_policy", "card_for", "check_compatib
            "with_card_observation", "with_card_window", "card_observation_options",
            "find_policy", "load_shipped",
            "policy_misfit", "card_train_uavs", "card_preset_config", "policy_name_fits",
-           "CardPolicyScheduler", "POLICY_CLASSES", "OBS_CHANNELS", "CARD_VERSION"]
+           "CardPolicyScheduler", "POLICY_CLASSES", "OBS_CHANNELS", "CARD_VERSION", "git_commit"]
 
 CARD_VERSION = 1
 
@@ -293,7 +293,8 @@ def _no_constant(name: str) -> Any:
     raise CardError(f"card: {name} is not allowed (JSON numbers must be finite)")
 
 
-def _git_commit() -> str | None:
+def git_commit() -> str | None:
+    """The checkout's HEAD commit (cards name the code that made them), or None outside git."""
     try:
         out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
                              cwd=Path(__file__).resolve().parent, timeout=10)
@@ -355,7 +356,7 @@ def card_for(model: Any, config: ScenarioConfig, *, preset: str | None,
         "command": command if isinstance(command, str) else list(command),
         "uav_steps": int(model.num_timesteps),
         "wall_time_s": None if wall_time_s is None else float(wall_time_s),
-        "commit": commit if commit is not None else _git_commit(),
+        "commit": commit if commit is not None else git_commit(),
         "coverage": coverage,
         "baselines": baselines,
     }

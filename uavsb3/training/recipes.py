@@ -59,7 +59,7 @@ from uavsb3.core.io import (
 )
 from uavsb3.evaluation import evaluate, paired_difference, parse_seeds
 from uavsb3.schedulers import make_scheduler
-from uavsb3.schedulers.card import _git_commit, load_policy, read_card, write_card
+from uavsb3.schedulers.card import git_commit, load_policy, read_card, write_card
 from uavsb3.schedulers.manifest import parse_sizes, read_manifest, write_manifest
 from uavsb3.training.exit_run import run_expert_iteration
 from uavsb3.training.expert_iteration import ExpertIterationSettings
@@ -458,7 +458,7 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
     out = Path(out) if out is not None else root / "shipped"
     command = command or recipe_command(family, cell)
     recipe_sha = file_sha256(recipe_path(family, recipes_dir))
-    commit = _git_commit()
+    commit = git_commit()
     # Who ships what: the stages marked ships (their family's name), the last as the family.
     names = {s.name: f"{s.ships}-{cell.label}" for s in stages if s.ships}
     names[stages[-1].name] = f"{family}-{cell.label}"
