@@ -536,11 +536,14 @@ def test_torch_threads_are_restored_and_change_no_label():
         planner(UNIFORM, engine="gpu")
 
 
-@pytest.mark.parametrize("options", [{}, {"obs_neighbours": True}, {"obs_own_action": True}])
-def test_shared_rows_are_rows_whose_observation_and_mask_are_equal(options):
-    # Copies of one env driven apart by different actions of one UAV: every row the fast
-    # engine shares with the base copy is equal to it, and most equal rows are found.
-    from uavsb3.schedulers.rollout import _shared_rows
+@pytest.mark.parametrize("options", [{}, {"obs_neighbours": True}, {"obs_own_action": True},
+                                     {"failures": {"at_slot": 2, "fraction": 0.5}}])
+def test_distinct_rows_are_the_rows_of_distinct_observation_and_mask(options):
+    # Copies of two envs driven apart by different actions of one UAV: the fast engine
+    # evaluates one row of every group of equal keys, so every row of a group must have
+    # its representative's observation and mask, and rows that are equal must mostly
+    # share a group (the copies' saving).
+    from uavsb3.schedulers.rollout import _distinct_rows, _row_keys
 
     cfg = ScenarioConfig.preset("paper-uniform", n_uavs=8, horizon=40, **options)
     sim = UAVSim(cfg, 2)
@@ -553,12 +556,24 @@ def test_shared_rows_are_rows_whose_observation_and_mask_are_equal(options):
             actions[1:6, 0] = rng.integers(0, N_ACTIONS, 5)
             actions[7:12, 1] = rng.integers(0, N_ACTIONS, 5)
         roll.step(actions)
-    obs, masks = roll.observe(), roll.action_masks()
-    kid = np.array([1, 2, 3, 4, 5, 7, 8, 9, 10, 11])
-    parent = np.where(kid < 6, 0, 6)
-    shared = _shared_rows(roll, obs, masks, kid, parent)
-    flat = obs.reshape(12, 8, -1)
-    equal = ((flat[kid] == flat[parent]).all(-1) & (masks[kid] == masks[parent]).all(-1))
-    assert not (shared & ~equal).any()
-    assert equal.sum() > 0 and shared.sum() >= 0.8 * equal.sum()
-    assert (~equal).sum() > 0  # the copies did drift apart
+    first, inverse = _distinct_rows(_row_keys(roll))
+    flat = np.concatenate([roll.observe().reshape(96, -1),
+                           roll.action_masks().reshape(96, -1)], axis=1)
+    assert np.array_equal(flat[first[inverse]], flat)
+    assert np.array_equal(inverse[first], np.arange(first.size))
+    n_equal_rows = np.unique(flat, axis=0).shape[0]
+    assert first.size >= n_equal_rows and first.size <= 1.2 * n_equal_rows
+    assert first.size < 0.8 * 96  # the copies share rows
+    assert n_equal_rows > 12  # and did drift apart
+
+
+def test_distinct_rows_keep_rows_apart_whose_hashes_collide(monkeypatch):
+    from uavsb3.schedulers import rollout
+
+    keys = np.array([[1, 2], [3, 4], [1, 2], [5, 6]], dtype=np.int64)
+    # Every row one hash: the check against each row's representative keeps them apart.
+    monkeypatch.setattr(rollout, "_hash_multipliers",
+                        lambda m: np.zeros(m, dtype=np.uint64))
+    first, inverse = rollout._distinct_rows(keys)
+    assert np.array_equal(keys[first[inverse]], keys)
+    assert first.size == 3

@@ -441,17 +441,35 @@ class UAVSim:
         rows = slice(None) if e is None else e
         return self.slots[rows] - self.chargers_last[rows]
 
-    def observe(self, as_config: ScenarioConfig | None = None) -> np.ndarray:
+    def observe(self, as_config: ScenarioConfig | None = None,
+                rows: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """``(E, U, C, W, W)`` float32 observations (docs/obs.md §7).
 
         :param as_config: observe as an agent of this scenario would: it may differ from the
             simulator's config in the observation options only
             (:data:`~uavsb3.core.config.OBSERVATION_OPTIONS`), e.g. a teacher that reads other
             channels than the learner the simulator was built for (default: the sim's own).
+        :param rows: ``(envs, uavs)``, two ``(K,)`` index arrays: only those UAVs' rows,
+            ``(K, C, W, W)``, equal to ``observe()[envs, uavs]`` but built alone (what a
+            planner that evaluates a few rows of many copies asks for).
         :raises ValueError: when ``as_config`` differs in anything else (the rules, the field,
             the observation radius).
         """
         cfg = self.config if as_config is None else self._observation_config(as_config)
+        if rows is None:
+            return self._observe(cfg)
+        envs, uavs = (np.asarray(i, dtype=np.int64).ravel() for i in rows)
+        if envs.shape != uavs.shape:
+            raise ValueError(f"rows: expected two index arrays of one shape, got "
+                             f"{envs.shape} and {uavs.shape}")
+        if cfg.obs_neighbours:  # the neighbour maps are built over whole envs
+            return self._observe(cfg)[envs, uavs]
+        return self._observe(cfg, envs, uavs)
+
+    def _observe(self, cfg: ScenarioConfig, envs: np.ndarray | None = None,
+                 uavs: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`observe` as ``cfg`` observes, of every UAV or of the rows ``envs, uavs``
+        (no neighbour channels then)."""
         n_channels = len(obs_channel_names(cfg))
         g = self.geometry
         E, U, W, n = self.n_envs, self.n_uavs, g.window, self.config.n_cells
@@ -459,23 +477,31 @@ class UAVSim:
         maps = np.zeros((2, E, n + 1), dtype=np.float32)
         maps[0, :, :n] = self.remaining_demand() / self.demand_scale
         maps[1, :, :n] = self.free_slots() / self.slot_scale
-        cell = self.cell
-        flat = (g.window_cells[cell] + (np.arange(E) * (n + 1))[:, None, None]).ravel()
-        obs = np.empty((E, U, n_channels, W * W), dtype=np.float32)
-        obs[:, :, 0] = maps[0].ravel()[flat].reshape(E, U, W * W)
-        obs[:, :, 1] = maps[1].ravel()[flat].reshape(E, U, W * W)
-        obs[:, :, 2] = g.window_mask[cell]
-        obs[:, :, 3] = (self.battery / self.config.battery_kj)[..., None]
+        if envs is None:
+            lead, cell, battery = (E, U), self.cell, self.battery
+            offset = (np.arange(E) * (n + 1))[:, None, None]
+            last_action, own_last = self.last_action, self.own_last
+        else:
+            lead = (envs.size,)
+            cell = self.cell[envs, uavs]
+            battery, offset = self.battery[envs, uavs], (envs * (n + 1))[:, None]
+            last_action, own_last = self.last_action[envs, uavs], self.own_last[envs, uavs]
+        flat = (g.window_cells[cell] + offset).ravel()
+        obs = np.empty((*lead, n_channels, W * W), dtype=np.float32)
+        obs[..., 0, :] = maps[0].ravel()[flat].reshape(*lead, W * W)
+        obs[..., 1, :] = maps[1].ravel()[flat].reshape(*lead, W * W)
+        obs[..., 2, :] = g.window_mask[cell]
+        obs[..., 3, :] = (battery / self.config.battery_kj)[..., None]
         extra = N_OBS_CHANNELS
         if cfg.obs_own_action:
-            obs[:, :, extra:extra + 3] = self.own_last[..., None]
+            obs[..., extra:extra + 3, :] = own_last[..., None]
             extra += 3
         if cfg.obs_neighbours:
-            obs[:, :, extra:extra + 2] = self._neighbour_maps(flat, cell)
+            obs[..., extra:extra + 2, :] = self._neighbour_maps(flat, cell)
             extra += 2
         if cfg.obs_last_action:
-            obs[:, :, extra] = (self.last_action / (N_ACTIONS - 1))[..., None]
-        return obs.reshape(E, U, n_channels, W, W)
+            obs[..., extra, :] = (last_action / (N_ACTIONS - 1))[..., None]
+        return obs.reshape(*lead, n_channels, W, W)
 
     def _observation_config(self, as_config: ScenarioConfig) -> ScenarioConfig:
         """``as_config`` after checking that only observation options set it apart."""
@@ -514,28 +540,37 @@ class UAVSim:
         return np.stack([1.0 - 0.5 ** others, np.clip(mean_b, 0.0, 1.0)], axis=2)
 
     # ------------------------------------------------------------------ action masks
-    def action_masks(self) -> np.ndarray:
+    def action_masks(self, rows: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """``(E, U, 11)`` bool: the actions each UAV knows can take effect (docs/obs.md §8).
 
         From the UAV's own knowledge only: REST always; SERVE when ``b >= serve_kj``; FLY in a
         direction when ``b >= fly_kj`` and the target cell exists; CHARGE when its cell holds a
         station and ``b < b_max`` (contention for the last slot can still fail it). Computed
         from the current state, i.e. the one the latest observation was taken in.
+
+        :param rows: ``(envs, uavs)``: only those UAVs' masks, ``(K, 11)``, equal to
+            ``action_masks()[envs, uavs]`` (see :meth:`observe`).
         """
         cfg = self.config
-        b = self.battery
-        masks = np.empty((self.n_envs, self.n_uavs, N_ACTIONS), dtype=bool)
+        if rows is None:
+            b, row_col = self.battery, self.row_col
+            slots_here = np.take_along_axis(self.slots, self.cell, axis=1)
+        else:
+            envs, uavs = (np.asarray(i, dtype=np.int64).ravel() for i in rows)
+            b, row_col = self.battery[envs, uavs], self.row_col[envs, uavs]
+            slots_here = self.slots[envs, self.cell[envs, uavs]]
+        masks = np.empty((*b.shape, N_ACTIONS), dtype=bool)
         masks[..., REST] = True
         masks[..., SERVE] = b >= cfg.serve_kj
-        slots_here = np.take_along_axis(self.slots, self.cell, axis=1)
         masks[..., CHARGE] = (slots_here > 0) & (b < cfg.battery_kj)
-        target = self.row_col[:, :, None, :] + MOVES[None, None]  # (E, U, 8, 2)
-        rows, cols = cfg.grid
-        inside = ((target[..., 0] >= 0) & (target[..., 0] < rows)
-                  & (target[..., 1] >= 0) & (target[..., 1] < cols))
+        target = row_col[..., None, :] + MOVES  # (..., 8, 2)
+        n_rows, n_cols = cfg.grid
+        inside = ((target[..., 0] >= 0) & (target[..., 0] < n_rows)
+                  & (target[..., 1] >= 0) & (target[..., 1] < n_cols))
         masks[..., 3:] = inside & (b >= cfg.fly_kj)[..., None]
         if cfg.failures is not None:  # a failed UAV can only REST
-            masks &= ~self.failed[..., None]
+            failed = self.failed if rows is None else self.failed[envs, uavs]
+            masks &= ~failed[..., None]
             masks[..., REST] = True
         return masks
 

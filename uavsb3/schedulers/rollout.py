@@ -44,6 +44,7 @@ per-slot counts in :attr:`~RolloutScheduler.stats`.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -53,9 +54,11 @@ import torch as th
 from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import preprocess_obs
+from torch import nn
 
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
+from uavsb3.policies.local import LocalFeaturesExtractor
 from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers.base import check_obs, observed_config
 from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
@@ -118,8 +121,9 @@ def _fast_probabilities(policy: Any, obs: np.ndarray, masks: np.ndarray) -> np.n
     with th.no_grad():
         x = preprocess_obs(th.as_tensor(obs), policy.observation_space,
                            normalize_images=policy.normalize_images)
-        latent = policy.mlp_extractor.forward_actor(policy.pi_features_extractor(x))
-        logits = policy.action_net(latent)
+        latent = _run_mlp(policy.mlp_extractor.policy_net,
+                          _actor_features(policy.pi_features_extractor, x))
+        logits = nn.functional.linear(latent, policy.action_net.weight, policy.action_net.bias)
         logits = logits - logits.logsumexp(dim=-1, keepdim=True)
         if isinstance(policy, MaskableActorCriticPolicy):
             # MaskableCategorical normalises twice (built, then rebuilt unmasked), and the
@@ -127,6 +131,35 @@ def _fast_probabilities(policy: Any, obs: np.ndarray, masks: np.ndarray) -> np.n
             logits = logits - logits.logsumexp(dim=-1, keepdim=True)
         logits = mask_logits(logits, masks.reshape(-1, N_ACTIONS))
         return th.softmax(logits, dim=-1).numpy()
+
+
+def _actor_features(extractor: nn.Module, x: th.Tensor) -> th.Tensor:
+    """``extractor(x)``, the same numbers; a flat :class:`LocalFeaturesExtractor` whose map
+    channels come first fills its features in place (one copy of the maps, not two)."""
+    maps = getattr(extractor, "_maps", None)
+    if (not isinstance(extractor, LocalFeaturesExtractor) or extractor.trunk != "flat"
+            or not th.equal(maps, th.arange(maps.numel()))):
+        return extractor(x)
+    n_map = maps.numel() * x.shape[-2] * x.shape[-1]
+    out = th.empty(x.shape[0], extractor.features_dim, dtype=x.dtype)
+    out[:, :n_map] = x[:, :maps.numel()].reshape(x.shape[0], n_map)
+    out[:, n_map:] = extractor.self_features(x)
+    return out
+
+
+def _run_mlp(net: nn.Module, x: th.Tensor) -> th.Tensor:
+    """``net(x)``, the same numbers, for a ``Sequential`` of linear layers and ReLUs without
+    the modules' call overhead (the ReLUs in place on the layers' fresh outputs)."""
+    if not isinstance(net, nn.Sequential) or not all(
+            type(m) in (nn.Linear, nn.ReLU) for m in net):
+        return net(x)
+    fresh = False
+    for m in net:
+        if type(m) is nn.Linear:
+            x, fresh = nn.functional.linear(x, m.weight, m.bias), True
+        else:
+            x = th.relu_(x) if fresh else th.relu(x)
+    return x
 
 
 def _padded_probabilities(policy: Any, obs: np.ndarray, masks: np.ndarray) -> np.ndarray:
@@ -139,36 +172,61 @@ def _padded_probabilities(policy: Any, obs: np.ndarray, masks: np.ndarray) -> np
     return _fast_probabilities(policy, obs[pad], masks[pad])[:n]
 
 
-def _shared_rows(roll: UAVSim, obs: np.ndarray, masks: np.ndarray, kid: np.ndarray,
-                 parent: np.ndarray) -> np.ndarray:
-    """``(K, U)`` bool: UAV ``u`` of copy ``kid[k]`` observes and may do exactly what it
-    does in copy ``parent[k]`` (a copy of the same env).
 
-    Read off the state where the observation is a function of it (docs/obs.md §7: the
-    maps of remaining demand and free slots over the UAV's window, its cell and battery, and
-    where observed its last action and what that action did): the maps are compared cell by
-    cell between the two copies, and a row is shared when its UAV has the same cell, battery
-    (and observed last action and its effect) and no cell of its window differs. The action
-    masks follow from the cell and the battery (the copies share the stations and the
-    failure slots). With the neighbour channels (the other UAVs over the window) the
-    observations themselves are compared.
+
+@functools.cache
+def _hash_multipliers(m: int) -> np.ndarray:
+    """``(m,)`` odd uint64 multipliers of the rows' hashes (:func:`_distinct_rows`), fixed."""
+    draw = np.random.default_rng(20261224).integers(0, 2**63, m, dtype=np.int64)
+    return draw.view(np.uint64) | np.uint64(1)
+
+
+def _row_keys(roll: UAVSim) -> np.ndarray:
+    """``(N*U, m)`` int64: one row per UAV of the copies, equal where the base policy sees
+    the same observation and the same action mask.
+
+    Read off the state where the observation is a function of it (docs/obs.md §7: the maps
+    of remaining demand and free slots over the UAV's window, which its cell fixes, its
+    battery, and where observed its last action and what that action did; the mask follows
+    from the cell, the battery, whether the cell holds a station and whether the UAV is
+    down). With the neighbour channels (the other UAVs over the window) the observations
+    and masks themselves are the keys.
     """
+    N, U, n = roll.n_envs, roll.n_uavs, roll.config.n_cells
     if roll.config.obs_neighbours:
-        flat = obs.reshape(*obs.shape[:2], -1)
-        return ((flat[kid] == flat[parent]).all(axis=-1)
-                & (masks[kid] == masks[parent]).all(axis=-1))
-    rem, free = roll.remaining_demand(), roll.free_slots()
-    differs = np.zeros((kid.size, roll.config.n_cells + 1), dtype=bool)  # + the sentinel
-    differs[:, :-1] = (rem[kid] != rem[parent]) | (free[kid] != free[parent])
+        obs = roll.observe().reshape(N * U, -1)
+        return np.concatenate([obs.view(np.int32).astype(np.int64),
+                               roll.action_masks().reshape(N * U, -1)], axis=1)
+    # Each cell's (remaining demand, free slots) as one code, 0 off the grid (the sentinel).
+    code = np.zeros((N, n + 1), dtype=np.int64)
+    code[:, :n] = (roll.remaining_demand() << 20) + roll.free_slots() + 1
     cell = roll.cell
-    same = (cell[kid] == cell[parent]) & (roll.battery[kid] == roll.battery[parent])
-    if roll.config.obs_last_action:
-        same &= roll.last_action[kid] == roll.last_action[parent]
-    if roll.config.obs_own_action:
-        same &= (roll.own_last[kid] == roll.own_last[parent]).all(axis=-1)
-    window = roll.geometry.window_cells[cell[kid]]  # (K, U, W*W)
-    touched = np.take_along_axis(differs, window.reshape(kid.size, -1), axis=1)
-    return same & ~touched.reshape(window.shape).any(axis=-1)
+    n_own = 3 if roll.config.obs_own_action else 0
+    keys = np.empty((N, U, 5 + n_own + roll.geometry.window_cells.shape[1]), dtype=np.int64)
+    keys[..., 0] = cell
+    keys[..., 1] = roll.battery.view(np.int64)
+    keys[..., 2] = roll.last_action if roll.config.obs_last_action else 0
+    keys[..., 3] = np.take_along_axis(roll.slots, cell, axis=1) > 0
+    keys[..., 4] = roll.failed if roll.config.failures is not None else 0
+    if n_own:
+        keys[..., 5:8] = roll.own_last.view(np.int32)
+    window = roll.geometry.window_cells[cell] + (np.arange(N) * (n + 1))[:, None, None]
+    keys[..., 5 + n_own:] = code.ravel()[window]
+    return keys.reshape(N * U, -1)
+
+
+def _distinct_rows(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct rows of ``keys``: the index of each one's first row, and for every row
+    the position of its own among them (``keys[first[inverse]] == keys``, checked: rows
+    whose hashes collide are kept apart)."""
+    h = keys.view(np.uint64) @ _hash_multipliers(keys.shape[1])
+    _, first, inverse = np.unique(h, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    clash = np.flatnonzero((keys != keys[first[inverse]]).any(axis=1))
+    if clash.size:  # a row like no other with its hash: a representative of its own
+        inverse[clash] = first.size + np.arange(clash.size)
+        first = np.concatenate([first, clash])
+    return first, inverse
 
 
 def _draw(p: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -560,7 +618,7 @@ class RolloutScheduler:
                 idx = np.concatenate([[np.searchsorted(job_group, job_group[lo])], idx])
             job_score[idx] = self._score_batch_fast(
                 sim, actions, group_env[job_group[idx] % G], job_group[idx] // G, uavs, acts,
-                job_cand[idx], root[idx], crn, steps)
+                job_cand[idx], crn, steps)
             lo = hi
         # Every candidate's score: its own copy's, or its group's base rollout's.
         per = np.empty((n, C))
@@ -575,35 +633,29 @@ class RolloutScheduler:
 
     def _score_batch_fast(self, sim: UAVSim, actions: np.ndarray, envs: np.ndarray,
                           repeat: np.ndarray, uavs: np.ndarray, acts: np.ndarray,
-                          cand: np.ndarray, root: np.ndarray, crn: np.ndarray,
-                          steps: int) -> np.ndarray:
-        """Scores of one batch of copies, group-major: copy ``i`` plays candidate ``cand[i]``
-        (an index into ``uavs``/``acts``; -1: the joint action) in env ``envs[i]`` with the
-        uniforms of repeat ``repeat[i]``; a copy that is not a ``root`` takes the actions of
-        the rows it shares with the latest root listed before it (its group's base copy)."""
+                          cand: np.ndarray, crn: np.ndarray, steps: int) -> np.ndarray:
+        """Scores of one batch of copies: copy ``i`` plays candidate ``cand[i]`` (an index
+        into ``uavs``/``acts``; -1: the joint action) in env ``envs[i]`` with the uniforms of
+        repeat ``repeat[i]``. Every slot the base policy evaluates each distinct (observation,
+        mask) of the batch's UAV rows once (:func:`_row_keys`), and every row draws from its
+        own probabilities with its own uniform."""
         N, U = envs.size, sim.n_uavs
-        kid = np.flatnonzero(~root)
-        parent = np.maximum.accumulate(np.where(root, np.arange(N), 0))[kid]
         roll = sim.select(envs, copy_rngs=False)
         first = actions[envs].copy()
         plays = np.flatnonzero(cand >= 0)
         first[plays, uavs[cand[plays]]] = acts[cand[plays]]
         score = roll.step(first).ssl.copy()
-        need = np.ones((N, U), dtype=bool)
-        ahead = np.empty((N, U), dtype=np.int64)
+        uniforms = crn[repeat, envs]  # (N, steps - 1, U)
         rows = 0
         for h in range(steps - 1):
-            obs, masks = roll.observe(), roll.action_masks()
-            if kid.size:
-                same = _shared_rows(roll, obs, masks, kid, parent)
-                need[kid] = ~same
-            p = _padded_probabilities(self.base.policy, obs[need], masks[need])
-            rows += p.shape[0]
-            ahead[need] = (p.argmax(-1) if self.greedy_rollouts
-                           else _draw(p, crn[repeat, envs, h][need]))
-            if kid.size:
-                ahead[kid] = np.where(same, ahead[parent], ahead[kid])
-            score += roll.step(ahead).ssl
+            one, inverse = _distinct_rows(_row_keys(roll))
+            where = np.divmod(one, U)
+            p = _padded_probabilities(self.base.policy, roll.observe(rows=where),
+                                      roll.action_masks(rows=where))[inverse]
+            rows += one.size
+            ahead = (p.argmax(-1) if self.greedy_rollouts
+                     else _draw(p, uniforms[:, h].ravel()))
+            score += roll.step(ahead.reshape(N, U)).ssl
         score += self._terminal(roll)
         self.stats.copy_slots += N * steps
         self.stats.policy_rows += rows
