@@ -577,3 +577,38 @@ def test_distinct_rows_keep_rows_apart_whose_hashes_collide(monkeypatch):
     first, inverse = rollout._distinct_rows(keys)
     assert np.array_equal(keys[first[inverse]], keys)
     assert first.size == 3
+
+
+@pytest.mark.parametrize("options", [{}, {"obs_neighbours": True, "obs_own_action": True},
+                                     {"failures": {"at_slot": 3, "fraction": 0.5},
+                                      "station_shaping": 0.1}])
+def test_what_the_fast_engine_asks_of_the_simulator_is_what_it_would_get(options):
+    # The fast engine steps its copies without the per-UAV rewards and observes a few rows
+    # of them: the state, the SSL and those rows are those of a full step and observation.
+    rewards = {k: options.pop(k) for k in ("station_shaping",) if k in options}
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=8, horizon=30, rewards=rewards,
+                                **options)
+    full, lean = UAVSim(cfg, 3), UAVSim(cfg, 3)
+    full.reset(seeds=[1, 2, 3])
+    lean.reset(seeds=[1, 2, 3])
+    rng = np.random.default_rng(3)
+    for _ in range(12):
+        masks = full.action_masks()
+        # Charging often, so that UAVs contend for a station's slots.
+        actions = np.where(rng.random((3, 8)) < 0.4, CHARGE, rng.integers(0, N_ACTIONS, (3, 8)))
+        actions = np.where(np.take_along_axis(masks, actions[..., None], -1)[..., 0],
+                           actions, REST)
+        a, b = full.step(actions), lean.step(actions, rewards=False)
+        assert b.rewards is None and a.rewards is not None
+        for name in ("ssl", "z", "truncated", "served", "charged", "moved", "no_energy",
+                     "off_grid", "charge_fail"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+        for name in UAVSim.PER_ENV_ARRAYS:
+            assert np.array_equal(getattr(full, name), getattr(lean, name)), name
+        envs, uavs = rng.integers(0, 3, 10), rng.integers(0, 8, 10)
+        assert np.array_equal(lean.observe(rows=(envs, uavs)), full.observe()[envs, uavs])
+        assert np.array_equal(lean.action_masks(rows=(envs, uavs)),
+                              full.action_masks()[envs, uavs])
+    assert full.action_counts[:, 2].sum() > 0  # some charged
+    with pytest.raises(ValueError, match="rows"):
+        full.observe(rows=(np.arange(2), np.arange(3)))

@@ -81,7 +81,7 @@ def clustered_demand(rows: int, cols: int, centres: np.ndarray) -> np.ndarray:
 class SlotResult:
     """What one slot produced, for every env of the batch.
 
-    :ivar rewards: ``(E, U)`` float64 per-UAV rewards.
+    :ivar rewards: ``(E, U)`` float64 per-UAV rewards (None from ``step(rewards=False)``).
     :ivar ssl: ``(E,)`` slot service satisfaction level, sum_a z_a^t.
     :ivar z: ``(E, n_cells)`` z_a^t (either 0 or d_a).
     :ivar truncated: ``(E,)`` True where the episode reached ``horizon``.
@@ -89,7 +89,7 @@ class SlotResult:
     :ivar no_energy, off_grid, charge_fail: ``(E, U)`` failure flags.
     """
 
-    rewards: np.ndarray
+    rewards: np.ndarray | None
     ssl: np.ndarray
     z: np.ndarray
     truncated: np.ndarray
@@ -281,12 +281,17 @@ class UAVSim:
 
     def turn_rank(self) -> np.ndarray:
         """``(E, U)`` position of each UAV in this slot's turn order (0 acts first)."""
+        return self._turn_order()[1]
+
+    def _turn_order(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(E, U)`` this slot's turn order (the UAVs, first to act first) and its inverse,
+        :meth:`turn_rank`."""
         counter = self.t.astype(np.uint64)[:, None] * _U64(self.n_uavs) + self._uav_counter
         keys = _splitmix64(_splitmix64(self.turn_key[:, None] ^ _GOLDEN) + counter)
         order = np.argsort(keys, axis=1, kind="stable")
         rank = np.empty_like(order)
         np.put_along_axis(rank, order, np.arange(self.n_uavs)[None, :], axis=1)
-        return rank
+        return order, rank
 
     # ------------------------------------------------------------------ step
     def check_actions(self, actions: np.ndarray) -> np.ndarray:
@@ -308,10 +313,13 @@ class UAVSim:
                                "(episode truncated at horizon, or never reset)")
         return actions.astype(np.int64)
 
-    def step(self, actions: np.ndarray) -> SlotResult:
+    def step(self, actions: np.ndarray, rewards: bool = True) -> SlotResult:
         """Advance every env by one slot (docs/model.md §4–§5).
 
         :param actions: ``(E, U)`` action ids in [0, 10].
+        :param rewards: compute the per-UAV rewards; False leaves the result's ``rewards``
+            None and everything else as it is (the state, the SSL, the metrics), for a
+            planner that steps copies for their SSL alone.
         """
         a = self.check_actions(actions)
         cfg, rw = self.config, self.config.rewards
@@ -321,7 +329,9 @@ class UAVSim:
             a = np.where(down, REST, a)
         b = self.battery
         cell = self.cell
-        rank = self.turn_rank()
+        # The turn order decides who charges and who is paid; without the rewards it is
+        # drawn only where two UAVs may want one station's slots (_charge).
+        order, rank = self._turn_order() if rewards else (None, None)
 
         serve = a == SERVE
         fly = a >= 3
@@ -340,25 +350,27 @@ class UAVSim:
         off_grid = fly_energy & ~inside
 
         charged, charge_fail = self._charge(charge, cell, rank, b)
-        serve_reward, z, n_servers = self._serve(serve_ok, cell, rank)
-
-        rewards = (rw.serve_scale * serve_reward
-                   + rw.fly * moved + rw.off_grid * off_grid + rw.no_energy * no_energy
-                   + np.where(charged, rw.charge * (1.0 - b / cfg.battery_kj), 0.0)
-                   + rw.charge_fail * charge_fail)
+        serve_reward, z, n_servers = self._serve(serve_ok, cell, rank, order, rewards)
 
         # Energy, eq. (9), with 0 <= b <= b_max: SERVE/FLY only happen when b covers them.
         b_new = (b + charged * cfg.charge_kj - serve_ok * cfg.serve_kj - moved * cfg.fly_kj)
         np.minimum(b_new, cfg.battery_kj, out=b_new)
         self.battery = b_new
         self.row_col = np.where(moved[..., None], target, self.row_col)
-        if rw.station_shaping:
-            rewards = (rewards + self._shaping_potential(b_new, self.cell)
-                       - self._shaping_potential(b, cell))
-        if rw.energy_potential:
-            # Potential-based energy term Phi = lambda b / b_max (RewardConfig.energy_potential).
-            rewards = rewards + (rw.energy_potential / cfg.battery_kj
-                                 * (rw.shaping_gamma * b_new - b))
+        reward = None
+        if rewards:
+            reward = (rw.serve_scale * serve_reward
+                      + rw.fly * moved + rw.off_grid * off_grid + rw.no_energy * no_energy
+                      + np.where(charged, rw.charge * (1.0 - b / cfg.battery_kj), 0.0)
+                      + rw.charge_fail * charge_fail)
+            if rw.station_shaping:
+                reward = (reward + self._shaping_potential(b_new, self.cell)
+                          - self._shaping_potential(b, cell))
+            if rw.energy_potential:
+                # Potential-based energy term Phi = lambda b / b_max
+                # (RewardConfig.energy_potential).
+                reward = reward + (rw.energy_potential / cfg.battery_kj
+                                   * (rw.shaping_gamma * b_new - b))
         self.servers_last = n_servers
         self.chargers_last = self._count_per_cell(cell, charged)
         # Kept whatever the options: observe(as_config=...) may show it to another observer.
@@ -367,8 +379,8 @@ class UAVSim:
         self.t += 1
 
         ssl = z.sum(axis=1).astype(np.float64)
-        if rw.team_coverage:
-            rewards = rewards + rw.team_coverage * (ssl / self.n_uavs)[:, None]
+        if rewards and rw.team_coverage:
+            reward = reward + rw.team_coverage * (ssl / self.n_uavs)[:, None]
         self.ssl_sum += ssl
         self.battery_ratio_sum += b_new.mean(axis=1) / cfg.battery_kj
         kinds = np.stack([a == REST, serve, charge, fly], axis=-1)
@@ -382,36 +394,62 @@ class UAVSim:
         self.fail_counts += np.stack([no_energy, off_grid, charge_fail], axis=-1).sum(axis=1)
         truncated = self.t >= cfg.horizon
         self.needs_reset |= truncated
-        return SlotResult(rewards, ssl, z, truncated, serve_ok, charged, moved, no_energy,
+        return SlotResult(reward, ssl, z, truncated, serve_ok, charged, moved, no_energy,
                           off_grid, charge_fail)
 
-    def _charge(self, charge: np.ndarray, cell: np.ndarray, rank: np.ndarray,
+    def _charge(self, charge: np.ndarray, cell: np.ndarray, rank: np.ndarray | None,
                 b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Constraint (3)/(7): free slots go to eligible chargers in turn order."""
+        """Constraint (3)/(7): free slots go to eligible chargers in turn order (``rank``,
+        :meth:`turn_rank`'s, computed when None and needed)."""
         slots_here = np.take_along_axis(self.slots, cell, axis=1)
         eligible = charge & (slots_here > 0) & (b < self.config.battery_kj)
-        # earlier[e, u] = eligible chargers in u's cell whose turn comes before u's.
-        same_cell = cell[:, :, None] == cell[:, None, :]
-        before = rank[:, None, :] < rank[:, :, None]
-        earlier = (same_cell & before & eligible[:, None, :]).sum(axis=2)
-        charged = eligible & (earlier < slots_here)
+        charged = np.zeros_like(eligible)
+        # Only the envs where someone may charge (the pairwise count is U² per env).
+        e = np.flatnonzero(eligible.any(axis=1))
+        if e.size:
+            rank_e = (self.turn_rank() if rank is None else rank)[e]
+            cell_e, eligible_e = cell[e], eligible[e]
+            # earlier[e, u] = eligible chargers in u's cell whose turn comes before u's.
+            same_cell = cell_e[:, :, None] == cell_e[:, None, :]
+            before = rank_e[:, None, :] < rank_e[:, :, None]
+            earlier = (same_cell & before & eligible_e[:, None, :]).sum(axis=2)
+            charged[e] = eligible_e & (earlier < slots_here[e])
         return charged, charge & ~charged
 
-    def _serve(self, serve_ok: np.ndarray, cell: np.ndarray,
-               rank: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _serve(self, serve_ok: np.ndarray, cell: np.ndarray, rank: np.ndarray,
+               order: np.ndarray | None = None, rewards: bool = True,
+               ) -> tuple[np.ndarray | None, np.ndarray, np.ndarray]:
         """z_a (eq. 1) and each server's reward: d_a of every satisfied subarea it serves
-        where it is among the first d_a servers in turn order (paper §V-A)."""
+        where it is among the first d_a servers in turn order (paper §V-A).
+
+        :param order: the turn order whose inverse is ``rank`` (computed when not given).
+        :param rewards: False: the servers' rewards are not computed (None), nor the turn
+            order they need.
+        """
         U = serve_ok.shape[1]
-        order = np.argsort(rank, axis=1)
-        cell_ord = np.take_along_axis(cell, order, axis=1)
-        serve_ord = np.take_along_axis(serve_ok, order, axis=1)
-        # Turn position first, (U, E, n): the running count over turns is then a sum of
-        # contiguous rows, the fastest form of cumsum (2x over cumsum on the middle axis).
+        d = self.demand
+        if not rewards:  # the servers of each subarea, in any order
+            covers = self.geometry.serve_table[cell.T]
+            covers &= serve_ok.T[..., None]
+            count = covers[0].astype(self._count_dtype)
+            for k in range(1, U):
+                count += covers[k]
+            n_servers = count.astype(np.int64)
+            return None, np.where((n_servers >= d) & (d > 0), d, 0), n_servers
+        if order is None:
+            order = np.argsort(rank, axis=1)
+        env = np.arange(serve_ok.shape[0])[:, None]
+        cell_ord, serve_ord = cell[env, order], serve_ok[env, order]
+        # Turn position first, (U, E, n): the running count over turns is a sum of
+        # contiguous rows, added row by row (numpy's cumsum over the first axis walks each
+        # column alone, many times slower).
         covers = self.geometry.serve_table[cell_ord.T]
         covers &= serve_ord.T[..., None]
-        upto = np.cumsum(covers, axis=0, dtype=self._count_dtype)
+        upto = np.empty(covers.shape, dtype=self._count_dtype)
+        upto[0] = covers[0]
+        for k in range(1, U):
+            np.add(upto[k - 1], covers[k], out=upto[k])
         n_servers = upto[-1].astype(np.int64)
-        d = self.demand
         satisfied = (n_servers >= d) & (d > 0)
         # A server is among the first d_a servers of a when fewer than d_a came before it
         # (d_a above U can never be met, so clipping it keeps the small count dtype exact).
@@ -419,7 +457,7 @@ class UAVSim:
         first = covers & ((upto - covers) < d_small)
         paid = np.where(satisfied, d, 0).astype(np.float32)  # exact: integers far below 2**24
         reward_ord = np.matmul(first.transpose(1, 0, 2).astype(np.float32), paid[..., None])
-        reward = np.take_along_axis(reward_ord[..., 0], rank, axis=1).astype(np.float64)
+        reward = reward_ord[env, rank, 0].astype(np.float64)
         z = np.where(satisfied, d, 0)
         return reward, z, n_servers
 

@@ -181,7 +181,7 @@ def _hash_multipliers(m: int) -> np.ndarray:
     return draw.view(np.uint64) | np.uint64(1)
 
 
-def _row_keys(roll: UAVSim) -> np.ndarray:
+def _row_keys(roll: UAVSim, out: dict[str, np.ndarray] | None = None) -> np.ndarray:
     """``(N*U, m)`` int64: one row per UAV of the copies, equal where the base policy sees
     the same observation and the same action mask.
 
@@ -191,18 +191,28 @@ def _row_keys(roll: UAVSim) -> np.ndarray:
     from the cell, the battery, whether the cell holds a station and whether the UAV is
     down). With the neighbour channels (the other UAVs over the window) the observations
     and masks themselves are the keys.
+
+    :param out: arrays to write into, kept by the caller from one slot to the next (the
+        keys of a large batch are megabytes, and a fresh allocation of that size costs as
+        much as filling it): filled in on the first call.
     """
     N, U, n = roll.n_envs, roll.n_uavs, roll.config.n_cells
     if roll.config.obs_neighbours:
         obs = roll.observe().reshape(N * U, -1)
         return np.concatenate([obs.view(np.int32).astype(np.int64),
                                roll.action_masks().reshape(N * U, -1)], axis=1)
+    window_cells = roll.geometry.window_cells
+    n_own = 3 if roll.config.obs_own_action else 0
+    m = 5 + n_own + window_cells.shape[1]
+    out = {} if out is None else out
+    if "keys" not in out:
+        out["keys"] = np.empty((N, U, m), dtype=np.int64)
+        out["index"] = np.empty((N, U, window_cells.shape[1]), dtype=np.int64)
+    keys, index = out["keys"], out["index"]
     # Each cell's (remaining demand, free slots) as one code, 0 off the grid (the sentinel).
     code = np.zeros((N, n + 1), dtype=np.int64)
     code[:, :n] = (roll.remaining_demand() << 20) + roll.free_slots() + 1
     cell = roll.cell
-    n_own = 3 if roll.config.obs_own_action else 0
-    keys = np.empty((N, U, 5 + n_own + roll.geometry.window_cells.shape[1]), dtype=np.int64)
     keys[..., 0] = cell
     keys[..., 1] = roll.battery.view(np.int64)
     keys[..., 2] = roll.last_action if roll.config.obs_last_action else 0
@@ -210,19 +220,27 @@ def _row_keys(roll: UAVSim) -> np.ndarray:
     keys[..., 4] = roll.failed if roll.config.failures is not None else 0
     if n_own:
         keys[..., 5:8] = roll.own_last.view(np.int32)
-    window = roll.geometry.window_cells[cell] + (np.arange(N) * (n + 1))[:, None, None]
-    keys[..., 5 + n_own:] = code.ravel()[window]
-    return keys.reshape(N * U, -1)
+    np.take(window_cells, cell, axis=0, out=index, mode="clip")
+    index += (np.arange(N) * (n + 1))[:, None, None]
+    np.take(code.ravel(), index, out=keys[..., 5 + n_own:], mode="clip")
+    return keys.reshape(N * U, m)
 
 
-def _distinct_rows(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _distinct_rows(keys: np.ndarray, out: dict[str, np.ndarray] | None = None,
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """The distinct rows of ``keys``: the index of each one's first row, and for every row
     the position of its own among them (``keys[first[inverse]] == keys``, checked: rows
-    whose hashes collide are kept apart)."""
+    whose hashes collide are kept apart). ``out``: as :func:`_row_keys`'."""
     h = keys.view(np.uint64) @ _hash_multipliers(keys.shape[1])
     _, first, inverse = np.unique(h, return_index=True, return_inverse=True)
     inverse = inverse.ravel()
-    clash = np.flatnonzero((keys != keys[first[inverse]]).any(axis=1))
+    out = {} if out is None else out
+    if out.get("check", np.empty(0)).shape != keys.shape:
+        out["check"] = np.empty(keys.shape, dtype=keys.dtype)
+        out["unequal"] = np.empty(keys.shape, dtype=bool)
+    check, unequal = out["check"], out["unequal"]
+    np.take(keys, first[inverse], axis=0, out=check, mode="clip")
+    clash = np.flatnonzero(np.not_equal(keys, check, out=unequal).any(axis=1))
     if clash.size:  # a row like no other with its hash: a representative of its own
         inverse[clash] = first.size + np.arange(clash.size)
         first = np.concatenate([first, clash])
@@ -644,18 +662,18 @@ class RolloutScheduler:
         first = actions[envs].copy()
         plays = np.flatnonzero(cand >= 0)
         first[plays, uavs[cand[plays]]] = acts[cand[plays]]
-        score = roll.step(first).ssl.copy()
+        score = roll.step(first, rewards=False).ssl.copy()
         uniforms = crn[repeat, envs]  # (N, steps - 1, U)
-        rows = 0
+        rows, buffers = 0, {}
         for h in range(steps - 1):
-            one, inverse = _distinct_rows(_row_keys(roll))
+            one, inverse = _distinct_rows(_row_keys(roll, buffers), buffers)
             where = np.divmod(one, U)
             p = _padded_probabilities(self.base.policy, roll.observe(rows=where),
                                       roll.action_masks(rows=where))[inverse]
             rows += one.size
             ahead = (p.argmax(-1) if self.greedy_rollouts
                      else _draw(p, uniforms[:, h].ravel()))
-            score += roll.step(ahead.reshape(N, U)).ssl
+            score += roll.step(ahead.reshape(N, U), rewards=False).ssl
         score += self._terminal(roll)
         self.stats.copy_slots += N * steps
         self.stats.policy_rows += rows
