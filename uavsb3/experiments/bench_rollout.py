@@ -1,4 +1,4 @@
-"""The rollout teacher's labels per second, today's computation and the fast engine side by side.
+"""The rollout teacher's labels per second, the reference engine and the fast one side by side.
 
 The teacher of expert iteration at the settings of the uniform U = 12, k = 1 card: the
 :class:`~uavsb3.schedulers.rollout.RolloutScheduler` over the MLP clone
@@ -16,7 +16,8 @@ the same trajectory). The planners:
 
 - ``today``: ``engine="reference"`` with the process's torch threads (the planner before
   2026-12-24);
-- ``reference 1 thread``: the same computation on one torch thread;
+- ``reference 1 thread``: the same computation on one torch thread (today's planner as expert
+  iteration runs it: the comparison of the engines);
 - ``fast, process threads``: the fast engine with the process's torch threads;
 - ``fast`` (the new default): the fast engine on one torch thread.
 
@@ -24,7 +25,9 @@ the same trajectory). The planners:
 ``today``'s computation (on one thread, which gives its labels: tested) and of the fast engine
 on ``--coverage-fields``, executing their own choices and taking turns slot by slot as above,
 the paired difference of their coverage with its 95 % t-interval. *Profile*: cProfile (CPU
-time) of ``today`` and ``fast`` over ``--profile-slots`` slots from ``--profile-start``.
+time) of ``reference 1 thread`` and ``fast`` over ``--profile-slots`` slots from
+``--profile-start``. Both engines step the same simulator (:mod:`uavsb3.core.sim`), so a
+change that speeds the simulator up speeds both up.
 Writes ``--out``.md and .csv (with the command, the machine and its load).
 
     python scripts/bench_rollout.py --out results/bench_rollout
@@ -203,7 +206,7 @@ def markdown(args: argparse.Namespace, argv: list[str], battery_value: float,
              seconds: float) -> str:
     today = labels["today"]
     lines = [
-        "# The rollout teacher's labels per second: today's computation and the fast engine",
+        "# The rollout teacher's labels per second: the reference engine and the fast one",
         "",
         "Written by `uavsb3/experiments/bench_rollout.py` (its docstring says what each row "
         "is):", "",
@@ -223,26 +226,31 @@ def markdown(args: argparse.Namespace, argv: list[str], battery_value: float,
         f"{', '.join(map(str, args.starts))} (reached by the sampled clone), the planners "
         f"taking turns slot by slot; the whole run took {seconds:.0f} s", "",
         "| planner | engine | torch threads | labels | wall s | labels / s | labels / CPU s "
-        "| × today (wall) | slots with today's labels | copy slots | policy rows |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| × today (wall) | × reference 1 thread (wall) | slots with today's labels "
+        "| copy slots | policy rows |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
+    ref1 = labels["reference 1 thread"]
     for name, row in labels.items():
         engine, threads = PLANNERS[name]
         lines.append(
             f"| {name} | {engine} | {threads or th.get_num_threads()} | {row['labels']} | "
             f"{row['wall_s']:.1f} | {row['labels_per_s']:.0f} | {row['labels_per_cpu_s']:.0f} "
             f"| {row['labels_per_s'] / today['labels_per_s']:.2f} | "
+            f"{row['labels_per_s'] / ref1['labels_per_s']:.2f} | "
             f"{row['same_slots']} / {row['slots']} | {row['copy_slots']} | "
             f"{row['policy_rows']} |")
-    fast, ref1 = labels["fast"], labels["reference 1 thread"]
+    fast = labels["fast"]
     fast_p = labels["fast, process threads"]
     lines += [
         "",
-        f"The fast engine labels {fast['labels_per_s'] / today['labels_per_s']:.2f} × as fast "
-        f"as today's planner here: {ref1['labels_per_s'] / today['labels_per_s']:.2f} × from "
-        f"one torch thread (same computation) and "
-        f"{fast['labels_per_s'] / ref1['labels_per_s']:.2f} × from the engine on one thread "
-        f"({fast_p['labels_per_s'] / today['labels_per_s']:.2f} × at the process's threads), "
+        f"On one torch thread each (the planner as expert iteration runs it) the fast engine "
+        f"labels {fast['labels_per_s'] / ref1['labels_per_s']:.2f} × as fast as the reference "
+        f"({fast['labels_per_cpu_s'] / ref1['labels_per_cpu_s']:.2f} × per CPU second). "
+        f"Against the first row, {fast['labels_per_s'] / today['labels_per_s']:.2f} ×: "
+        f"{ref1['labels_per_s'] / today['labels_per_s']:.2f} × of it from one torch thread "
+        f"(same computation), which does not count as the engine's "
+        f"({fast_p['labels_per_s'] / today['labels_per_s']:.2f} × at the process's threads); "
         f"with {fast['copy_slots'] / max(ref1['copy_slots'], 1):.0%} of the reference's "
         f"simulator copy slots and {fast['policy_rows'] / max(ref1['policy_rows'], 1):.0%} "
         "of its policy rows. Copy slots: env-slots of simulator copies stepped; policy rows: "
@@ -348,7 +356,7 @@ def main(argv: list[str] | None = None) -> int:
     load["after the labels"] = os.getloadavg()
     prof = {}
     if args.profile_slots:
-        for name in ("today", "fast"):
+        for name in ("reference 1 thread", "fast"):
             with one_thread():
                 sim = _advance(policy, config, fields, args.profile_start)
             prof[name] = profile(planners[name], sim, fields, config, args.profile_slots,
