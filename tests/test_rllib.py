@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import sys
 
 import numpy as np
@@ -11,10 +12,12 @@ import pytest
 from uavsb3.core.sim import CHARGE, REST
 from uavsb3.integrations.rllib import (
     SHARED_POLICY,
+    main,
     ppo_config,
     register_rllib_env,
     rllib_env_name,
     rllib_parallel_env,
+    train,
 )
 
 SMALL = {"n_uavs": 3, "horizon": 20}
@@ -65,6 +68,18 @@ def test_bad_arguments_are_named():
         rllib_parallel_env(mask="yes")
     with pytest.raises(ValueError, match="unknown keyword"):
         ppo_config(n_uavs=2, no_such_field=1)
+
+
+def test_command_line_help_and_bad_values_need_no_ray(capsys):
+    with pytest.raises(SystemExit) as done:
+        main(["--help"])
+    assert done.value.code == 0 and "--num-env-runners" in capsys.readouterr().out
+    with pytest.raises(ValueError, match="n_uavs"):
+        main(["--n-uavs", "0"])
+    with pytest.raises(ValueError, match="iterations"):
+        train(None, 0)
+    with pytest.raises(ValueError, match="torch_threads"):
+        train(None, 1, torch_threads=0)
 
 
 def test_without_ray_the_error_names_the_extra(monkeypatch):
@@ -132,3 +147,15 @@ def test_one_tiny_ppo_iteration_with_one_shared_policy(rllib, mask):
                     assert masks[np.arange(len(actions)), actions].all()
     finally:
         algo.stop()
+
+
+def test_command_line_runs_one_iteration(rllib, capsys):
+    assert main(["--n-uavs", "2", "--horizon", "10", "--iterations", "1",
+                 "--train-batch-size", "20", "--minibatch-size", "20", "--num-epochs", "1"]) == 0
+    lines = [json.loads(line) for line in capsys.readouterr().out.splitlines()
+             if line.startswith("{")]
+    assert [line.get("iteration") for line in lines] == [1, None]
+    assert lines[-1]["env_steps"] >= 20 and lines[-1]["num_env_runners"] == 0
+    assert set(lines[-1]["agent_steps"]) == {SHARED_POLICY}
+    assert lines[-1]["agent_steps"][SHARED_POLICY] == 2 * lines[-1]["env_steps"]
+    assert rllib.is_initialized()  # the fixture's Ray: main left it running

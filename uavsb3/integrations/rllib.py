@@ -30,10 +30,20 @@ envs wrapped by ``ParallelPettingZooEnv`` (ray-project/ray#39453, #46472), so
 :func:`ppo_config` turns it off by default (``disable_env_checking=True``, the switch that
 ray-project/ray#47271 made the env runner honour); on ray 2.61 it passes on this env, which
 ``tests/test_rllib.py`` checks by calling it directly, and ``check_env=True`` turns it back on.
+
+From the shell (in ``.venv-rllib``), one JSON line per PPO iteration, then the totals::
+
+    python -m uavsb3.integrations.rllib --iterations 1                  # sampling in-process
+    python -m uavsb3.integrations.rllib --num-env-runners 2 --iterations 20   # 2 workers
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+import time
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -43,8 +53,8 @@ from pettingzoo import ParallelEnv
 
 from uavsb3.integrations.registration import ENV_IDS, env_id
 
-__all__ = ["SHARED_POLICY", "RLlibObsWrapper", "ppo_config", "register_rllib_env",
-           "rllib_env_name", "rllib_parallel_env"]
+__all__ = ["SHARED_POLICY", "RLlibObsWrapper", "main", "ppo_config", "register_rllib_env",
+           "rllib_env_name", "rllib_parallel_env", "train"]
 
 #: The one policy (RLModule id) every UAV maps to: parameter sharing.
 SHARED_POLICY = "shared"
@@ -253,3 +263,124 @@ def _build_ppo_config(name: str, env_config: dict, mask: bool, num_env_runners: 
     if seed is not None:
         config = config.debugging(seed=seed)
     return config
+
+
+# ------------------------------------------------------------------ the command line
+
+
+def _summary(result: dict, iteration: int, seconds: float) -> dict[str, Any]:
+    """One iteration's line: what RLlib sampled so far and how long the iteration took."""
+    runners = result["env_runners"]
+    return {"iteration": iteration,
+            "env_steps": int(runners.get("num_env_steps_sampled_lifetime", 0)),
+            "agent_steps": {m: int(n) for m, n in
+                            runners.get("num_module_steps_sampled_lifetime", {}).items()},
+            "episode_return_mean": runners.get("episode_return_mean"),
+            "iter_s": round(seconds, 2)}
+
+
+def train(config, iterations: int, checkpoint: Path | None = None,
+          num_cpus: int | None = None, torch_threads: int | None = 1,
+          echo: bool = True) -> list[dict[str, Any]]:
+    """Build the algorithm of ``config`` and run ``iterations`` PPO iterations.
+
+    Starts a local Ray (``num_cpus`` CPUs, all by default) unless one is running, and shuts
+    down only the one it started.
+
+    :param config: a config from :func:`ppo_config`.
+    :param iterations: PPO iterations, >= 1.
+    :param checkpoint: a folder to save the algorithm into at the end, or None.
+    :param num_cpus: CPUs for the Ray this call starts (each env runner takes one).
+    :param torch_threads: ``torch.set_num_threads`` for this process (the learner, and the
+        sampler when ``num_env_runners=0``), None to leave torch's default. Ray's env runners
+        get one thread each from Ray; on the shared 2-core machine torch's default two threads
+        made an in-process iteration several times slower than one (docs/marl_libraries.md).
+    :param echo: print each line as JSON when it comes.
+    :return: one :func:`_summary` line per iteration, then the totals (``build_s``,
+        ``total_s``, ``num_env_runners``, ``env_steps``, ``agent_steps``).
+    """
+    iterations = _positive_int("iterations", iterations)
+    if num_cpus is not None:
+        _positive_int("num_cpus", num_cpus)
+    if torch_threads is not None:
+        _positive_int("torch_threads", torch_threads)
+    _require_rllib()
+    import ray
+    import torch
+
+    if torch_threads is not None:
+        torch.set_num_threads(torch_threads)
+
+    started = time.perf_counter()
+    owns_ray = not ray.is_initialized()
+    if owns_ray:
+        ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
+    lines: list[dict[str, Any]] = []
+    try:
+        algo = config.build_algo()
+        build_s = time.perf_counter() - started
+        try:
+            for i in range(1, iterations + 1):
+                t = time.perf_counter()
+                lines.append(_summary(algo.train(), i, time.perf_counter() - t))
+                if echo:
+                    print(json.dumps(lines[-1]), flush=True)
+            if checkpoint is not None:
+                algo.save_to_path(str(Path(checkpoint).resolve()))
+        finally:
+            algo.stop()
+        lines.append({"build_s": round(build_s, 2),
+                      "total_s": round(time.perf_counter() - started, 2),
+                      "num_env_runners": config.num_env_runners,
+                      "env_steps": lines[-1]["env_steps"],
+                      "agent_steps": lines[-1]["agent_steps"]})
+        if echo:
+            print(json.dumps(lines[-1]), flush=True)
+    finally:
+        if owns_ray:
+            ray.shutdown()
+    return lines
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        description="PPO with RLlib, one policy shared by every UAV (run it in .venv-rllib)")
+    p.add_argument("--preset", default="paper-uniform")
+    p.add_argument("--n-uavs", type=int, default=4)
+    p.add_argument("--horizon", type=int, default=50)
+    p.add_argument("--no-mask", action="store_true",
+                   help="leave the action mask out (the env then plays masked actions)")
+    p.add_argument("--num-env-runners", type=int, default=0,
+                   help="sampling worker processes (0: sample in this process)")
+    p.add_argument("--num-cpus", type=int, default=None,
+                   help="CPUs Ray may use (default: all); each env runner takes one")
+    p.add_argument("--torch-threads", type=int, default=1,
+                   help="torch threads of this process (learner; sampler without runners)")
+    p.add_argument("--iterations", type=int, default=1)
+    p.add_argument("--train-batch-size", type=int, default=400, help="env steps per iteration")
+    p.add_argument("--minibatch-size", type=int, default=100, help="agent steps per minibatch")
+    p.add_argument("--num-epochs", type=int, default=2)
+    p.add_argument("--lr", type=float, default=3e-4)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--checkpoint", type=Path, default=None, help="save the algorithm here")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m uavsb3.integrations.rllib [options]`` (``--help`` lists them)."""
+    args = _parser().parse_args(argv)
+    config = ppo_config(args.preset, n_uavs=args.n_uavs, horizon=args.horizon,
+                        mask=not args.no_mask, num_env_runners=args.num_env_runners,
+                        train_batch_size=args.train_batch_size,
+                        minibatch_size=args.minibatch_size, num_epochs=args.num_epochs,
+                        lr=args.lr, seed=args.seed)
+    train(config, args.iterations, args.checkpoint, args.num_cpus, args.torch_threads)
+    return 0
+
+
+if __name__ == "__main__":
+    # Run the imported module's main, not this __main__ copy: the env creator that Ray ships
+    # to the env runners then refers to uavsb3.integrations.rllib by name.
+    from uavsb3.integrations.rllib import main as _main
+
+    raise SystemExit(_main())
