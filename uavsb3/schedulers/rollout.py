@@ -27,9 +27,12 @@ The scores are computed by one of two engines with the same results (``engine``)
 ``"reference"`` one simulates every candidate's copy and evaluates the base policy on all of
 its UAVs; the ``"fast"`` one (the default since 2026-12-24) simulates each env's *base
 rollout* (the joint base action, which every candidate equal to its UAV's base draw plays)
-once, and in a candidate's copy evaluates only the UAVs whose observed state differs from the
-base rollout's, the others taking its actions (same probabilities, same common random numbers:
-the same draw). ``results/bench_rollout.md`` measures both (``scripts/bench_rollout.py``).
+once, steps all the copies of a slot as one simulator batch without the per-UAV rewards (the
+score reads the SSL alone), and every simulated slot runs the base policy once per distinct
+(observation, mask) among all the batch's UAV rows, found from the state (a candidate's copy
+shares most rows with its base rollout, and copies share rows with one another); every row
+then draws with its own uniform (same probabilities, same common random number: the same
+draw). ``results/bench_rollout.md`` measures both (``scripts/bench_rollout.py``).
 
 This is a *planner*: it reads the simulator state (and copies it, never writing to it), so
 it is a complete-information method like EPG, labelled as such in every table, and a teacher
@@ -280,8 +283,9 @@ class RolloutStats:
     rollouts: int = 0  # candidate rollouts simulated
     sim_slots: int = 0  # simulated env-slots (rollouts x their length)
     # What was computed for them: env-slots of simulator copies stepped, and UAV rows the
-    # base policy evaluated (the fast engine shares the base rollout and the rows a candidate's
-    # copy has in common with it, so it computes fewer of both than sim_slots implies).
+    # base policy evaluated (the fast engine shares the base rollout and evaluates each
+    # distinct row of a simulated slot once, so it computes fewer of both than sim_slots
+    # implies).
     copy_slots: int = 0
     policy_rows: int = 0
     hinted: int = 0  # UAV-slots whose hint differed from the base's most probable action
@@ -324,10 +328,11 @@ class RolloutScheduler:
         (``observe_executed``), as DAgger tells a teacher.
     :param engine: how the scores are computed, the same scores either way (``"fast"``, the
         default: each env's base rollout, the one of every candidate that is its UAV's base
-        action, is simulated once per repeat, and a candidate's copy asks the base policy only
-        for the UAV rows that differ from that rollout's, the others taking its actions; the
-        actor's logits without SB3's distribution object; ``"reference"``: every candidate's
-        copy simulated and evaluated in full, the computation the fast one is tested against).
+        action, is simulated once per repeat, and each simulated slot asks the base policy
+        once per distinct (observation, mask) among the batch's UAV rows, each row drawing
+        with its own uniform; the actor's logits without SB3's distribution object;
+        ``"reference"``: every candidate's copy simulated and evaluated in full, the
+        computation the fast one is tested against).
     :param torch_threads: torch's intra-op threads while :meth:`act` runs (restored after);
         None: the process's setting (what the planner used before 2026-12-24). Its forward
         passes are matrices of a few thousand rows or fewer: on a few cores that other jobs
@@ -603,11 +608,11 @@ class RolloutScheduler:
         A candidate whose action is its UAV's current one plays its env's joint action: its
         rollout is the env's *base rollout* (same copy, same common random numbers), simulated
         once per repeat and env. Every other candidate's copy is stepped beside its base
-        rollout, and each slot a UAV row whose observation and mask equal the base rollout's
-        row takes the base rollout's action (the same probabilities and the same uniform give
-        the same draw): the base policy runs on the base rollouts and the rows that differ.
-        An env whose only candidate differs from the joint action has no base rollout (it
-        would save nothing); its copy is evaluated in full.
+        rollout, in one batch (:meth:`_score_batch_fast`), where each slot the base policy
+        evaluates every distinct UAV row once: a row equal to the base rollout's gets its
+        probabilities, and with its uniform its draw. An env whose only candidate differs
+        from the joint action has no base rollout (it would save nothing). A group split
+        across batches takes its base copy into the next one as well.
         """
         n, C = self.n_rollouts, envs.size
         own = acts == actions[envs, uavs]
@@ -625,7 +630,8 @@ class RolloutScheduler:
         job_cand = np.concatenate([np.full(bases.size, -1), np.tile(kids, n)])
         order = np.lexsort((job_cand, job_group))
         job_group, job_cand = job_group[order], job_cand[order]
-        # A root is stepped in full: a base copy, or a candidate of a group without one.
+        # A root: a base copy, or a candidate of a group without one (a batch that starts
+        # at a candidate of a group with a base copy takes that copy along).
         root = (job_cand < 0) | ~has_base[job_group % G]
         job_score = np.empty(job_group.size)
         lo = 0
