@@ -106,6 +106,9 @@ COMMANDS: dict[str, Command | Group] = {
     "torchrl": Command(
         "uavsb3.integrations.torchrl_mappo:main", "train_torchrl.py",
         "MAPPO / IPPO with TorchRL: train a run, or report it beside EPG"),
+    "rllib": Command(
+        "uavsb3.integrations.rllib:main", "rllib_ppo.py",
+        "PPO with RLlib, one policy shared by all UAVs (make install-rllib first)"),
     "expert-agreement": Command(
         "uavsb3.experiments.expert_agreement:main", "expert_agreement.py",
         "how much of the rollout expert's corrections a student takes in"),
