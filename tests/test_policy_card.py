@@ -25,6 +25,7 @@ from uavsb3.schedulers.card import (
     load_policy,
     read_card,
     read_weights,
+    weights_sha256,
     with_card_window,
     write_card,
 )
@@ -258,6 +259,27 @@ def test_card_refuses_classes_outside_the_allow_list(shipped, tmp_path):
     with pytest.raises(CardError, match="a function cannot be stored"):
         write_card(tmp_path / "y.json", {**card, "policy_kwargs": {"f": lambda: 0}})
     assert not (tmp_path / "y.json").exists()
+
+
+def test_a_card_names_its_weights_by_content_and_another_zip_is_refused(shipped, tmp_path):
+    a2c, a2c_zip = shipped["a2c_lstm"]
+    ppo_zip = shipped["recurrent_ppo"][1]
+    card = read_card(a2c_zip)
+    digest = weights_sha256(read_weights(a2c_zip))
+    assert card["weights_sha256"] == digest  # write_card stamped it from the zip beside
+    # the same weights saved again: other zip bytes, the same digest
+    again = atomic_save_model(a2c, tmp_path / "again.zip")
+    assert again.read_bytes() != a2c_zip.read_bytes()
+    assert weights_sha256(read_weights(again)) == digest
+    loaded = load_policy(a2c_zip)
+    assert loaded.weights_sha256 == digest and loaded.version == f"a2c@{digest[:12]}"
+    # the card of one build beside the zip of another (same architecture, other weights)
+    swapped = tmp_path / "swapped.zip"
+    swapped.write_bytes(ppo_zip.read_bytes())
+    ppo_card = read_card(ppo_zip)
+    swapped.with_suffix(".json").write_text(json.dumps({**ppo_card, "weights_sha256": digest}))
+    with pytest.raises(CardError, match="different builds"):
+        load_policy(swapped)
 
 
 def test_weights_that_do_not_match_the_card(shipped, tmp_path):

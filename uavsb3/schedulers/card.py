@@ -65,7 +65,8 @@ __all__ = ["write_card", "read_card", "load_policy", "card_for", "check_compatib
            "with_card_observation", "with_card_window", "card_observation_options",
            "find_policy", "load_shipped",
            "policy_misfit", "card_train_uavs", "card_preset_config", "policy_name_fits",
-           "CardPolicyScheduler", "POLICY_CLASSES", "OBS_CHANNELS", "CARD_VERSION", "git_commit"]
+           "CardPolicyScheduler", "POLICY_CLASSES", "OBS_CHANNELS", "CARD_VERSION", "git_commit",
+           "weights_sha256"]
 
 CARD_VERSION = 1
 
@@ -114,6 +115,9 @@ _OPTIONAL: dict[str, tuple[type, ...]] = {
     # how the policy was built: recipe, stage, parents by sha256, commit, each stage's wall
     # time (uavsb3.training.recipes); cards made before recipes have none
     "provenance": (dict,),
+    # what the zip beside holds, by content (weights_sha256): one name never silently holds
+    # two different sets of weights; written by write_card, checked by load_policy
+    "weights_sha256": (str,),
 }
 
 
@@ -261,9 +265,16 @@ def _card_path(path: str | Path) -> Path:
 
 def write_card(path: str | Path, card: dict[str, Any]) -> Path:
     """Validate ``card`` and write it (plain JSON, atomically) to ``path`` (``.json``; given
-    the ``.zip``, the card goes beside it). Returns the card's path."""
+    the ``.zip``, the card goes beside it). Returns the card's path.
+
+    When the zip is already beside it, the card records its weights by content
+    (``weights_sha256``, :func:`weights_sha256`), so :func:`load_policy` can tell a zip that
+    is not the card's."""
 
     card = {"card_version": CARD_VERSION, **card}
+    zip_path = _card_path(path).with_suffix(".zip")
+    if zip_path.is_file():
+        card["weights_sha256"] = weights_sha256(read_weights(zip_path))
     card = _encode(card, "card")
     validate_card(card)
     return atomic_write_json(_card_path(path), card)
@@ -598,6 +609,24 @@ def _files(path: str | Path) -> tuple[Path, Path]:
     return stem.with_name(f"{stem.name}.zip"), stem.with_name(f"{stem.name}.json")
 
 
+def weights_sha256(state: dict[str, Any]) -> str:
+    """The SHA-256 of a ``state_dict``'s tensors (names, dtypes, shapes and bytes, in name
+    order): the same weights give the same digest whichever zip they were saved in (a zip's
+    own bytes change with its timestamps and torch's serialisation id)."""
+    import hashlib
+
+    import torch as th
+
+    digest = hashlib.sha256()
+    for key in sorted(state):
+        tensor = state[key].detach().cpu().contiguous()
+        digest.update(f"{key}|{tensor.dtype}|{tuple(tensor.shape)}|".encode())
+        if tensor.dtype == th.bfloat16:  # numpy has no bfloat16: hash its bits
+            tensor = tensor.view(th.int16)
+        digest.update(tensor.numpy().tobytes())
+    return digest.hexdigest()
+
+
 def read_weights(zip_path: str | Path) -> dict[str, Any]:
     """The policy ``state_dict`` of an SB3 zip: only ``policy.pth``, only through
     ``torch.load(weights_only=True)``; ``data`` and every other member are never read.
@@ -695,10 +724,19 @@ def load_policy(path: str | Path, config: ScenarioConfig | None = None, *,
     zip_path, card_path = _files(path)
     card = read_card(card_path)
     check_compatible(card, None if config is None else with_card_observation(card, config))
-    policy = build_policy(card, read_weights(zip_path))
+    state = read_weights(zip_path)
+    digest = weights_sha256(state)
+    if card.get("weights_sha256") not in (None, digest):
+        raise CardError(f"policy: {zip_path.name} holds weights {digest[:12]}..., its card "
+                        f"{card_path.name} names {card['weights_sha256'][:12]}...: the zip and "
+                        "the card come from different builds")
+    policy = build_policy(card, state)
     det = card["deterministic"] if deterministic is None else bool(deterministic)
-    return CardPolicyScheduler(policy, card, deterministic=det,
-                               use_masks=card.get("action_masks", True), name=zip_path.stem)
+    scheduler = CardPolicyScheduler(policy, card, deterministic=det,
+                                    use_masks=card.get("action_masks", True),
+                                    name=zip_path.stem)
+    scheduler.weights_sha256 = digest
+    return scheduler
 
 
 class CardPolicyScheduler(PolicyScheduler):
@@ -727,7 +765,14 @@ class CardPolicyScheduler(PolicyScheduler):
         super().__init__(policy, deterministic=deterministic, use_masks=use_masks, seed=seed)
         self.card = card
         self.name = name
+        #: the weights by content (:func:`weights_sha256`; set by :func:`load_policy`)
+        self.weights_sha256: str | None = card.get("weights_sha256")
         self._shape = tuple(card["observation_space"]["shape"])
+
+    @property
+    def version(self) -> str:
+        """``<name>@<first 12 hex digits of weights_sha256>``: which weights this is."""
+        return f"{self.name}@{(self.weights_sha256 or 'unknown')[:12]}"
 
     @property
     def masked(self) -> bool:
@@ -762,5 +807,5 @@ class CardPolicyScheduler(PolicyScheduler):
         return super().act(obs, full_state)
 
     def __repr__(self) -> str:
-        return (f"CardPolicyScheduler({self.name}: {self.card['algo']}, "
+        return (f"CardPolicyScheduler({self.version}: {self.card['algo']}, "
                 f"deterministic={self.deterministic}, masks={self.masked})")
