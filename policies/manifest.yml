@@ -33,7 +33,7 @@ cards:
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k1, sha256: f6259264a2d4a8c5eeddfec5a7fec2d0979522cf09552a0a87955eb2ad0e87b5}
 - {family: dual_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k2, sha256: c4268a1c9a29ca76df86bfcd58163e951507824ae17c94a2c9f6908a6483751a}
 - {family: dual_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k0.5, sha256: 883897f26e489bab289b695a40bc14d768c97456fb4637d9a5df7a86d80bfd1b}
-- {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_exit-paper-clustered-U12-k1, sha256: 50a21baa0f1231d34a1c9f4fe63f2cf8537c1fa8a388413ca948c77de7723400}
+- {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_exit-paper-clustered-U12-k1, sha256: 340aa8ed26024b6b9f42d845cb0be8b23c4c042f5ce04091618ca45771037f58}
 - {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k1, sha256: 73451f796993ac19cc54a1ac0a40bc2677dc785be38b8b790c8d68a3801adc8e}
 - {family: dual_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k2, sha256: 6051cec1464403f3041c61facda407e995f8f4fe87044128f320bb4d25c68d59}
 - {family: a2c_lstm, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-uniform-U12-k1, sha256: 07044fcd9edb31dab791d5f16319b0c0c1e89d46c94d8235bf109efe4205536d}

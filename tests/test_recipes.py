@@ -14,7 +14,7 @@ import pytest
 
 from uavsb3.core.io import file_sha256
 from uavsb3.experiments.rebuild_cost import cost_rows, write_cost_table
-from uavsb3.schedulers.card import load_policy
+from uavsb3.schedulers.card import load_policy, read_card, write_card
 from uavsb3.schedulers.manifest import (
     ManifestEntry,
     manifest_problems,
@@ -212,6 +212,8 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
 
     # A child whose parent is not in the manifest is held, never adopted alone.
     _redated(policies / f"{names[0]}.zip", policies / f"{names[1]}.zip")  # another old card
+    # ... whose card names the weights its zip now holds (load_policy refuses a mismatch)
+    write_card(policies / f"{names[1]}.json", read_card(policies / f"{names[1]}.json"))
     write_manifest([ManifestEntry("tiny", "paper-uniform", 1.0, (3,), False, names[1],
                                   file_sha256(policies / f"{names[1]}.zip"))], policies)
     held = adopt([tmp_path / "from_cache" / f"{names[1]}.zip"], policies, [9000, 9001], None,
