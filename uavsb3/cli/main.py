@@ -105,7 +105,7 @@ COMMANDS: dict[str, Command | Group] = {
         "UAV drop-out: shipped policies, EPG and greedy with UAVs failing mid-episode"),
     "torchrl": Command(
         "uavsb3.integrations.torchrl_mappo:main", "train_torchrl.py",
-        "MAPPO / IPPO with TorchRL: train a run, or report it beside EPG"),
+        "MAPPO / IPPO with TorchRL: train (resumable), report beside baselines"),
     "rllib": Command(
         "uavsb3.integrations.rllib:main", "rllib_ppo.py",
         "PPO with RLlib, one policy shared by all UAVs (make install-rllib first)"),
