@@ -91,6 +91,7 @@ SCENARIO_BAD: dict[str, list[tuple[Any, str]]] = {
     "obs_own_action": [("yes", "obs_own_action"), (2, "obs_own_action")],
     "obs_last_action": [("yes", "obs_last_action"), (2, "obs_last_action")],
     "obs_neighbours": [("yes", "obs_neighbours"), (2, "obs_neighbours")],
+    "obs_intents": [("yes", "obs_intents"), (2, "obs_intents")],
     "failures": [("half", "failures"), ({"at_slot": 2}, "failures"),
                  ({"at_slot": 2, "fraction": 1.5}, "failures.fraction"),
                  ({"at_slot": -1, "fraction": 0.5}, "failures.at_slot"),

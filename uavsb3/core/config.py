@@ -149,6 +149,13 @@ class ScenarioConfig:
         and their mean battery there (``b / b_max``, 0 where none). A departure from the
         paper's observation (it sees no other UAV), off by default; still local: a UAV sees
         only what is inside its own disk, as it sees the demand there.
+    :param obs_intents: local intent sharing (docs/model.md §14.1, docs/obs.md §7): add three
+        observation channels showing what the UAVs inside the observation disk that come
+        *earlier in this slot's turn order* chose this slot (the cells their SERVE covers, the
+        station cell of a CHARGE, the target cell of a FLY), nothing of the later ones. Built
+        by :meth:`UAVSim.observe_with_intents` from the actions already chosen; a plain
+        ``observe()`` shows them empty (the view before anyone has chosen). The rules never
+        read it. A departure from the paper, off by default.
     :param horizon: slots per episode T.
     :param rewards: the shaping constants.
     :param failures: UAV drop-out (:mod:`uavsb3.core.failures`): None (no UAV fails, the default),
@@ -177,6 +184,7 @@ class ScenarioConfig:
     obs_own_action: bool = False
     obs_last_action: bool = False
     obs_neighbours: bool = False
+    obs_intents: bool = False
     horizon: int = 1000
     rewards: RewardConfig = field(default_factory=RewardConfig)
     failures: Any = None
@@ -201,6 +209,9 @@ class ScenarioConfig:
         if not isinstance(self.obs_neighbours, (bool, np.bool_)):
             _fail("obs_neighbours", "true or false", self.obs_neighbours)
         set_("obs_neighbours", bool(self.obs_neighbours))
+        if not isinstance(self.obs_intents, (bool, np.bool_)):
+            _fail("obs_intents", "true or false", self.obs_intents)
+        set_("obs_intents", bool(self.obs_intents))
         _check_number("n_uavs", self.n_uavs, 1, 1000, integer=True)
         _check_number("uniform_demand", self.uniform_demand, 0, 1000, integer=True)
         set_("demand", self._validated_demand())

@@ -40,6 +40,9 @@ OWN_ACTION_CHANNEL_NAMES = ("served_last", "charged_last", "moved_last")
 LAST_ACTION_CHANNEL_NAMES = ("last_action",)
 #: The optional channels of the other UAVs in the disk (``obs_neighbours``).
 NEIGHBOUR_CHANNEL_NAMES = ("neighbours", "neighbour_battery")
+#: The optional channels of what the earlier UAVs in the disk chose this slot
+#: (``obs_intents``, :meth:`UAVSim.observe_with_intents`).
+INTENT_CHANNEL_NAMES = ("intent_serve", "intent_charge", "intent_fly")
 
 
 def obs_channel_names(config: ScenarioConfig) -> tuple[str, ...]:
@@ -47,6 +50,7 @@ def obs_channel_names(config: ScenarioConfig) -> tuple[str, ...]:
     # The last-action channel stays last, where the students' extractors look by default.
     return (OBS_CHANNEL_NAMES + (OWN_ACTION_CHANNEL_NAMES if config.obs_own_action else ())
             + (NEIGHBOUR_CHANNEL_NAMES if config.obs_neighbours else ())
+            + (INTENT_CHANNEL_NAMES if config.obs_intents else ())
             + (LAST_ACTION_CHANNEL_NAMES if config.obs_last_action else ()))
 #: Peak demand at a cluster centre for ``demand="clustered"`` (paper §VI-A: "zero to seven").
 CLUSTER_PEAK = 7
@@ -283,6 +287,13 @@ class UAVSim:
         """``(E, U)`` position of each UAV in this slot's turn order (0 acts first)."""
         return self._turn_order()[1]
 
+    def turn_order(self) -> np.ndarray:
+        """``(E, U)`` this slot's turn order: entry ``[e, k]`` is the UAV of env ``e`` at
+        position ``k`` (0 acts first). Known before anyone chooses (it depends on the
+        episode's key and the slot only), and the one :meth:`step` then uses for charging
+        and serving credit; :meth:`observe_with_intents` reads it too."""
+        return self._turn_order()[0]
+
     def _turn_order(self) -> tuple[np.ndarray, np.ndarray]:
         """``(E, U)`` this slot's turn order (the UAVs, first to act first) and its inverse,
         :meth:`turn_rank`."""
@@ -504,10 +515,136 @@ class UAVSim:
             return self._observe(cfg)[envs, uavs]
         return self._observe(cfg, envs, uavs)
 
+    def observe_with_intents(self, chosen: np.ndarray, upto: int | np.ndarray | None = None,
+                             as_config: ScenarioConfig | None = None,
+                             rows: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """:meth:`observe` with the intent channels (``obs_intents``, docs/obs.md §7) filled
+        from the actions already chosen this slot: UAV u's shows what the UAVs inside its
+        observation disk that come before it in this slot's turn order (:meth:`turn_order`)
+        chose, and nothing of itself or of the later ones.
+
+        :param chosen: ``(E, U)`` action ids of this slot; only those of the UAVs whose turn
+            position is below ``upto`` are read (the others may hold anything, e.g. -1).
+        :param upto: turn position (an int, or one per env, ``(E,)``): the UAVs at positions
+            ``0 .. upto - 1`` have chosen. Default U: all of them. The row of the UAV at
+            position k is final once ``upto >= k``; a decentralised policy acting in turn
+            order reads row ``turn_order()[:, k]`` with ``upto=k``.
+        :param as_config: as in :meth:`observe` (it must have ``obs_intents``).
+        :param rows: as in :meth:`observe`: only those UAVs' rows, ``(K, C, W, W)``.
+        :raises ValueError: naming ``obs_intents`` when the observed scenario does not have
+            it, or the argument that is malformed.
+        """
+        cfg = self.config if as_config is None else self._observation_config(as_config)
+        if not cfg.obs_intents:
+            raise ValueError("obs_intents: observe_with_intents needs a scenario with "
+                             "obs_intents=True (the observed config has it False)")
+        intents = self._check_intents(chosen, upto)
+        if rows is None:
+            return self._observe(cfg, intents=intents)
+        envs, uavs = (np.asarray(i, dtype=np.int64).ravel() for i in rows)
+        if envs.shape != uavs.shape:
+            raise ValueError(f"rows: expected two index arrays of one shape, got "
+                             f"{envs.shape} and {uavs.shape}")
+        if cfg.obs_neighbours:  # the neighbour maps are built over whole envs
+            return self._observe(cfg, intents=intents)[envs, uavs]
+        return self._observe(cfg, envs, uavs, intents)
+
+    def _check_intents(self, chosen: np.ndarray, upto: int | np.ndarray | None
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """``(chosen, known)``: the checked actions and ``(E, U)`` True for the UAVs that have
+        chosen (turn position below ``upto``)."""
+        E, U = self.n_envs, self.n_uavs
+        chosen = np.asarray(chosen)
+        if chosen.shape != (E, U) or not np.issubdtype(chosen.dtype, np.integer):
+            raise ValueError(f"chosen: expected an integer array of shape {(E, U)}, got "
+                             f"{chosen.dtype} of shape {chosen.shape}")
+        upto_arr = np.full(E, U) if upto is None else np.asarray(upto)
+        if upto_arr.ndim == 0:
+            upto_arr = np.full(E, upto_arr)
+        if (upto_arr.shape != (E,) or not np.issubdtype(upto_arr.dtype, np.integer)
+                or upto_arr.min() < 0 or upto_arr.max() > U):
+            raise ValueError(f"upto: expected a turn position in [0, {U}] (an int or one per "
+                             f"env), got {upto!r}")
+        known = self.turn_rank() < upto_arr[:, None]
+        bad = known & ((chosen < 0) | (chosen >= N_ACTIONS))
+        if bad.any():
+            raise ValueError(f"chosen: expected ids in [0, {N_ACTIONS - 1}] for the UAVs that "
+                             f"have chosen, got {chosen[bad][0]}")
+        chosen = chosen.astype(np.int64)
+        if self.config.failures is not None:  # a failed UAV's choice is a REST (step's rule)
+            chosen = np.where(self.failed, REST, chosen)
+        return chosen, known
+
+    def _intent_maps(self, intents: tuple[np.ndarray, np.ndarray], envs: np.ndarray,
+                     uavs: np.ndarray) -> np.ndarray:
+        """``(K, 3, W*W)``: the intent channels of the observers ``envs[k], uavs[k]``.
+
+        A source UAV v counts for observer u when it comes earlier in the turn order, has
+        chosen, and hovers inside u's observation disk. Its SERVE marks the cells it covers,
+        its CHARGE its own cell, its FLY the target cell; each as a count n over the window
+        cell, shown as ``min(n, D) / D``, ``min(n, L) / L`` and ``1 - 2**-n`` (docs/obs.md §7).
+        """
+        chosen, known = intents
+        g = self.geometry
+        half, W = g.half, g.window
+        K, W2 = envs.size, W * W
+        rank = self.turn_rank()[envs]                                   # (K, U)
+        earlier = rank < rank[np.arange(K), uavs][:, None]
+        offset = self.row_col[envs] - self.row_col[envs, uavs][:, None]  # (K, U, 2)
+        in_window = (np.abs(offset) <= half).all(axis=2)
+        pos = np.where(in_window, (offset[..., 0] + half) * W + offset[..., 1] + half, 0)
+        seen = in_window & g.disk.ravel()[pos] & earlier & known[envs]
+        act = chosen[envs]
+        stamps = self._serve_stamps()
+        serving = (seen & (act == SERVE)).astype(np.float32)
+        n_serve = np.matmul(serving[:, None, :], stamps[pos])[:, 0]     # (K, W2)
+        n_serve *= g.window_mask[self.cell[envs, uavs]]
+        rows_k = np.arange(K)[:, None] * W2
+        charging = seen & (act == CHARGE)
+        n_charge = np.bincount((rows_k + pos)[charging], minlength=K * W2).reshape(K, W2)
+        n_fly = self._fly_targets(seen & (act >= 3), act, offset, envs, uavs)
+        out = np.empty((K, 3, W2), dtype=np.float32)
+        out[:, 0] = np.minimum(n_serve, self.demand_scale) / self.demand_scale
+        out[:, 1] = np.minimum(n_charge, self.slot_scale) / self.slot_scale
+        out[:, 2] = 1.0 - 0.5 ** n_fly
+        return out
+
+    def _fly_targets(self, flying: np.ndarray, act: np.ndarray, offset: np.ndarray,
+                     envs: np.ndarray, uavs: np.ndarray) -> np.ndarray:
+        """``(K, W*W)`` counts of the FLY targets of the ``flying`` sources that land on a
+        cell of the observer's disk (a FLY off the field, or out of the disk, shows nothing)."""
+        g = self.geometry
+        half, W = g.half, g.window
+        K, W2 = envs.size, W * W
+        rel = offset + MOVES[np.clip(act - 3, 0, 7)]                    # target - observer
+        in_window = (np.abs(rel) <= half).all(axis=2)
+        tpos = np.where(in_window, (rel[..., 0] + half) * W + rel[..., 1] + half, 0)
+        # window_mask is 1 only on real cells of the disk, so it also drops off-grid targets.
+        real = g.window_mask[self.cell[envs, uavs]][np.arange(K)[:, None], tpos] > 0
+        hit = flying & in_window & real
+        idx = (np.arange(K)[:, None] * W2 + tpos)[hit]
+        return np.bincount(idx, minlength=K * W2).reshape(K, W2)
+
+    def _serve_stamps(self) -> np.ndarray:
+        """``(W*W, W*W)`` float32, ``[p, q]`` 1 where a server at window position p covers
+        window position q (both relative to one observer; the service disk of docs/model.md
+        §2); built on first use."""
+        stamps = getattr(self, "_stamps", None)
+        if stamps is None:
+            W = self.geometry.window
+            i, j = np.divmod(np.arange(W * W), W)
+            dist = np.hypot(i[None, :] - i[:, None], j[None, :] - j[:, None])
+            # The tolerance of geometry.disk_offsets: offsets exactly on the circle count.
+            covers = dist * self.config.cell_m <= self.config.service_radius_m + 1e-9
+            stamps = self._stamps = covers.astype(np.float32)
+        return stamps
+
     def _observe(self, cfg: ScenarioConfig, envs: np.ndarray | None = None,
-                 uavs: np.ndarray | None = None) -> np.ndarray:
+                 uavs: np.ndarray | None = None,
+                 intents: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """:meth:`observe` as ``cfg`` observes, of every UAV or of the rows ``envs, uavs``
-        (no neighbour channels then)."""
+        (no neighbour channels then); ``intents`` (:meth:`_check_intents`) fills the intent
+        channels, which read 0 without it."""
         n_channels = len(obs_channel_names(cfg))
         g = self.geometry
         E, U, W, n = self.n_envs, self.n_uavs, g.window, self.config.n_cells
@@ -537,9 +674,20 @@ class UAVSim:
         if cfg.obs_neighbours:
             obs[..., extra:extra + 2, :] = self._neighbour_maps(flat, cell)
             extra += 2
+        if cfg.obs_intents:
+            obs[..., extra:extra + 3, :] = (0.0 if intents is None
+                                            else self._intents_of(intents, lead, envs, uavs))
+            extra += 3
         if cfg.obs_last_action:
             obs[..., extra, :] = (last_action / (N_ACTIONS - 1))[..., None]
         return obs.reshape(*lead, n_channels, W, W)
+
+    def _intents_of(self, intents: tuple[np.ndarray, np.ndarray], lead: tuple[int, ...],
+                    envs: np.ndarray | None, uavs: np.ndarray | None) -> np.ndarray:
+        """The intent channels shaped as :meth:`_observe`'s rows (``lead``)."""
+        if envs is None:
+            envs, uavs = np.divmod(np.arange(self.n_envs * self.n_uavs), self.n_uavs)
+        return self._intent_maps(intents, envs, uavs).reshape(*lead, 3, -1)
 
     def _observation_config(self, as_config: ScenarioConfig) -> ScenarioConfig:
         """``as_config`` after checking that only observation options set it apart."""

@@ -49,7 +49,7 @@ from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.envs.render import render_ansi, render_rgb
 
 __all__ = ["STATE_CHANNELS", "UAVParallelEnv", "check_vec_actions", "global_state",
-           "parallel_env", "resolve_config", "uav_infos"]
+           "parallel_env", "refuse_intents", "resolve_config", "uav_infos"]
 
 RENDER_MODES = ("rgb_array", "ansi")
 
@@ -93,6 +93,18 @@ def global_state(sim: UAVSim) -> np.ndarray:
     return out.reshape(E, len(STATE_CHANNELS), *cfg.grid)
 
 
+def refuse_intents(config: ScenarioConfig, face: str) -> None:
+    """Refuse ``obs_intents`` on a face where every UAV acts at once (docs/model.md §14.1).
+
+    :raises ValueError: naming the option when ``config`` has it.
+    """
+    if config.obs_intents:
+        raise ValueError(f"obs_intents: {face} takes every UAV's action at once, so no UAV can "
+                         "see the choices made before its turn; local intent sharing is not "
+                         "supported there yet (act in turn order with "
+                         "UAVSim.observe_with_intents, as PolicyScheduler does)")
+
+
 def resolve_config(config: ScenarioConfig | str | None = None,
                    **overrides: Any) -> ScenarioConfig:
     """A config object from a config, a preset name or None (``paper-uniform``) + overrides."""
@@ -133,6 +145,7 @@ class UAVParallelEnv(ParallelEnv):
             raise ValueError(f"render_mode: expected one of {RENDER_MODES} or None, "
                              f"got {render_mode!r}")
         self.config = config if config is not None else ScenarioConfig()
+        refuse_intents(self.config, "the PettingZoo parallel env")
         self.render_mode = render_mode
         self.sim = UAVSim(self.config, n_envs=1)
         self.possible_agents = [f"uav_{u}" for u in range(self.config.n_uavs)]

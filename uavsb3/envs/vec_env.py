@@ -26,7 +26,13 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
-from uavsb3.envs.parallel import check_vec_actions, parallel_env, resolve_config, uav_infos
+from uavsb3.envs.parallel import (
+    check_vec_actions,
+    parallel_env,
+    refuse_intents,
+    resolve_config,
+    uav_infos,
+)
 from uavsb3.envs.render import render_ansi, render_rgb
 
 __all__ = ["UAVVecEnv", "make_vec_env", "BACKENDS"]
@@ -98,6 +104,7 @@ class UAVVecEnv(VecEnv):
 
     def __init__(self, config: ScenarioConfig, n_envs: int = 1, seed: int | None = None,
                  render_mode: str | None = None):
+        refuse_intents(config, "the SB3 VecEnv")
         self.config = config
         self.sim = UAVSim(config, n_envs)
         self.n_physical = n_envs

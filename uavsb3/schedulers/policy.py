@@ -65,12 +65,21 @@ class PolicyScheduler:
     calls and zeroed at :meth:`reset`. Actions are drawn from the masked distribution
     (docs/obs.md §8, masks from ``full_state.action_masks()``).
 
+    On a scenario with ``obs_intents`` (docs/model.md §14.1) the UAVs act in the slot's turn
+    order: one forward per turn position, batched across the envs, each UAV observing
+    (``full_state.observe_with_intents``) what the earlier UAVs in its disk have just chosen;
+    ``obs`` is then not read (it shows the intents empty).
+
     :param policy: the policy (e.g. :class:`~uavsb3.policies.DualEnergyCnnLstmPolicy`).
     :param deterministic: argmax (True) or sampling (False).
     :param use_masks: apply the action masks of the simulator.
     :param seed: seed of the sampling generator (each :meth:`reset` with seeds re-derives it
         from them, so the same evaluation seeds give the same sampled actions).
     """
+
+    #: It acts in the slot's turn order on a scenario with ``obs_intents``
+    #: (:func:`uavsb3.evaluate` refuses that option for a scheduler without this flag).
+    acts_in_turn_order = True
 
     def __init__(self, policy: RecurrentActorCriticPolicy, deterministic: bool = False,
                  use_masks: bool = True, seed: int = 0):
@@ -102,6 +111,18 @@ class PolicyScheduler:
         """Masked logits of one slot, ``(E*U, 11)``; advances the LSTM state."""
         flat = obs.reshape(-1, *obs.shape[2:])
         n = flat.shape[0]
+        return self._forward(flat, masks, n)
+
+    def _forward(self, flat: np.ndarray, masks: np.ndarray | None, n: int,
+                 rows: np.ndarray | None = None) -> th.Tensor:
+        """Masked logits of the observations ``flat``; advances their LSTM state.
+
+        :param n: rows of the whole state (E*U).
+        :param rows: which of them ``flat`` holds (all, in order, when None): the state of
+            the others is left as it is (the UAVs whose turn has not come).
+        """
+        if rows is not None:
+            return self._forward_rows(flat, masks, n, rows)
         if self.q_policy:
             start = self._state is None or self._state[0].shape[1] != n
             _, self._state, q = self.policy.predict_with_state(
@@ -120,8 +141,35 @@ class PolicyScheduler:
                 th.as_tensor(flat), self._state, th.zeros(n))
             return mask_logits(dist.distribution.logits, masks)
 
+    def _forward_rows(self, flat: np.ndarray, masks: np.ndarray | None, n: int,
+                      rows: np.ndarray) -> th.Tensor:
+        """:meth:`_forward` of the state rows ``rows`` alone (one turn position)."""
+        if not (self.q_policy or self.recurrent):
+            return self._forward(flat, masks, len(flat))
+        if self.q_policy:
+            if self._state is None or self._state[0].shape[1] != n:
+                self._state = tuple(s.cpu().numpy() for s in self.policy.initial_state(n))
+            part = tuple(s[:, rows] for s in self._state)
+        else:
+            if self._state is None or self._state[0].shape[1] != n:
+                shape = (self.policy.lstm_hidden_state_shape[0], n,
+                         self.policy.lstm_hidden_state_shape[2])
+                self._state = (th.zeros(shape), th.zeros(shape))
+            part = tuple(s[:, th.as_tensor(rows)] for s in self._state)
+        full, self._state = self._state, part
+        try:
+            logits = self._forward(flat, masks, len(flat))
+        finally:
+            part, self._state = self._state, full
+        index = rows if self.q_policy else th.as_tensor(rows)
+        for whole, new in zip(self._state, part, strict=True):
+            whole[:, index] = new
+        return logits
+
     def act(self, obs: np.ndarray, full_state: UAVSim | None = None) -> np.ndarray:
         obs = check_obs(obs)
+        if full_state is not None and full_state.config.obs_intents:
+            return self._act_in_turns(obs, full_state)
         E, U = obs.shape[:2]
         masks = None
         if self.use_masks:
@@ -134,6 +182,28 @@ class PolicyScheduler:
         # teacher's probabilities in uavsb3.training.warm_start.collect).
         self.last_logits = logits
         return sample_actions(logits, self.deterministic, self._rng).reshape(E, U)
+
+    def _act_in_turns(self, obs: np.ndarray, sim: UAVSim) -> np.ndarray:
+        """One slot with ``obs_intents``: the UAVs at turn position k of every env act
+        together, on observations showing the choices of positions 0 .. k-1."""
+        E, U = obs.shape[:2]
+        if (sim.n_envs, sim.n_uavs) != (E, U):
+            raise ValueError(f"obs: expected {(sim.n_envs, sim.n_uavs)} envs and UAVs (the "
+                             f"simulator's), got {(E, U)}")
+        order = sim.turn_order()
+        envs = np.arange(E)
+        chosen = np.full((E, U), -1, dtype=np.int64)
+        logits = np.empty((E * U, N_ACTIONS), dtype=np.float32)
+        for k in range(U):
+            uavs = order[:, k]
+            seen = sim.observe_with_intents(chosen, upto=k, rows=(envs, uavs))
+            masks = sim.action_masks(rows=(envs, uavs)) if self.use_masks else None
+            rows = envs * U + uavs
+            step = self._forward(seen, masks, E * U, rows).numpy()
+            logits[rows] = step
+            chosen[envs, uavs] = sample_actions(step, self.deterministic, self._rng)
+        self.last_logits = logits
+        return chosen
 
     def __repr__(self) -> str:
         return (f"PolicyScheduler({type(self.policy).__name__}, "
