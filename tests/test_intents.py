@@ -263,3 +263,48 @@ def test_evaluate_on_intents_is_seeded_and_reproducible():
     for x, y in zip(a.records, serve.records, strict=True):
         assert all(np.array_equal(x.initial_state[k], y.initial_state[k])
                    for k in x.initial_state)
+
+
+# ---------------------------------------------------------------------- the AEC face
+@pytest.mark.parametrize("intents", [False, True])
+def test_aec_env_passes_the_pettingzoo_api_and_seed_tests(intents):
+    from pettingzoo.test import api_test, seed_test
+
+    from uavsb3.envs.aec import aec_env
+
+    cfg = ScenarioConfig.preset("paper-uniform", n_uavs=3, horizon=6, obs_intents=intents)
+    api_test(aec_env(cfg), num_cycles=40)
+    seed_test(lambda: aec_env(cfg), num_cycles=40)
+
+
+def test_aec_env_takes_turns_in_the_slot_order_and_plays_the_parallel_slot():
+    from uavsb3.envs.aec import aec_env
+
+    cfg = ScenarioConfig.preset("paper-clustered", n_uavs=4, horizon=5, battery_kj=3.0)
+    aec = aec_env(cfg.replace(obs_intents=True))
+    par = parallel_env(cfg)
+    aec.reset(seed=7)
+    par_obs, _ = par.reset(seed=7)
+    rng = np.random.default_rng(0)
+    for _ in range(cfg.horizon):
+        order = aec.sim.turn_order()[0]
+        chosen = np.full((1, 4), -1)
+        for k, u in enumerate(order):
+            agent = f"uav_{u}"
+            assert aec.agent_selection == agent
+            obs, _, _, truncated, info = aec.last()
+            assert not truncated
+            assert np.array_equal(obs[:4], par_obs[agent][:4])  # the paper's channels
+            assert np.array_equal(obs, aec.sim.observe_with_intents(chosen, upto=k)[0, u])
+            action = int(rng.choice(np.flatnonzero(info["action_mask"])))
+            chosen[0, u] = action
+            aec.step(action)
+        par_obs, rewards, _, truncations, _ = par.step(
+            {f"uav_{u}": int(a) for u, a in enumerate(chosen[0])})
+        assert aec._cumulative_rewards == rewards  # the slot's reward, for every agent
+    assert all(truncations.values()) and all(aec.truncations.values())
+    assert aec.infos["uav_0"]["coverage_ratio"] == par.sim.episode_metrics(0)["coverage_ratio"]
+    for _ in aec.agent_iter():  # each agent's dead step, then the episode is over
+        assert aec.last()[3]
+        aec.step(None)
+    assert aec.agents == []

@@ -101,8 +101,8 @@ def refuse_intents(config: ScenarioConfig, face: str) -> None:
     if config.obs_intents:
         raise ValueError(f"obs_intents: {face} takes every UAV's action at once, so no UAV can "
                          "see the choices made before its turn; local intent sharing is not "
-                         "supported there yet (act in turn order with "
-                         "UAVSim.observe_with_intents, as PolicyScheduler does)")
+                         "supported there (use the AEC env, uavsb3.envs.aec_env, or act in "
+                         "turn order with UAVSim.observe_with_intents as PolicyScheduler does)")
 
 
 def resolve_config(config: ScenarioConfig | str | None = None,
