@@ -152,6 +152,7 @@ def test_the_other_channels_are_the_paper_observation():
         assert np.array_equal(seen[:, :, :4], off.observe())
         assert seen.min() >= 0.0 and seen.max() <= 1.0
         assert np.array_equal(off.observe(as_config=on.config), on.observe())
+        assert np.array_equal(off.observe_with_intents(chosen, as_config=on.config), seen)
         on.step(chosen)
         off.step(chosen)
 
