@@ -10,7 +10,7 @@ import gymnasium
 import numpy as np
 import pettingzoo
 import pytest
-from pettingzoo.test import parallel_api_test, parallel_seed_test
+from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, seed_test
 
 import uavsb3
 from uavsb3.integrations import ENV_IDS, env_id, register_envs
@@ -28,6 +28,7 @@ def test_one_versioned_id_per_preset():
     assert ENV_IDS["uavsb3/paper-clustered-v0"] == "paper-clustered"
     for id_ in ENV_IDS:
         assert id_ in pettingzoo.parallel_registry and id_ in gymnasium.registry
+        assert id_ in pettingzoo.aec_registry
     with pytest.raises(ValueError, match="preset: expected one of"):
         env_id("paper-nowhere")
 
@@ -56,6 +57,15 @@ def test_made_env_passes_parallel_api_test(id_):
     assert env.config == uavsb3.ScenarioConfig.preset(ENV_IDS[id_], **SMALL)
     parallel_api_test(env, num_cycles=80)
     parallel_seed_test(lambda: make(id_))
+
+
+@pytest.mark.parametrize("id_", sorted(ENV_IDS))
+def test_the_aec_face_by_id_passes_api_and_seed_tests(id_):
+    env = pettingzoo.make("aec", id_, **SMALL)
+    assert type(env).__name__ == "UAVAECEnv"
+    assert env.config == uavsb3.ScenarioConfig.preset(ENV_IDS[id_], **SMALL)
+    api_test(env, num_cycles=40)
+    seed_test(lambda: pettingzoo.make("aec", id_, **SMALL), num_cycles=20)
 
 
 def test_keyword_overrides_and_pettingzoo_names():

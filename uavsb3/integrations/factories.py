@@ -13,6 +13,7 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import VecEnv
 
 from uavsb3.core.config import ScenarioConfig
+from uavsb3.envs.aec import UAVAECEnv, aec_env
 from uavsb3.envs.parallel import UAVParallelEnv, parallel_env
 from uavsb3.envs.vec_env import make_vec_env
 from uavsb3.integrations.registration import env_id
@@ -58,6 +59,19 @@ def preset_parallel_env(preset: str, render_mode: str | None = None,
     :param overrides: :class:`~uavsb3.core.config.ScenarioConfig` fields.
     """
     return parallel_env(scenario_for(preset, max_cycles, **overrides), render_mode=render_mode)
+
+
+def preset_aec_env(preset: str, render_mode: str | None = None,
+                   max_cycles: int | None = None, **overrides: Any) -> UAVAECEnv:
+    """PettingZoo entry point: the :class:`~uavsb3.envs.aec.UAVAECEnv` of a preset (the UAVs
+    take their turns in each slot's turn order; the face for ``obs_intents``).
+
+    :param preset: fixed by the id (``uavsb3/<preset>-v0``).
+    :param render_mode: ``"rgb_array"``, ``"ansi"`` or None.
+    :param max_cycles: alias of ``horizon``.
+    :param overrides: :class:`~uavsb3.core.config.ScenarioConfig` fields.
+    """
+    return aec_env(scenario_for(preset, max_cycles, **overrides), render_mode=render_mode)
 
 
 def preset_vec_env(num_envs: int = 1, preset: str = "paper-uniform", seed: int | None = None,

@@ -7,7 +7,9 @@ Every preset of :data:`uavsb3.core.config.PRESETS` gets the id ``uavsb3/<preset>
 - **PettingZoo** (1.28's registry): ``pettingzoo.make("parallel", "uavsb3/paper-uniform-v0",
   n_uavs=4, charge_kj=2.0)`` builds the :class:`~uavsb3.envs.parallel.UAVParallelEnv` of
   that preset; keywords are :class:`~uavsb3.core.config.ScenarioConfig` fields, plus
-  ``render_mode`` and PettingZoo's ``max_cycles`` (an alias of ``horizon``).
+  ``render_mode`` and PettingZoo's ``max_cycles`` (an alias of ``horizon``);
+  ``pettingzoo.make("aec", id, ...)`` builds the :class:`~uavsb3.envs.aec.UAVAECEnv`, whose
+  UAVs take their turns in each slot's turn order (the face for ``obs_intents``).
 - **Gymnasium**: the package has no single-agent ``gymnasium.Env`` view; the SB3-facing view it
   has is the native :class:`~uavsb3.envs.vec_env.UAVVecEnv` (one sub-env per UAV, parameter
   sharing), so the id carries a ``vector_entry_point`` only:
@@ -34,6 +36,7 @@ __all__ = ["ENV_IDS", "VERSION", "env_id", "register_envs"]
 VERSION = 0
 
 _PARALLEL_ENTRY = "uavsb3.integrations.factories:preset_parallel_env"
+_AEC_ENTRY = "uavsb3.integrations.factories:preset_aec_env"
 _VECTOR_ENTRY = "uavsb3.integrations.factories:preset_vec_env"
 
 
@@ -63,6 +66,9 @@ def register_envs() -> list[str]:
         if id_ not in pettingzoo.parallel_registry:
             pettingzoo.register("parallel", id_, entry_point=_PARALLEL_ENTRY,
                                 kwargs={"preset": preset})
+            new = True
+        if id_ not in pettingzoo.aec_registry:
+            pettingzoo.register("aec", id_, entry_point=_AEC_ENTRY, kwargs={"preset": preset})
             new = True
         if id_ not in gymnasium.registry:
             gymnasium.register(id_, vector_entry_point=_VECTOR_ENTRY, kwargs={"preset": preset})
