@@ -79,6 +79,7 @@ from uavsb3.core.io import (
 from uavsb3.core.sim import CHARGE, REST, SERVE, UAVSim
 from uavsb3.evaluation import evaluate, mean_ci, parse_seeds
 from uavsb3.evaluation.runner import paired_columns_vs_epg
+from uavsb3.experiments.figures.cells import FAMILIES, METHODS
 from uavsb3.integrations.torchrl import (
     GROUP,
     TorchRLScheduler,
@@ -86,6 +87,8 @@ from uavsb3.integrations.torchrl import (
     make_actor,
     make_critic,
 )
+from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers.card import CardError, load_shipped
 
 __all__ = ["ALGOS", "BASELINES", "CARD_FAMILIES", "TorchRLConfig", "load_run", "main",
            "read_checkpoint", "slot_profile", "train", "write_report", "write_summary"]
@@ -551,9 +554,6 @@ def _card_methods(cfg: TorchRLConfig, scenario: ScenarioConfig,
                   policies_dir: str | Path) -> list[_Method]:
     """The shipped cards of :data:`CARD_FAMILIES` the manifest names for the run's cell,
     found and loaded as the figures' cells do it (``Family.find``, ``load_shipped``)."""
-    from uavsb3.experiments.figures.cells import FAMILIES
-    from uavsb3.schedulers.card import CardError, load_shipped
-
     methods = []
     for key in CARD_FAMILIES:
         fam = FAMILIES[key]
@@ -572,9 +572,6 @@ def _card_methods(cfg: TorchRLConfig, scenario: ScenarioConfig,
 
 def _methods(cfg: TorchRLConfig, run: Path, policies_dir: str | Path
              ) -> tuple[list[_Method], ScenarioConfig]:
-    from uavsb3.experiments.figures.cells import METHODS
-    from uavsb3.schedulers import make_scheduler
-
     methods = []
     for deterministic in (True, False):
         sched, scenario = load_run(run, deterministic=deterministic)
