@@ -28,7 +28,7 @@ from pettingzoo import AECEnv
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.envs.parallel import RENDER_MODES, _action_id, resolve_config, uav_infos
-from uavsb3.envs.render import render_ansi, render_rgb
+from uavsb3.envs.render import render_frame
 
 __all__ = ["UAVAECEnv", "aec_env"]
 
@@ -128,11 +128,7 @@ class UAVAECEnv(AECEnv):
         self._begin_slot()
 
     def render(self):
-        if self.render_mode is None:
-            return None
-        if self.render_mode == "ansi":
-            return render_ansi(self.sim, 0)
-        return render_rgb(self.sim, 0)
+        return render_frame(self.sim, self.render_mode)
 
     def close(self) -> None:
         pass

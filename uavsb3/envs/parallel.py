@@ -46,7 +46,7 @@ from pettingzoo import ParallelEnv
 
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
-from uavsb3.envs.render import render_ansi, render_rgb
+from uavsb3.envs.render import render_frame
 
 __all__ = ["STATE_CHANNELS", "UAVParallelEnv", "check_vec_actions", "global_state",
            "parallel_env", "refuse_intents", "resolve_config", "uav_infos"]
@@ -221,12 +221,7 @@ class UAVParallelEnv(ParallelEnv):
         return self.sim.full_state(0)
 
     def render(self):
-        if self.render_mode is None:
-            return None
-
-        if self.render_mode == "ansi":
-            return render_ansi(self.sim, 0)
-        return render_rgb(self.sim, 0)
+        return render_frame(self.sim, self.render_mode)
 
     def close(self) -> None:
         pass

@@ -10,7 +10,7 @@ import numpy as np
 from uavsb3.core.io import atomic_path
 from uavsb3.core.sim import UAVSim
 
-__all__ = ["render_ansi", "render_rgb", "write_episode_gif"]
+__all__ = ["render_ansi", "render_rgb", "write_episode_gif", "render_frame"]
 
 
 def render_ansi(sim: UAVSim, e: int = 0) -> str:
@@ -101,3 +101,13 @@ def write_episode_gif(sim: UAVSim, act: Callable[[np.ndarray], np.ndarray], path
         imageio.mimsave(tmp, frames, format="GIF", duration=1000.0 / fps, loop=0)
     return frames
 
+
+
+def render_frame(sim: UAVSim, render_mode: str | None, e: int = 0) -> str | np.ndarray | None:
+    """What a PettingZoo face's ``render()`` returns for its ``render_mode``: None without one,
+    the text grid for ``"ansi"``, else the RGB frame."""
+    if render_mode is None:
+        return None
+    if render_mode == "ansi":
+        return render_ansi(sim, e)
+    return render_rgb(sim, e)
