@@ -26,8 +26,7 @@ from gymnasium import spaces
 from pettingzoo import AECEnv
 
 from uavsb3.core.config import ScenarioConfig
-from uavsb3.core.sim import N_ACTIONS, UAVSim
-from uavsb3.envs.parallel import RENDER_MODES, _action_id, resolve_config, uav_infos
+from uavsb3.envs.parallel import RENDER_MODES, _action_id, resolve_config, setup_face, uav_infos
 from uavsb3.envs.render import render_frame
 
 __all__ = ["UAVAECEnv", "aec_env"]
@@ -46,18 +45,7 @@ class UAVAECEnv(AECEnv):
 
     def __init__(self, config: ScenarioConfig | None = None, render_mode: str | None = None):
         super().__init__()
-        if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ValueError(f"render_mode: expected one of {RENDER_MODES} or None, "
-                             f"got {render_mode!r}")
-        self.config = config if config is not None else ScenarioConfig()
-        self.render_mode = render_mode
-        self.sim = UAVSim(self.config, n_envs=1)
-        self.possible_agents = [f"uav_{u}" for u in range(self.config.n_uavs)]
-        self.agents: list[str] = []
-        self._index = {agent: u for u, agent in enumerate(self.possible_agents)}
-        w = self.sim.geometry.window
-        self._obs_space = spaces.Box(0.0, 1.0, (self.sim.n_obs_channels, w, w), np.float32)
-        self._act_space = spaces.Discrete(N_ACTIONS)
+        setup_face(self, config, render_mode)
         self._order = np.arange(self.config.n_uavs)
         self._position = 0
         self._chosen = np.full((1, self.config.n_uavs), -1, dtype=np.int64)

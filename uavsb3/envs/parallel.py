@@ -134,6 +134,24 @@ def uav_infos(battery: np.ndarray, row_col: np.ndarray, ssl: float,
     return infos
 
 
+def setup_face(env: Any, config: ScenarioConfig | None, render_mode: str | None) -> None:
+    """What every PettingZoo face of one env sets up alike (the parallel and the AEC env):
+    the checked render mode, the config, a one-env simulator, the agents and their cached
+    spaces."""
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        raise ValueError(f"render_mode: expected one of {RENDER_MODES} or None, "
+                         f"got {render_mode!r}")
+    env.config = config if config is not None else ScenarioConfig()
+    env.render_mode = render_mode
+    env.sim = UAVSim(env.config, n_envs=1)
+    env.possible_agents = [f"uav_{u}" for u in range(env.config.n_uavs)]
+    env.agents = []
+    env._index = {agent: u for u, agent in enumerate(env.possible_agents)}
+    w = env.sim.geometry.window
+    env._obs_space = spaces.Box(0.0, 1.0, (env.sim.n_obs_channels, w, w), np.float32)
+    env._act_space = spaces.Discrete(N_ACTIONS)
+
+
 class UAVParallelEnv(ParallelEnv):
     """PettingZoo face of :class:`~uavsb3.core.sim.UAVSim` (one env, U agents)."""
 
@@ -141,19 +159,9 @@ class UAVParallelEnv(ParallelEnv):
                 "is_parallelizable": True, "render_fps": 5}
 
     def __init__(self, config: ScenarioConfig | None = None, render_mode: str | None = None):
-        if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ValueError(f"render_mode: expected one of {RENDER_MODES} or None, "
-                             f"got {render_mode!r}")
-        self.config = config if config is not None else ScenarioConfig()
-        refuse_intents(self.config, "the PettingZoo parallel env")
-        self.render_mode = render_mode
-        self.sim = UAVSim(self.config, n_envs=1)
-        self.possible_agents = [f"uav_{u}" for u in range(self.config.n_uavs)]
-        self.agents: list[str] = []
-        self._index = {agent: u for u, agent in enumerate(self.possible_agents)}
-        w = self.sim.geometry.window
-        self._obs_space = spaces.Box(0.0, 1.0, (self.sim.n_obs_channels, w, w), np.float32)
-        self._act_space = spaces.Discrete(N_ACTIONS)
+        refuse_intents(config if config is not None else ScenarioConfig(),
+                       "the PettingZoo parallel env")
+        setup_face(self, config, render_mode)
         #: The space of :meth:`state` (PettingZoo's attribute; TorchRL's wrapper reads it).
         self.state_space = spaces.Box(0.0, 1.0, (len(STATE_CHANNELS), *self.config.grid),
                                       np.float32)
