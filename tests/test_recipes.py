@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+import uavsb3.training.recipes as recipes_module
 from uavsb3.core.io import file_sha256
 from uavsb3.experiments.rebuild_cost import cost_rows, write_cost_table
 from uavsb3.schedulers.card import load_policy, read_card, write_card
@@ -30,6 +31,7 @@ from uavsb3.training.recipes import (
     run_recipe,
     stage_keys,
 )
+from uavsb3.training.ship import measured_per_seed
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = {"n_uavs": 3, "grid": [6, 6], "n_stations": 2}
@@ -130,7 +132,7 @@ def test_an_unknown_stage_argument_is_named(tmp_path):
         cell_stages("tiny", RecipeCell("paper-uniform", 1.0, n_uavs=3), tmp_path)
 
 
-def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
+def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path, monkeypatch):
     (tmp_path / "tiny.yml").write_text(TINY_RECIPE)
     cell = RecipeCell("paper-uniform", 1.0, n_uavs=3, scenario={"horizon": 50, **{
         k: v for k, v in SMALL.items() if k != "n_uavs"}})
@@ -182,10 +184,24 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path):
     write_manifest([ManifestEntry(fam, "paper-uniform", 1.0, (3,), False, n,
                                   file_sha256(policies / f"{n}.zip"))
                     for fam, n in zip(["clone_family", "tiny"], names)], policies)
-    rows = adopt([out / f"{n}.zip" for n in names], policies, [9000, 9001],
-                 tmp_path / "pairs", log=lambda _: None)
+    # Every card here was measured on these fields when shipped (its per-seed values, and
+    # EPG's): pairing reuses them and runs no episode.
+    assert final["coverage"]["per_seed"] and final["baselines"]["epg"]["per_seed"]
+
+    def no_episodes(*_args, **_kwargs):
+        raise AssertionError("adopt ran episodes its cards already hold")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(recipes_module, "evaluate", no_episodes)
+        rows = adopt([out / f"{n}.zip" for n in names], policies, [9000, 9001],
+                     tmp_path / "pairs", log=lambda _: None)
     assert [r["decision"] for r in rows] == ["adopted", "adopted"]
     assert [r["diff"] for r in rows] == [0.0, 0.0]
+    # On other fields (or a card measured without per-seed values) nothing is reused.
+    assert measured_per_seed(final["coverage"], [9000, 9001]) == final["coverage"]["per_seed"]
+    assert measured_per_seed(final["coverage"], [9000, 9002]) is None
+    assert measured_per_seed(final["coverage"], [9001, 9000]) is None
+    assert measured_per_seed({**final["coverage"], "per_seed": None}, [9000, 9001]) is None
     assert manifest_problems(policies) == []
     assert "| tiny-paper-uniform-U3-k1 | 2 |" in (tmp_path / "pairs.md").read_text()
 

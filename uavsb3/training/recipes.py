@@ -59,13 +59,27 @@ from uavsb3.core.io import (
 )
 from uavsb3.evaluation import evaluate, paired_difference, parse_seeds
 from uavsb3.schedulers import make_scheduler
-from uavsb3.schedulers.card import git_commit, load_policy, read_card, write_card
+from uavsb3.schedulers.card import (
+    git_commit,
+    load_policy,
+    read_card,
+    read_weights,
+    weights_sha256,
+    write_card,
+)
 from uavsb3.schedulers.manifest import parse_sizes, read_manifest, write_manifest
 from uavsb3.training.exit_run import run_expert_iteration
 from uavsb3.training.expert_iteration import ExpertIterationSettings
 from uavsb3.training.imitation import STUDENTS, imitate
 from uavsb3.training.run import train
-from uavsb3.training.ship import EVAL_SEEDS, SIZE_SEEDS, eval_config, ship_run, stage_card
+from uavsb3.training.ship import (
+    EVAL_SEEDS,
+    SIZE_SEEDS,
+    eval_config,
+    measured_per_seed,
+    ship_run,
+    stage_card,
+)
 from uavsb3.training.warm_start import DaggerSettings
 
 __all__ = ["FAMILIES", "RecipeCell", "Stage", "recipe_path", "load_recipe", "cell_stages",
@@ -565,9 +579,42 @@ PAIR_COLUMNS = ["card", "preset", "k", "cell", "n", "rebuilt", "old", "diff", "c
                 "rebuilt_sha256", "old_sha256", "date"]
 
 
-def _coverages(zip_path: Path, config: ScenarioConfig, seeds: Sequence[int]) -> list[float]:
+def _coverages(zip_path: Path, config: ScenarioConfig, seeds: Sequence[int],
+               stats: Mapping[str, Any] | None = None) -> list[float]:
+    """Each seed's coverage of the policy at ``zip_path``: from ``stats`` (a card's
+    measurement of the same weights in the same scenario on the same seeds) when it holds
+    them, else by running the episodes. Episodes are seeded, so both give the same values."""
+    held = measured_per_seed(stats, seeds)
+    if held is not None:
+        return held
     result = evaluate(load_policy(zip_path, config), config, list(seeds))
     return [float(r.metrics["coverage_ratio"]) for r in result.records]
+
+
+def _epg_coverages(card: Mapping[str, Any], config: ScenarioConfig,
+                   seeds: Sequence[int]) -> list[float]:
+    held = measured_per_seed((card.get("baselines") or {}).get("epg"), seeds)
+    if held is not None:
+        return held
+    return [float(r.metrics["coverage_ratio"])
+            for r in evaluate(make_scheduler("epg"), config, list(seeds)).records]
+
+
+def _same_measurement(old: Mapping[str, Any], new: Mapping[str, Any]) -> Mapping[str, Any] | None:
+    """The old card's coverage block when it was measured in the rebuilt card's scenario
+    (so its per-seed values pair with the rebuilt card's), else None."""
+    if old.get("scenario", {}).get("config") != new["scenario"]["config"]:
+        return None
+    if old.get("deterministic") != new.get("deterministic"):
+        return None
+    return old.get("coverage")
+
+
+def _old_measurement(old_zip: Path, new: Mapping[str, Any]) -> Mapping[str, Any] | None:
+    old = read_card(old_zip)
+    if old.get("weights_sha256") != weights_sha256(read_weights(old_zip)):
+        return None  # a card that does not describe its zip's weights measured other ones
+    return _same_measurement(old, new)
 
 
 def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
@@ -579,7 +626,9 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
     atomically) and the manifest's sha256 updated. Cards go in the order given (a recipe's:
     parents first); a card whose parent was not adopted is held, since the manifest would
     then lack its parent. The rows (with EPG on the same fields) go to ``table``.csv/.md,
-    replacing earlier rows of the same card.
+    replacing earlier rows of the same card. Per-seed coverages a card already holds for
+    these seeds in the same scenario (the rebuilt card's and EPG's from shipping, the old
+    card's when it was shipped so) are reused, not run again.
 
     :param shipped: the rebuilt cards' zips (``run_recipe``'s ``out``).
     :returns: one row per card (:data:`PAIR_COLUMNS`).
@@ -602,9 +651,8 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
                                "cell": (card.get("provenance") or {}).get("cell"),
                                "n": len(seeds), "rebuilt_sha256": file_sha256(zip_path)[:12],
                                "date": _dt.date.today().isoformat()}
-        new_cov = _coverages(zip_path, config, seeds)
-        epg = [float(r.metrics["coverage_ratio"])
-               for r in evaluate(make_scheduler("epg"), config, list(seeds)).records]
+        new_cov = _coverages(zip_path, config, seeds, card.get("coverage"))
+        epg = _epg_coverages(card, config, seeds)
         vs_epg = paired_difference(new_cov, epg)
         row.update(rebuilt=round(float(np.mean(new_cov)), 4), epg=round(float(np.mean(epg)), 4),
                    diff_vs_epg=round(vs_epg["mean"], 4), epg_ci_lo=round(vs_epg["ci_lo"], 4),
@@ -614,7 +662,7 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
         if not mine or not old_zip.is_file():
             row["decision"] = "no manifest card of this name: not adopted"
         else:
-            old_cov = _coverages(old_zip, config, seeds)
+            old_cov = _coverages(old_zip, config, seeds, _old_measurement(old_zip, card))
             d = paired_difference(new_cov, old_cov)
             row.update(old=round(float(np.mean(old_cov)), 4), diff=round(d["mean"], 4),
                        ci_lo=round(d["ci_lo"], 4), ci_hi=round(d["ci_hi"], 4),

@@ -47,8 +47,8 @@ from uavsb3.training.imitation import imitate, recipe_dagger
 from uavsb3.training.run import train
 from uavsb3.training.warm_start import DaggerSettings
 
-__all__ = ["EVAL_SEEDS", "SIZE_SEEDS", "coverage_stats", "eval_config", "ship_run", "ShipJob",
-           "stage_card",
+__all__ = ["EVAL_SEEDS", "SIZE_SEEDS", "coverage_stats", "measured_per_seed", "eval_config",
+           "ship_run", "ShipJob", "stage_card",
            "RECIPES", "add_size_rows", "register_recipe", "recipe_hyperparams", "run_ship_job",
            "run_ship_jobs", "BACKENDS"]
 
@@ -61,15 +61,32 @@ BACKENDS = ("local", "ray")
 
 # ------------------------------------------------------------------------------ shipping
 def coverage_stats(result: Any, seeds: Sequence[int]) -> dict[str, Any]:
-    """``{mean, ci95, residual_energy_ratio, seeds}`` of an evaluation, as the cards hold it."""
+    """``{mean, ci95, residual_energy_ratio, seeds, per_seed}`` of an evaluation, as the cards
+    hold it. ``per_seed`` (each seed's coverage, in ``seeds`` order) lets a later pairing on
+    the same fields reuse the episodes instead of running them again."""
     seeds = list(seeds)
-    values = [r.metrics["coverage_ratio"] for r in result.records]
+    values = [float(r.metrics["coverage_ratio"]) for r in result.records]
     mean, lo, hi = mean_ci(values)
     energy = [r.metrics["residual_energy_ratio"] for r in result.records]
     return {"mean": round(mean, 4), "ci95": [round(lo, 4), round(hi, 4)],
             "residual_energy_ratio": round(sum(energy) / len(energy), 4),
             "seeds": f"{seeds[0]}-{seeds[-1]}" if seeds == list(range(seeds[0], seeds[-1] + 1))
-            else seeds}
+            else seeds,
+            "per_seed": values}
+
+
+def measured_per_seed(stats: Mapping[str, Any] | None,
+                      seeds: Sequence[int]) -> list[float] | None:
+    """The per-seed coverages a card's ``coverage_stats`` block holds for exactly ``seeds``
+    (same fields, same order), or None when it holds none or was measured elsewhere."""
+    if not stats or not isinstance(stats.get("per_seed"), list):
+        return None
+    held = stats.get("seeds")
+    held = parse_seeds(held) if isinstance(held, str) else list(held or [])
+    values = stats["per_seed"]
+    if list(held) != list(seeds) or len(values) != len(held):
+        return None
+    return [float(v) for v in values]
 
 
 def eval_config(scenario: Mapping[str, Any]) -> ScenarioConfig:
