@@ -10,6 +10,14 @@ Appends one row per (preset, variant) to ``<out>.csv`` and rewrites ``<out>.md``
     uavsb3 table rollout --presets paper-uniform paper-clustered \\
         --seeds 9000-9039 --out results/rollout
 
+``--base epg`` measures the rollout over EPG itself instead
+(:class:`uavsb3.schedulers.epg_rollout.EPGRolloutScheduler`, complete information), paired
+against EPG on the same seeds; its terminal value per kJ is EPG's own SSL per kJ spent on the
+calibration seeds, and ``--gap`` says which UAVs get rollouts:
+
+    uavsb3 table rollout --base epg --n-uavs 24 --presets paper-uniform paper-clustered \\
+        --seeds 600-607 --horizon 10 --top-k 3 --max-improved 2 --out results/epg_rollout
+
 ``python scripts/rollout_table.py`` runs the same command from a checkout.
 """
 
@@ -30,6 +38,7 @@ from uavsb3.evaluation import evaluate, mean_ci, paired_columns_vs_epg, parse_se
 from uavsb3.schedulers import VARIANTS, EPGScheduler, make_scheduler
 from uavsb3.schedulers.base import observed_config
 from uavsb3.schedulers.card import load_policy
+from uavsb3.schedulers.epg_rollout import EPG_ROLLOUT_MODES, EPGRolloutScheduler
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
 from uavsb3.training.rollout_value import fit_team_value
 
@@ -49,8 +58,51 @@ def default_base(preset: str, n_uavs: int, charge_kj: float) -> Path:
     return Path("policies") / f"mlp_dagger-{preset}-U{n_uavs}-k{kj}.zip"
 
 
+def is_epg_base(args: argparse.Namespace) -> bool:
+    """Whether ``--base epg`` asks for the rollout over EPG itself."""
+    return args.base is not None and str(args.base) == "epg"
+
+
+def epg_table_row(preset: str, args: argparse.Namespace, seeds: list[int],
+                  epg_cache: dict[str, np.ndarray]) -> dict[str, object]:
+    """The row of the rollout over EPG (``--base epg``): its base is EPG, so the base and
+    EPG columns are one measurement; ``p_sure`` has no meaning (``-``) and ``continuation``
+    says which UAVs got rollouts."""
+    config = ScenarioConfig.preset(preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)
+    c = (battery_value_of(EPGScheduler(), config, parse_seeds(args.calib_seeds))
+         if args.battery_value is None else args.battery_value)
+    planner = EPGRolloutScheduler(horizon=args.horizon, top_k=args.top_k, gap=args.gap,
+                                  max_improved=args.max_improved, battery_value=c,
+                                  mode=args.mode)
+    t0 = time.perf_counter()
+    rollout = evaluate(planner, config, seeds).values("coverage_ratio")
+    seconds = (time.perf_counter() - t0) / len(seeds)
+    if preset not in epg_cache:
+        epg_cache[preset] = evaluate(EPGScheduler(), config, seeds).values("coverage_ratio")
+    epg = epg_cache[preset]
+    r_mean, r_lo, r_hi = mean_ci(rollout)
+    e_mean, e_lo, e_hi = mean_ci(epg)
+    stats = planner.stats
+    who = "every UAV" if args.gap is None else f"gap <= {args.gap:g}"
+    return {"preset": preset, "n_uavs": args.n_uavs, "charge_kj": args.charge_kj,
+            "base": "epg", "seeds": args.seeds, "mode": args.mode,
+            "horizon": args.horizon, "top_k": args.top_k, "p_sure": "-",
+            "continuation": f"EPG, {who}", "terminal": "battery",
+            "max_improved": args.max_improved, "hint": "none", "battery_value": round(c, 3),
+            "base_coverage": round(e_mean, 4),
+            "rollout_coverage": round(r_mean, 4), "rollout_ci_lo": round(r_lo, 4),
+            "rollout_ci_hi": round(r_hi, 4), "epg_coverage": round(e_mean, 4),
+            "epg_ci_lo": round(e_lo, 4), "epg_ci_hi": round(e_hi, 4),
+            **paired_columns_vs_epg(rollout, epg),
+            "ratio_vs_epg": round(r_mean / e_mean, 3), "s_per_episode": round(seconds, 1),
+            "rollouts_per_episode": round(stats.rollouts / len(seeds)),
+            "share_changed": round(stats.changed / max(stats.decisions, 1), 4)}
+
+
 def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
               epg_cache: dict[str, np.ndarray]) -> dict[str, object]:
+    if is_epg_base(args):
+        return epg_table_row(preset, args, seeds, epg_cache)
     config = ScenarioConfig.preset(preset, n_uavs=args.n_uavs, charge_kj=args.charge_kj)
     base_path = args.base or default_base(preset, args.n_uavs, args.charge_kj)
     base = load_policy(base_path, config, deterministic=False)
@@ -95,6 +147,19 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
             "share_changed": round(stats.changed / max(stats.decisions, 1), 4)}
 
 
+def gap_arg(text: str) -> float | None:
+    """``--gap``: a number >= 0, or ``all`` (None: every UAV gets rollouts)."""
+    if text == "all":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0 or 'all', got {text!r}")
+    return value
+
+
 def continuation(args: argparse.Namespace) -> str:
     """How the copies follow the base after the first slot, and how many rollouts a
     candidate's score averages."""
@@ -126,7 +191,10 @@ def write_markdown(csv_path: Path, md_path: Path) -> None:
              f"Written by `scripts/rollout_table.py` from `{csv_path.name}`. Coverage ratio, "
              "sampled base policy; the difference is paired per seed (rollout − EPG, 95 % "
              "t-interval, Wilcoxon signed-rank p). `c` is the terminal value per kJ, measured "
-             "on calibration seeds 700-703 (the base's SSL per kJ spent) unless set.", "",
+             "on calibration seeds 700-703 (the base's SSL per kJ spent) unless set. A row "
+             "whose base is `epg` is the rollout over EPG itself (EPGRolloutScheduler: the "
+             "copies follow EPG, deterministic; its continuation says which UAVs got "
+             "rollouts, by EPG's utility gap; its base column is EPG).", "",
              "| preset | U | k | base | seeds | mode | H | top k | p_sure | continuation | "
              "terminal | cap | hint | c | base | "
              "rollout [95 % CI] | EPG [95 % CI] | rollout − EPG [95 % CI] | p | seeds above EPG | "
@@ -154,10 +222,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--n-uavs", type=int, default=12)
     p.add_argument("--charge-kj", type=float, default=1.0)
     p.add_argument("--base", type=Path, default=None,
-                   help="the base policy's .zip (default: policies/mlp_dagger-<preset>-U-k)")
+                   help="the base policy's .zip (default: policies/mlp_dagger-<preset>-U-k), "
+                        "or 'epg': the rollout over EPG itself (EPGRolloutScheduler)")
     p.add_argument("--seeds", default="9000-9039")
     p.add_argument("--calib-seeds", default="700-703")
-    p.add_argument("--mode", choices=ROLLOUT_MODES, default="independent")
+    p.add_argument("--mode", choices=sorted({*ROLLOUT_MODES, *EPG_ROLLOUT_MODES}),
+                   default="independent")
     p.add_argument("--horizon", type=int, default=20)
     p.add_argument("--top-k", type=int, default=4)
     p.add_argument("--p-sure", type=float, default=0.97)
@@ -177,6 +247,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--hint", choices=("epg", *VARIANTS), default=None,
                    help="a complete-information scheduler whose action, where it differs "
                         "from the base's most probable one, is also tried")
+    p.add_argument("--gap", type=gap_arg, default=0.0,
+                   help="with --base epg: a UAV gets rollouts when EPG's action beats its next "
+                        "best by at most this utility (0: EPG's ties); 'all': every UAV")
     p.add_argument("--out", type=Path, default=Path("results/rollout"))
     args = p.parse_args(argv)
     th.set_num_threads(1)

@@ -2,6 +2,7 @@
 
 from uavsb3.schedulers.base import SB3Scheduler, Scheduler
 from uavsb3.schedulers.epg import EPGScheduler
+from uavsb3.schedulers.epg_rollout import EPGRolloutScheduler
 from uavsb3.schedulers.heuristics import AlwaysServeScheduler, GreedyScheduler, RandomScheduler
 
 __all__ = ["Scheduler", "SB3Scheduler", "EPGScheduler", "GreedyScheduler", "RandomScheduler",
@@ -36,7 +37,7 @@ def make_scheduler(name: str, **kwargs) -> Scheduler:
     :data:`LOOKAHEAD_GAMMA`), ``epg-lookahead-raster`` (both), ``greedy``, ``random``,
     ``serve``."""
     table = {"epg": EPGScheduler, "greedy": GreedyScheduler, "random": RandomScheduler,
-             "serve": AlwaysServeScheduler}
+             "serve": AlwaysServeScheduler, "epg_rollout": EPGRolloutScheduler}
     if name in _VARIANT_SETTINGS:
         return EPGScheduler(**{**_VARIANT_SETTINGS[name], **kwargs})
     if name not in table:
