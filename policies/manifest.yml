@@ -13,7 +13,7 @@ cards:
 - {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k1, sha256: dec4b0f6c2dd3a2a6818a7d4e832e9bfcd217b26e956ff8eb8fb1b37b538af4d}
 - {family: mlp_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k2, sha256: 1d6729a670c428c9133acff6cfc286b58e6e49b368372237bd700462ca4f2188}
 - {family: mlp_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k0.5, sha256: 71e621ae0403af1ba150b5b4c755cdfeed2d50b46c5a91c61bc3ba3964951ada}
-- {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_exit-paper-uniform-U12-k1, sha256: 99435187f5ba8694fdd5fdb318d03681484a82283fda556c4a39d99a7f5fd61f}
+- {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_exit-paper-uniform-U12-k1, sha256: ab3e791f479933980186d9304f017608b0f349c63ff5b468192d099f076cac02}
 - {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k1, sha256: c32dfee5deb8cc654e2568f1b9e9ef87cf00be6ef416cd1d2eb148c1b773a39a}
 - {family: mlp_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k2, sha256: de429de4d629319377b5576f7a40c24adf6809b64878b205de1fba4c3e3fbdf9}
 - {family: mlp_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k0.5, sha256: c9718c941e4eb1d8a969e7d3049368569fadc87af3d94cf0d7c415030d8e183f}
@@ -25,7 +25,7 @@ cards:
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k1, sha256: 5e45d679c810c9c811885baaefa37f050ea5f92288302e4498666ace1d0ef266}
 - {family: dual_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k2, sha256: 1c0ff6aa1bef4dba2ac74844653b4d12f0d1c75f1cacb23d7a60b85a353173ef}
 - {family: dual_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k0.5, sha256: 8d2406fbf8d6a11e5dcefacd26660310052840952180acb3774b4f960dce3441}
-- {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_dagger-paper-clustered-U12-k1, sha256: a4d61465934ed7546e7abfb1c3afc581ec234b71765c319213d7280ffdab6f5f}
+- {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_dagger-paper-clustered-U12-k1, sha256: 4e53b61154eb5bfb7e982dac9be27ada203b16224ad489a004960c61e417aec0}
 - {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k1, sha256: 16ac75239c7b42620fa13d8e937eb2f39b5598dfd4e21116cf333415579ac385}
 - {family: dual_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k2, sha256: 5eac47c47eeaca2d7f93ed29b572a9d5408c6ce563f55faa1c392c2093181c37}
 - {family: dual_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k0.5, sha256: bf91e3efd3381fcbb88595caa15b70eca244ceecd71ae7e2ac6536c446394223}
