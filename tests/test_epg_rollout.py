@@ -12,6 +12,8 @@ from uavsb3 import ScenarioConfig, evaluate
 from uavsb3.core import UAVSim
 from uavsb3.schedulers import EPGScheduler, make_scheduler
 from uavsb3.schedulers.epg_rollout import EPGRolloutScheduler
+from uavsb3.training.imitation import build_student, student_config
+from uavsb3.training.warm_start import DaggerSettings, dagger, make_teacher
 
 TINY = ScenarioConfig.preset("paper-uniform", n_uavs=3, grid=(6, 6), n_stations=2,
                              horizon=30)
@@ -183,3 +185,15 @@ def test_the_table_command_measures_it_against_epg(monkeypatch, tmp_path):
     assert "| `epg` |" in out.with_suffix(".md").read_text()
     with pytest.raises(SystemExit):  # argparse refuses a negative --gap
         rollout_table.main(["--base", "epg", "--gap", "-1", "--out", str(out)])
+
+
+def test_dagger_labels_a_student_with_the_rollout_over_epg():
+    # A rule teacher by name: DAgger's labels are the planner's executed actions, and it is
+    # told the student's executed ones (observe_executed) in the rounds the student drives.
+    policy = build_student("mlp", student_config(TINY), seed=0).policy
+    history = dagger(policy, student_config(TINY), "epg_rollout",
+                     DaggerSettings(rounds=1, n_envs=2, epochs_first=1, epochs=1, seed=3,
+                                    chunk=10, burn_in=0))
+    assert isinstance(make_teacher("epg_rollout"), EPGRolloutScheduler)
+    assert [h["round"] for h in history] == [0, 1]
+    assert history[1]["chunks"] > history[0]["chunks"] > 0

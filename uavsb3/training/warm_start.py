@@ -47,8 +47,10 @@ __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_pa
            "dagger", "dagger_settings", "idle_dagger_settings", "make_teacher", "memory_off",
            "refresh_states", "round_parts", "train_bc", "TEACHERS"]
 
+#: Rule teachers by name (complete information all; ``epg_rollout`` is the rollout over
+#: EPG with its defaults, :class:`~uavsb3.schedulers.epg_rollout.EPGRolloutScheduler`).
 TEACHERS = ("greedy", "epg", "epg-raster", "epg-async", "epg-lookahead",
-            "epg-lookahead-raster")
+            "epg-lookahead-raster", "epg_rollout")
 
 
 @dataclass(frozen=True)
