@@ -39,7 +39,7 @@ cards:
 - {family: a2c_lstm, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-uniform-U12-k1, sha256: 07044fcd9edb31dab791d5f16319b0c0c1e89d46c94d8235bf109efe4205536d}
 - {family: a2c_lstm, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-clustered-U12-k1, sha256: 99423ea39d52b110acf8897d5fb3beb088733b7ddeed5a447f9cab47cbc993fb}
 - {family: drqn, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: drqn-paper-uniform-U12-k0.5, sha256: e485a634e4e3987a8a1087a562a2814b0e6f92a428271cb6d64966863b70a9d3}
-- {family: drqn, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: drqn-paper-uniform-U12-k1, sha256: 0ad65a452a9b2d38c6135252e26c9faa679790b7f05e504a9c4f6f41c61901b5}
+- {family: drqn, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: drqn-paper-uniform-U12-k1, sha256: 375abc6a0c0ce340140dc2c06d4e5f8da504ed4db056d9098059a841b4bee219}
 - {family: drqn, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: drqn-paper-uniform-U12-k2, sha256: e951967dae4e219cb3ca3b51d224ae5f0a11b82f045f89ff53ec699af2ec01d8}
 - {family: drqn, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: drqn-paper-clustered-U12-k0.5, sha256: dc15498a1da6388081b66c6473f8d6aaf2c2f3cd7f8c876497abd5d5f42421f1}
 - {family: drqn, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: drqn-paper-clustered-U12-k1, sha256: 4afc419f22bc2c9757291947437a12ba3236f89086af2dac451c1bda3b1b6862}
