@@ -15,6 +15,7 @@ import pytest
 import uavsb3.training.recipes as recipes_module
 from uavsb3.core.io import file_sha256
 from uavsb3.experiments.rebuild_cost import cost_rows, write_cost_table
+from uavsb3.experiments.rebuild_status import status_rows, write_status_table
 from uavsb3.schedulers.card import load_policy, read_card, write_card
 from uavsb3.schedulers.manifest import (
     ManifestEntry,
@@ -248,3 +249,16 @@ def test_the_cost_table_lists_stages_then_shipping():
     assert [r["step"] for r in rows] == ["a", "b", "ship dual_exit-paper-uniform-U12-k1"]
     assert [r["cumulative_s"] for r in rows] == [10.0, 15.5, 17.5]
     assert rows[0]["load_1min"] == 1.5 and rows[1]["load_1min"] is None
+
+
+def test_the_rebuild_status_names_every_manifest_card_and_its_command(tmp_path):
+    rows = status_rows(ROOT / "policies")
+    assert [r["card"] for r in rows] == [e.card for e in read_manifest(ROOT / "policies")]
+    for row in rows:
+        card = read_card(ROOT / "policies" / f"{row['card']}.zip")
+        assert (row["by_recipe"] == "yes") == ("provenance" in card)
+        assert row["command"].startswith(f"uavsb3 ship --recipe {row['family']} ")
+        assert f"--preset {row['preset']} " in row["command"]
+    write_status_table(rows, tmp_path / "status")
+    made = sum(r["by_recipe"] == "yes" for r in rows)
+    assert f"{made} of {len(rows)} cards" in (tmp_path / "status.md").read_text()

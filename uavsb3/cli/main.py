@@ -144,6 +144,9 @@ COMMANDS: dict[str, Command | Group] = {
         "rebuild-cost": Command(
             "uavsb3.experiments.rebuild_cost:main", None,
             "the cost of rebuilding a cell from EPG, stage by stage (cost-*.json files)"),
+        "rebuild-status": Command(
+            "uavsb3.experiments.rebuild_status:main", None,
+            "which manifest cards their recipe command made, and each one's command"),
     }),
     "curve": Group(
         "a training curve", {
