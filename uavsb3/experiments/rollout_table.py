@@ -28,6 +28,7 @@ import csv
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch as th
@@ -80,22 +81,28 @@ def epg_table_row(preset: str, args: argparse.Namespace, seeds: list[int],
     if preset not in epg_cache:
         epg_cache[preset] = evaluate(EPGScheduler(), config, seeds).values("coverage_ratio")
     epg = epg_cache[preset]
-    r_mean, r_lo, r_hi = mean_ci(rollout)
-    e_mean, e_lo, e_hi = mean_ci(epg)
-    stats = planner.stats
     who = "every UAV" if args.gap is None else f"gap <= {args.gap:g}"
     return {"preset": preset, "n_uavs": args.n_uavs, "charge_kj": args.charge_kj,
             "base": "epg", "seeds": args.seeds, "mode": args.mode,
             "horizon": args.horizon, "top_k": args.top_k, "p_sure": "-",
             "continuation": f"EPG, {who}", "terminal": "battery",
             "max_improved": args.max_improved, "hint": "none", "battery_value": round(c, 3),
-            "base_coverage": round(e_mean, 4),
+            **measured_columns(rollout, epg, epg, seconds, planner.stats, len(seeds))}
+
+
+def measured_columns(rollout: np.ndarray, epg: np.ndarray, base: np.ndarray, seconds: float,
+                     stats: Any, n_seeds: int) -> dict[str, object]:
+    """The measured columns of a row: base, rollout and EPG coverage, the paired difference,
+    and the planner's cost (``stats``: its ``rollouts``, ``changed`` and ``decisions``)."""
+    r_mean, r_lo, r_hi = mean_ci(rollout)
+    e_mean, e_lo, e_hi = mean_ci(epg)
+    return {"base_coverage": round(float(np.mean(base)), 4),
             "rollout_coverage": round(r_mean, 4), "rollout_ci_lo": round(r_lo, 4),
             "rollout_ci_hi": round(r_hi, 4), "epg_coverage": round(e_mean, 4),
             "epg_ci_lo": round(e_lo, 4), "epg_ci_hi": round(e_hi, 4),
             **paired_columns_vs_epg(rollout, epg),
             "ratio_vs_epg": round(r_mean / e_mean, 3), "s_per_episode": round(seconds, 1),
-            "rollouts_per_episode": round(stats.rollouts / len(seeds)),
+            "rollouts_per_episode": round(stats.rollouts / n_seeds),
             "share_changed": round(stats.changed / max(stats.decisions, 1), 4)}
 
 
@@ -129,22 +136,13 @@ def table_row(preset: str, args: argparse.Namespace, seeds: list[int],
     if preset not in epg_cache:
         epg_cache[preset] = evaluate(EPGScheduler(), config, seeds).values("coverage_ratio")
     epg = epg_cache[preset]
-    r_mean, r_lo, r_hi = mean_ci(rollout)
-    e_mean, e_lo, e_hi = mean_ci(epg)
     return {"preset": preset, "n_uavs": args.n_uavs, "charge_kj": args.charge_kj,
             "base": Path(base_path).stem, "seeds": args.seeds, "mode": args.mode,
             "horizon": args.horizon, "top_k": args.top_k, "p_sure": args.p_sure,
             "continuation": continuation(args),
             "terminal": args.terminal, "max_improved": args.max_improved,
             "hint": args.hint or "none", "battery_value": round(c, 3),
-            "base_coverage": round(float(base_cov.mean()), 4),
-            "rollout_coverage": round(r_mean, 4), "rollout_ci_lo": round(r_lo, 4),
-            "rollout_ci_hi": round(r_hi, 4), "epg_coverage": round(e_mean, 4),
-            "epg_ci_lo": round(e_lo, 4), "epg_ci_hi": round(e_hi, 4),
-            **paired_columns_vs_epg(rollout, epg),
-            "ratio_vs_epg": round(r_mean / e_mean, 3), "s_per_episode": round(seconds, 1),
-            "rollouts_per_episode": round(stats.rollouts / len(seeds)),
-            "share_changed": round(stats.changed / max(stats.decisions, 1), 4)}
+            **measured_columns(rollout, epg, base_cov, seconds, stats, len(seeds))}
 
 
 def gap_arg(text: str) -> float | None:
