@@ -36,7 +36,7 @@ cards:
 - {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_exit-paper-clustered-U12-k1, sha256: 340aa8ed26024b6b9f42d845cb0be8b23c4c042f5ce04091618ca45771037f58}
 - {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k1, sha256: 73451f796993ac19cc54a1ac0a40bc2677dc785be38b8b790c8d68a3801adc8e}
 - {family: dual_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k2, sha256: 6051cec1464403f3041c61facda407e995f8f4fe87044128f320bb4d25c68d59}
-- {family: a2c_lstm, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-uniform-U12-k1, sha256: 07044fcd9edb31dab791d5f16319b0c0c1e89d46c94d8235bf109efe4205536d}
+- {family: a2c_lstm, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-uniform-U12-k1, sha256: 00d778c500a917c6ee4d8a312be0b470c2a8c5d4a20c968dfcb54b11f8b463ce}
 - {family: a2c_lstm, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-clustered-U12-k1, sha256: 99423ea39d52b110acf8897d5fb3beb088733b7ddeed5a447f9cab47cbc993fb}
 - {family: drqn, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: drqn-paper-uniform-U12-k0.5, sha256: e485a634e4e3987a8a1087a562a2814b0e6f92a428271cb6d64966863b70a9d3}
 - {family: drqn, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: drqn-paper-uniform-U12-k1, sha256: 375abc6a0c0ce340140dc2c06d4e5f8da504ed4db056d9098059a841b4bee219}
