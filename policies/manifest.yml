@@ -38,9 +38,9 @@ cards:
 - {family: dual_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k2, sha256: 6051cec1464403f3041c61facda407e995f8f4fe87044128f320bb4d25c68d59}
 - {family: a2c_lstm, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-uniform-U12-k1, sha256: 00d778c500a917c6ee4d8a312be0b470c2a8c5d4a20c968dfcb54b11f8b463ce}
 - {family: a2c_lstm, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-clustered-U12-k1, sha256: 99423ea39d52b110acf8897d5fb3beb088733b7ddeed5a447f9cab47cbc993fb}
-- {family: drqn, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: drqn-paper-uniform-U12-k0.5, sha256: e485a634e4e3987a8a1087a562a2814b0e6f92a428271cb6d64966863b70a9d3}
+- {family: drqn, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: drqn-paper-uniform-U12-k0.5, sha256: d8115468925f2f15562cc9629539f9381d5643e2a0f504f45f8b9b39868f9e3e}
 - {family: drqn, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: drqn-paper-uniform-U12-k1, sha256: 375abc6a0c0ce340140dc2c06d4e5f8da504ed4db056d9098059a841b4bee219}
 - {family: drqn, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: drqn-paper-uniform-U12-k2, sha256: 7811ab7bc71a3d1942b3c5e0b6ed15707111e784a6ea032db16976958a1079ee}
 - {family: drqn, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: drqn-paper-clustered-U12-k0.5, sha256: b6fbddb75e6ce0b1a3d848d1c9b9bc2ccd80be0c786f80f1d8fcc7f979723c4f}
 - {family: drqn, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: drqn-paper-clustered-U12-k1, sha256: 541200ecc60110727831e7c7c2a77333bd7ad008ed00c9b7a4d6a47876daa2ba}
-- {family: drqn, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: drqn-paper-clustered-U12-k2, sha256: e243289607da03535cbeb0d88e9d21e9539a472d9fe0acf54060150397fa788c}
+- {family: drqn, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: drqn-paper-clustered-U12-k2, sha256: 0f6b91c236801ed6bd24869bee678b635b880c5e24059e7ffa817feaed8c3e18}

@@ -8,6 +8,7 @@ import json
 import re
 import shutil
 import zipfile
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -192,10 +193,25 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path, monkeypatch
     def no_episodes(*_args, **_kwargs):
         raise AssertionError("adopt ran episodes its cards already hold")
 
+    # Another command adopts a card while this one pairs its first: this one's write keeps
+    # that change (it reads the manifest again under the lock), not the manifest it read.
+    real_epg = recipes_module._epg_coverages
+    seen: list[str] = []
+
+    def meanwhile(card, config, seeds):
+        on_disk = {e.card: e.sha256 for e in read_manifest(policies)}
+        seen.append(on_disk[names[1]])
+        if len(seen) == 1:
+            write_manifest([replace(e, sha256="f" * 64) if e.card == names[1] else e
+                            for e in read_manifest(policies)], policies)
+        return real_epg(card, config, seeds)
+
     with monkeypatch.context() as patch:
         patch.setattr(recipes_module, "evaluate", no_episodes)
+        patch.setattr(recipes_module, "_epg_coverages", meanwhile)
         rows = adopt([out / f"{n}.zip" for n in names], policies, [9000, 9001],
                      tmp_path / "pairs", log=lambda _: None)
+    assert seen[1] == "f" * 64  # the other command's change outlived the first adoption
     assert [r["decision"] for r in rows] == ["adopted", "adopted"]
     assert [r["diff"] for r in rows] == [0.0, 0.0]
     # On other fields (or a card measured without per-seed values) nothing is reused.

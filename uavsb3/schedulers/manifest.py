@@ -26,16 +26,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
+from filelock import FileLock
 
 from uavsb3.core.io import atomic_write_text, file_sha256
 from uavsb3.schedulers.card import CardError, read_card
 
-__all__ = ["MANIFEST_FILE", "ManifestEntry", "read_manifest", "write_manifest",
+__all__ = ["MANIFEST_FILE", "ManifestEntry", "read_manifest", "write_manifest", "manifest_lock",
            "manifest_policy", "manifest_entry", "manifest_problems", "parse_sizes"]
 
 #: The manifest's file name inside a policies folder.
@@ -150,6 +152,15 @@ def write_manifest(entries: Sequence[ManifestEntry], policies_dir: str | Path = 
                                    width=10_000).strip() for e in entries]
     body = "version: 1\ncards:\n" + "".join(f"{line}\n" for line in lines)
     return atomic_write_text(Path(policies_dir) / MANIFEST_FILE, _HEADER + body)
+
+
+@contextmanager
+def manifest_lock(policies_dir: str | Path = "policies") -> Iterator[None]:
+    """Hold ``<policies_dir>/.manifest.lock`` (git-ignored) while reading, changing and
+    writing the manifest: two adopting commands at once would otherwise each write back the
+    manifest they read, and the later one would undo the earlier one's change."""
+    with FileLock(str(Path(policies_dir) / ".manifest.lock")):
+        yield
 
 
 _HASHES: dict[tuple[str, int, int], str] = {}

@@ -48,6 +48,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+from filelock import FileLock
 
 from uavsb3.core.config import PRESETS, ScenarioConfig
 from uavsb3.core.io import (
@@ -67,7 +68,12 @@ from uavsb3.schedulers.card import (
     weights_sha256,
     write_card,
 )
-from uavsb3.schedulers.manifest import parse_sizes, read_manifest, write_manifest
+from uavsb3.schedulers.manifest import (
+    manifest_lock,
+    parse_sizes,
+    read_manifest,
+    write_manifest,
+)
 from uavsb3.training.exit_run import run_expert_iteration
 from uavsb3.training.expert_iteration import ExpertIterationSettings
 from uavsb3.training.imitation import STUDENTS, imitate
@@ -674,11 +680,13 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
             elif missing:
                 row["decision"] = f"held: parent(s) {missing} not in the manifest"
             else:
-                atomic_write_bytes(old_zip, zip_path.read_bytes())
-                write_card(old_zip.with_suffix(".json"), card)
-                sha = file_sha256(old_zip)
-                entries = [replace(e, sha256=sha) if e.card == name else e for e in entries]
-                write_manifest(entries, folder)
+                with manifest_lock(folder):  # read again: another command may adopt too
+                    atomic_write_bytes(old_zip, zip_path.read_bytes())
+                    write_card(old_zip.with_suffix(".json"), card)
+                    sha = file_sha256(old_zip)
+                    entries = [replace(e, sha256=sha) if e.card == name else e
+                               for e in read_manifest(folder)]
+                    write_manifest(entries, folder)
                 row["decision"] = "adopted"
         log(f"{name}: {row['decision']} (rebuilt {row['rebuilt']}, old {row.get('old')}, "
             f"diff {row.get('diff')} [{row.get('ci_lo')}, {row.get('ci_hi')}]; EPG {row['epg']})")
@@ -690,8 +698,15 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
 
 def write_pair_table(rows: Sequence[dict[str, Any]], table: str | Path) -> None:
     """Merge ``rows`` into ``table``.csv (a card's newest row replaces its older one) and
-    render ``table``.md from it."""
+    render ``table``.md from it (under ``table``.lock, as the manifest: two adopting commands
+    at once keep each other's rows)."""
     prefix = Path(table)
+    with FileLock(str(prefix.with_suffix(".lock"))):
+        merged = _merged_pairs(prefix, rows)
+        _write_pair_markdown(prefix, merged)
+
+
+def _merged_pairs(prefix: Path, rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     old: list[dict[str, Any]] = []
     if prefix.with_suffix(".csv").is_file():
         with prefix.with_suffix(".csv").open() as f:
@@ -699,6 +714,10 @@ def write_pair_table(rows: Sequence[dict[str, Any]], table: str | Path) -> None:
     fresh = {r["card"] for r in rows}
     merged = [r for r in old if r["card"] not in fresh] + [dict(r) for r in rows]
     atomic_write_csv(prefix.with_suffix(".csv"), merged, PAIR_COLUMNS)
+    return merged
+
+
+def _write_pair_markdown(prefix: Path, merged: Sequence[dict[str, Any]]) -> None:
     md = ["# Rebuilt cards paired with the cards they rebuild", "",
           "Written by `uavsb3 ship --recipe FAMILY ... --adopt` (uavsb3.training.recipes.adopt):"
           " each card rebuilt from EPG by its recipe and the card the manifest used for its "
