@@ -37,7 +37,7 @@ cards:
 - {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k1, sha256: 73451f796993ac19cc54a1ac0a40bc2677dc785be38b8b790c8d68a3801adc8e}
 - {family: dual_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k2, sha256: 6051cec1464403f3041c61facda407e995f8f4fe87044128f320bb4d25c68d59}
 - {family: a2c_lstm, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-uniform-U12-k1, sha256: 00d778c500a917c6ee4d8a312be0b470c2a8c5d4a20c968dfcb54b11f8b463ce}
-- {family: a2c_lstm, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-clustered-U12-k1, sha256: 99423ea39d52b110acf8897d5fb3beb088733b7ddeed5a447f9cab47cbc993fb}
+- {family: a2c_lstm, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-clustered-U12-k1, sha256: 0cf489f739e42e687e964cd33d58579ee5c30c9b7205ae9019343518d3bbb045}
 - {family: drqn, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: drqn-paper-uniform-U12-k0.5, sha256: d8115468925f2f15562cc9629539f9381d5643e2a0f504f45f8b9b39868f9e3e}
 - {family: drqn, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: drqn-paper-uniform-U12-k1, sha256: 375abc6a0c0ce340140dc2c06d4e5f8da504ed4db056d9098059a841b4bee219}
 - {family: drqn, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: drqn-paper-uniform-U12-k2, sha256: 7811ab7bc71a3d1942b3c5e0b6ed15707111e784a6ea032db16976958a1079ee}
