@@ -58,16 +58,12 @@ import copy
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from uavsb3.core.config import ScenarioConfig
-from uavsb3.core.sim import N_ACTIONS
+from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.schedulers.epg import EPGScheduler
-
-if TYPE_CHECKING:
-    from uavsb3.core.sim import UAVSim
 
 __all__ = ["EPGRolloutScheduler", "EPGRolloutStats", "EPG_ROLLOUT_MODES"]
 
@@ -159,8 +155,6 @@ class EPGRolloutScheduler:
         self.stats = EPGRolloutStats()
 
     def act(self, obs: np.ndarray | None, full_state: UAVSim) -> np.ndarray:
-        from uavsb3.core.sim import UAVSim
-
         if not isinstance(full_state, UAVSim):
             raise ValueError("full_state: the EPG rollout plans on the simulator (a "
                              "complete-information method); pass the UAVSim")
