@@ -197,3 +197,51 @@ def test_dagger_labels_a_student_with_the_rollout_over_epg():
     assert isinstance(make_teacher("epg_rollout"), EPGRolloutScheduler)
     assert [h["round"] for h in history] == [0, 1]
     assert history[1]["chunks"] > history[0]["chunks"] > 0
+
+
+@pytest.mark.parametrize("mode", ["independent", "sequential"])
+def test_the_advantages_are_each_improved_uavs_scores_about_their_mean(mode):
+    """Every improved UAV's candidates (EPG's action among them) carry its score minus the
+    mean score of that UAV's candidates; the executed action is the best scored one when it
+    changed; nothing else has an advantage."""
+    epg_actions = {}
+
+    class RecordingEPG(EPGScheduler):  # the real env's EPG profile (the copies' EPGs differ)
+        def act(self, obs, full_state):
+            out = super().act(obs, full_state)
+            if self is planner.epg:
+                epg_actions["last"] = out.copy()
+            return out
+
+    planner = EPGRolloutScheduler(horizon=4, top_k=3, gap=None, max_improved=2, mode=mode,
+                                  epg=RecordingEPG())
+    seen = {"changed": 0, "improved": 0}
+
+    def check(sim, actions):
+        adv = planner.last_advantages.reshape(*actions.shape, -1)
+        has = ~np.isnan(adv)
+        assert np.array_equal(has.any(-1), planner.last_improved)
+        rows = has.any(-1)
+        assert np.allclose(np.nansum(adv[rows], -1), 0.0, atol=1e-3)
+        assert (has.sum(-1)[rows] >= 2).all()  # EPG's action and at least one other
+        assert np.take_along_axis(sim.action_masks(), has.argmax(-1)[..., None], -1).all()
+        # Where the planner changed EPG's action, it took a best-scored candidate.
+        base = epg_actions["last"]
+        moved = actions != base
+        best = np.where(has, adv, -np.inf).max(-1)
+        took = np.take_along_axis(np.where(has, adv, -np.inf), actions[..., None], -1)[..., 0]
+        assert np.allclose(took[moved], best[moved], atol=1e-4)
+        # EPG's action is a candidate of every improved UAV.
+        assert np.take_along_axis(has, base[..., None], -1)[..., 0][rows].all()
+        seen["changed"] += int(moved.sum())
+        seen["improved"] += int(rows.sum())
+
+    play(planner, TINY, SEEDS, check)
+    assert seen["improved"] > 0 and seen["changed"] > 0  # the test can fail
+
+
+def test_top_k_one_leaves_no_advantage():
+    planner = EPGRolloutScheduler(horizon=3, top_k=1)
+    play(planner, TINY, SEEDS[:1])
+    assert planner.last_advantages.shape == (TINY.n_uavs, 11)
+    assert np.isnan(planner.last_advantages).all()

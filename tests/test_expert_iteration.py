@@ -14,6 +14,7 @@ import yaml
 from uavsb3 import ScenarioConfig
 from uavsb3.cli import exit as exit_cli
 from uavsb3.schedulers.epg import EPGScheduler
+from uavsb3.schedulers.epg_rollout import EPGRolloutScheduler
 from uavsb3.training import exit_run
 from uavsb3.training.expert_iteration import (
     ExpertIterationSettings,
@@ -203,3 +204,49 @@ def test_monitored_at_names_seeds_other_than_the_default():
 def test_bad_sizes_name_the_field(sizes, match):
     with pytest.raises(ValueError, match=match):
         ExpertIterationSettings(n_uavs=sizes)
+
+
+EPG_EXPERT = {"iterations": 1, "teacher_fields": 1, "student_fields": 1, "epochs": 1,
+              "horizon": 3, "top_k": 3, "max_improved": 2, "calib_seeds": (700,), "seed": 4,
+              "expert": "epg_rollout", "update": "advantage", "kl_coef": 1.0}
+
+
+def test_the_rollout_over_epg_is_a_fixed_expert_whose_advantages_train_the_student():
+    student = build_student("mlp", TINY, seed=0).policy
+    before = [p.clone() for p in student.parameters()]
+    expert = make_expert(student, TINY, ExpertIterationSettings(**EPG_EXPERT))
+    assert isinstance(expert, EPGRolloutScheduler) and expert.max_improved == 2
+    data = collect(student, expert, TINY, [11], beta=1.0, chunk=50)
+    assert data.probs is None and data.advantages is not None  # labels, and advantages
+    assert (~np.isnan(data.advantages)).any()
+    rows = expert_iteration(student, TINY, ExpertIterationSettings(**EPG_EXPERT),
+                            monitor_seeds=[1], log=lambda _: None)
+    assert [r["iteration"] for r in rows] == [0, 1]
+    assert rows[1]["expert"] == rows[0]["expert"]  # one expert, measured once
+    assert 0 < rows[1]["rollout_share"] < 1
+    assert rows[1]["loss"] is not None
+    # The update moved the student (the end keeps the best one, maybe iteration 0's).
+    moved = []
+    expert_iteration(build_student("mlp", TINY, seed=0).policy, TINY,
+                     ExpertIterationSettings(**EPG_EXPERT), monitor_seeds=[1],
+                     log=lambda _: None,
+                     on_iteration=lambda row, p: moved.append(
+                         [q.detach().clone() for q in p.parameters()]))
+    assert all(th.equal(a, b) for a, b in zip(before, moved[0]))
+    assert not all(th.equal(a, b) for a, b in zip(before, moved[1]))
+
+
+@pytest.mark.parametrize(("field", "value"), [("p_sure", 0.9), ("hint", "epg"),
+                                              ("n_rollouts", 2), ("sharpen", 0.2)])
+def test_the_rollout_over_epg_refuses_the_student_planners_settings(field, value):
+    with pytest.raises(ValueError, match=field):
+        ExpertIterationSettings(expert="epg_rollout", **{field: value})
+    with pytest.raises(ValueError, match="expert"):
+        ExpertIterationSettings(expert="mcts")
+
+
+def test_the_rollout_over_epg_takes_no_expert_base():
+    student = build_student("mlp", TINY, seed=0).policy
+    with pytest.raises(ValueError, match="expert_base"):
+        expert_iteration(student, TINY, ExpertIterationSettings(**EPG_EXPERT),
+                         monitor_seeds=[1], log=lambda _: None, expert_base=student)

@@ -37,6 +37,10 @@ decentralised policy: label it "complete information" in every table.
    rollout of Bertsekas 2020, whose profile is never worse than the base's by its score).
    EPG is then told the executed profile (:meth:`EPGScheduler.observe_executed`), so its next
    slot starts from it.
+6. Every improved UAV's candidates leave their *rollout advantages*
+   (:attr:`EPGRolloutScheduler.last_advantages`: score minus the mean score of that UAV's
+   candidates, EPG's action included), which expert iteration's actor update learns from
+   (``ExpertIterationSettings(expert="epg_rollout", update="advantage")``).
 
 All candidates of all envs of one slot (or of one sequential position) are one copy batch (one
 ``select`` with repeated env indices), ``max_batch`` copies at a time.
@@ -143,6 +147,11 @@ class EPGRolloutScheduler:
         self.stats = EPGRolloutStats()
         #: ``(E, U)`` bool: which UAVs got rollouts in the last :meth:`act`.
         self.last_improved: np.ndarray | None = None
+        #: ``(E*U, 11)`` each candidate's score (EPG's action's included: its env's base
+        #: rollout) minus the mean score of its UAV's candidates in the last :meth:`act`, NaN
+        #: for every other action; the rollout advantages an expert-iteration student learns
+        #: from (:func:`uavsb3.training.rollout_advantage.train_advantage`).
+        self.last_advantages: np.ndarray | None = None
 
     # ------------------------------------------------------------------ Scheduler
     def reset(self, n_envs: int, seeds: Sequence[int | None] | None = None,
@@ -164,15 +173,19 @@ class EPGRolloutScheduler:
         E, U = actions.shape
         steps = int(min(self.horizon, sim.config.horizon - sim.t.max()))
         improved = np.zeros((E, U), dtype=bool)
+        scored: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         if self.top_k > 1 and steps >= 1:
             envs, uavs, acts = self._candidates(sim, base, improved)
             for group in self._groups(sim, envs, uavs):
                 score, own = self._score(sim, actions, envs[group], uavs[group], acts[group],
                                          steps)
+                scored.append(self._with_own(base, envs[group], uavs[group], acts[group],
+                                             score, own))
                 self._choose(actions, envs[group], uavs[group], acts[group], score, own)
         self.epg.observe_executed(actions)
         self._tally(improved, actions != base)
         self.last_improved = improved
+        self.last_advantages = self._advantages(E * U, scored)
         return actions
 
     def observe_executed(self, actions: np.ndarray) -> None:
@@ -310,6 +323,32 @@ class EPGRolloutScheduler:
         first[1:] = pair[order][1:] != pair[order][:-1]
         best = order[first]
         actions[envs[best], uavs[best]] = acts[best]
+
+    @staticmethod
+    def _with_own(base: np.ndarray, envs: np.ndarray, uavs: np.ndarray, acts: np.ndarray,
+                  score: np.ndarray, own: np.ndarray,
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Flat ``(pair, action, score)`` of a group's candidates and, once per UAV, of its
+        EPG action (scored by its env's base rollout); ``pair = env * U + uav``."""
+        pair = envs * base.shape[1] + uavs
+        first = np.unique(pair, return_index=True)[1]
+        own_pair = pair[first]
+        own_act = base[envs[first], uavs[first]]
+        return (np.concatenate([pair, own_pair]), np.concatenate([acts, own_act]),
+                np.concatenate([score, own[first]]))
+
+    @staticmethod
+    def _advantages(n: int, scored: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+                    ) -> np.ndarray:
+        """``(n, 11)`` score minus the mean over the UAV's candidates, NaN off them."""
+        adv = np.full((n, N_ACTIONS), np.nan, dtype=np.float32)
+        if not scored:
+            return adv
+        pair, acts, scores = (np.concatenate(parts) for parts in zip(*scored, strict=True))
+        total = np.bincount(pair, weights=scores, minlength=n)
+        count = np.bincount(pair, minlength=n)
+        adv[pair, acts] = scores - total[pair] / np.maximum(count[pair], 1)
+        return adv
 
     def _tally(self, improved: np.ndarray, changed: np.ndarray) -> None:
         s = self.stats

@@ -54,9 +54,15 @@ def update_text(settings: ExpertIterationSettings) -> str:
 def describe(base: str, expert_base: str | None, settings: ExpertIterationSettings,
              kept: int, monitor_seeds: Sequence[int]) -> str:
     """The run in one line, as the card's ``warm_start`` says it."""
-    text = (f"expert iteration from {base}: {settings.iterations} iterations of the rollout "
-            f"planner over {expert_base if expert_base is not None else 'the current student'}"
-            f" (H {settings.horizon}, top {settings.top_k} below {settings.p_sure}")
+    if settings.expert == "epg_rollout":
+        text = (f"expert iteration from {base}: {settings.iterations} iterations of the rollout "
+                f"over EPG (complete information; H {settings.horizon}, top {settings.top_k} "
+                f"where EPG's utility ties, {settings.mode}")
+    else:
+        text = (f"expert iteration from {base}: {settings.iterations} iterations of the "
+                f"rollout planner over "
+                f"{expert_base if expert_base is not None else 'the current student'}"
+                f" (H {settings.horizon}, top {settings.top_k} below {settings.p_sure}")
     if settings.n_rollouts > 1:
         text += f", {settings.n_rollouts} rollouts a candidate"
     if settings.hint:
@@ -127,6 +133,8 @@ def run_expert_iteration(base: str | Path, out: str | Path, *, preset: str, n_ua
     atomic_write_yaml(out / "config.yml", {
         "algo": card["algo"], "student": Path(base).stem, "preset": preset,
         "teacher": (f"rollout over {expert_name}" if expert_name is not None else
+                    "rollout over EPG (complete information)"
+                    if settings.expert == "epg_rollout" else
                     f"rollout over the current student (expert iteration from {base_name})"),
         "command": list(argv) if argv is not None else [],
         "started": _dt.datetime.now().isoformat(timespec="seconds"),

@@ -3,7 +3,10 @@
 Each iteration ``i``:
 
 1. the *expert* is the :class:`~uavsb3.schedulers.rollout.RolloutScheduler` over a frozen copy
-   of the current student (complete information: it plans on copies of the simulator);
+   of the current student (complete information: it plans on copies of the simulator), over
+   a fixed ``expert_base``, or (``expert="epg_rollout"``) the rollout over EPG itself,
+   :class:`~uavsb3.schedulers.epg_rollout.EPGRolloutScheduler`, the planner above EPG where
+   EPG is near the bound;
 2. it labels ``teacher_fields`` episodes it executes itself and ``student_fields`` episodes
    the student executes (the DAgger states), through
    :func:`~uavsb3.training.warm_start.collect`. The target of every UAV-slot is the expert's
@@ -28,7 +31,7 @@ from __future__ import annotations
 import copy
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -38,16 +41,23 @@ from uavsb3.core.config import ScenarioConfig
 from uavsb3.evaluation import evaluate
 from uavsb3.schedulers import VARIANTS, make_scheduler
 from uavsb3.schedulers.epg import EPGScheduler
+from uavsb3.schedulers.epg_rollout import EPGRolloutScheduler
 from uavsb3.schedulers.policy import PolicyScheduler, copy_policy
 from uavsb3.schedulers.rollout import ROLLOUT_MODES, RolloutScheduler, battery_value_of
 from uavsb3.training.imitation import clone_coverage, monitor_sizes
 from uavsb3.training.rollout_advantage import train_advantage
 from uavsb3.training.warm_start import DaggerSettings, TeacherData, collect, train_bc
 
-__all__ = ["ExpertIterationSettings", "UPDATES", "expert_iteration", "make_expert"]
+__all__ = ["EXPERTS", "ExpertIterationSettings", "UPDATES", "expert_iteration", "make_expert"]
 
 #: How a student learns from its expert (:attr:`ExpertIterationSettings.update`).
 UPDATES = ("imitation", "advantage")
+#: Which planner is the expert (:attr:`ExpertIterationSettings.expert`): the rollout over a
+#: student (the current one, or a fixed ``expert_base``), or the rollout over EPG itself.
+EXPERTS = ("student", "epg_rollout")
+#: Settings of the rollout over a student that the rollout over EPG has no use for: given
+#: with ``expert="epg_rollout"`` they are refused, not ignored.
+_STUDENT_EXPERT_ONLY = ("p_sure", "p_min", "sharpen", "n_rollouts", "greedy_rollouts", "hint")
 
 
 @dataclass(frozen=True)
@@ -62,8 +72,16 @@ class ExpertIterationSettings:
         random (0: all of it), so that a dear student's iteration costs the same every time.
     :param aggregate: train on every iteration's data (True) or this iteration's only.
     :param ratchet: start each iteration from the best student measured so far.
+    :param expert: ``"student"``: the expert is the rollout planner over the student
+        (:class:`~uavsb3.schedulers.rollout.RolloutScheduler`); ``"epg_rollout"``: the rollout
+        over EPG (:class:`~uavsb3.schedulers.epg_rollout.EPGRolloutScheduler`, EPG's ties get
+        rollouts), fixed for the whole run like an ``expert_base``, the teacher above EPG
+        where EPG is near the bound. Its labels are its actions (no distribution); with
+        ``update="advantage"`` the student learns its candidates' advantages.
     :param horizon, top_k, p_sure, p_min, mode, sharpen, n_rollouts, greedy_rollouts,
-        max_improved: the expert's (:class:`~uavsb3.schedulers.rollout.RolloutScheduler`).
+        max_improved: the expert's (:class:`~uavsb3.schedulers.rollout.RolloutScheduler`);
+        with ``expert="epg_rollout"`` only ``horizon``, ``top_k``, ``mode`` and
+        ``max_improved`` apply (the others must keep their defaults).
     :param hint: None, or the name of a complete-information teacher (``epg`` or one of
         :data:`~uavsb3.schedulers.VARIANTS`) whose action, where it differs from the
         student's most probable one, the expert also tries (``RolloutScheduler(hint=...)``).
@@ -110,6 +128,7 @@ class ExpertIterationSettings:
     calib_seeds: tuple[int, ...] = (700, 701)
     update: str = "imitation"
     kl_coef: float = 0.0
+    expert: str = "student"
     n_uavs: tuple[int, ...] = ()
     monitor_expert: bool = True
     seed: int = 3
@@ -142,6 +161,14 @@ class ExpertIterationSettings:
             raise ValueError(f"update: expected one of {UPDATES}, got {self.update!r}")
         if self.mode not in ROLLOUT_MODES:
             raise ValueError(f"mode: expected one of {ROLLOUT_MODES}, got {self.mode!r}")
+        if self.expert not in EXPERTS:
+            raise ValueError(f"expert: expected one of {EXPERTS}, got {self.expert!r}")
+        if self.expert == "epg_rollout":
+            for f in fields(self):
+                if f.name in _STUDENT_EXPERT_ONLY and getattr(self, f.name) != f.default:
+                    raise ValueError(f"{f.name}: a setting of the rollout over a student; the "
+                                     "rollout over EPG (expert epg_rollout) does not read it: "
+                                     "drop it")
         object.__setattr__(self, "calib_seeds", tuple(int(s) for s in self.calib_seeds))
         sizes = self.n_uavs
         if (not isinstance(sizes, (tuple, list)) or any(
@@ -164,8 +191,15 @@ class ExpertIterationSettings:
 
 
 def make_expert(policy: Any, config: ScenarioConfig, settings: ExpertIterationSettings,
-                ) -> RolloutScheduler:
-    """The rollout expert over a frozen copy of ``policy`` (sampled base)."""
+                ) -> RolloutScheduler | EPGRolloutScheduler:
+    """The rollout expert over a frozen copy of ``policy`` (sampled base), or with
+    ``settings.expert == "epg_rollout"`` the rollout over EPG (``policy`` unused)."""
+    if settings.expert == "epg_rollout":
+        c = (settings.battery_value if settings.battery_value is not None
+             else battery_value_of(EPGScheduler(), config, settings.calib_seeds))
+        return EPGRolloutScheduler(horizon=settings.horizon, top_k=settings.top_k,
+                                   max_improved=settings.max_improved, battery_value=c,
+                                   mode=settings.mode, seed=settings.seed)
     base = PolicyScheduler(copy_policy(policy), deterministic=False)
     c = (settings.battery_value if settings.battery_value is not None
          else battery_value_of(base, config, settings.calib_seeds))
@@ -239,6 +273,7 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
     :param expert_base: a fixed policy the expert plans over instead of the current student
         (e.g. an improved MLP student whose rollouts cost a ninth of the dual's): the student
         then learns one fixed expert by DAgger, its iterations being rounds.
+        Not with ``settings.expert="epg_rollout"``, whose expert is also fixed.
     :param monitor_seeds: the student and its expert are measured here every iteration (keep
         them apart from the seeds a result is reported on).
     :param on_iteration: called with each iteration's row and the policy (e.g. to save it),
@@ -264,9 +299,14 @@ def expert_iteration(policy: Any, config: ScenarioConfig,
     def experts_over(base: Any) -> dict[int, RolloutScheduler]:
         return {u: make_expert(base, configs[u], settings) for u in sizes}
 
+    if expert_base is not None and settings.expert != "student":
+        raise ValueError(f"expert_base: the expert is the rollout over EPG (expert "
+                         f"{settings.expert!r}), which plans over no policy; drop one of them")
     epg = monitored({u: EPGScheduler() for u in watched})
-    fixed = expert_base is not None
-    experts = experts_over(expert_base if fixed else policy)
+    # A fixed expert (a given base, or EPG's rollout) is built once and never follows the
+    # student.
+    fixed = expert_base is not None or settings.expert != "student"
+    experts = experts_over(expert_base if expert_base is not None else policy)
     row = {"iteration": 0,
            "student": clone_coverage(policy, config, monitor_seeds, n_uavs=watched),
            "expert": monitored(experts) if settings.monitor_expert else None, "epg": epg,

@@ -40,6 +40,7 @@ from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers.epg_rollout import EPGRolloutScheduler
 from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
 from uavsb3.schedulers.rollout import RolloutScheduler
 
@@ -222,8 +223,9 @@ class TeacherData:
         masked distribution; the label is a draw from it), None for a rule teacher. With
         them the student is trained on the whole distribution (policy distillation).
     :ivar advantages: ``(K, chunk, 11)`` float32 rollout advantages of a rollout teacher
-        (:attr:`~uavsb3.schedulers.rollout.RolloutScheduler.last_advantages`), NaN off its
-        candidates; None for any other teacher.
+        (:attr:`~uavsb3.schedulers.rollout.RolloutScheduler.last_advantages` or
+        :attr:`~uavsb3.schedulers.epg_rollout.EPGRolloutScheduler.last_advantages`), NaN off
+        its candidates; None for any other teacher.
     """
 
     obs: np.ndarray
@@ -276,7 +278,11 @@ def tell_teacher(teacher: object, executed: np.ndarray) -> None:
             setattr(teacher, attr, executed.copy())
 
 
-Teacher = str | PolicyScheduler | RolloutScheduler
+Teacher = str | PolicyScheduler | RolloutScheduler | EPGRolloutScheduler
+
+#: The planners whose every ``act`` leaves its candidates' rollout advantages
+#: (``last_advantages``), which :func:`collect` records for the advantage update.
+PLANNERS = (RolloutScheduler, EPGRolloutScheduler)
 
 
 def is_distribution_teacher(teacher: object) -> bool:
@@ -290,8 +296,10 @@ def make_teacher(teacher: Teacher) -> Any:
     """A rule teacher by name (:data:`TEACHERS`), or a distribution teacher as it is: a
     :class:`~uavsb3.schedulers.policy.PolicyScheduler` (e.g. a shipped student from
     :func:`~uavsb3.schedulers.card.load_policy`) or a
-    :class:`~uavsb3.schedulers.rollout.RolloutScheduler` (the expert of expert iteration)."""
-    if isinstance(teacher, RolloutScheduler):
+    :class:`~uavsb3.schedulers.rollout.RolloutScheduler` or
+    :class:`~uavsb3.schedulers.epg_rollout.EPGRolloutScheduler` (the experts of expert
+    iteration; the latter's labels are its actions, it has no distribution)."""
+    if isinstance(teacher, PLANNERS):
         return teacher
     if isinstance(teacher, PolicyScheduler):
         if teacher.q_policy:
@@ -327,7 +335,7 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
     label_buf = np.empty((T, N), dtype=np.int64)
     prev_buf = np.zeros((T, N), dtype=np.int64)
     prob_buf = np.empty((T, N, N_ACTIONS), dtype=np.float16) if soft else None
-    planner = isinstance(teacher, RolloutScheduler)
+    planner = isinstance(teacher, PLANNERS)
     adv_buf = np.full((T, N, N_ACTIONS), np.nan, dtype=np.float32) if planner else None
     # A feed-forward student has no state: one placeholder unit keeps the layout.
     n_layers, _, H = policy.lstm_hidden_state_shape if student.recurrent else (1, 0, 1)
