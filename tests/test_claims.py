@@ -23,11 +23,13 @@ from uavsb3.experiments.figures.claims import (
 )
 from uavsb3.experiments.figures.claims_power import power_markdown, power_rows
 from uavsb3.experiments.figures.claims_table import (
+    best_planners,
     carry_over,
     claim_b_cells,
     claim_b_rows,
     claims_b_markdown,
     main,
+    with_best_planner,
 )
 from uavsb3.experiments.figures.tables import episode_rows, read_episodes, write_csv
 
@@ -293,3 +295,29 @@ def test_carry_over_keeps_rows_whose_cache_is_gone(tmp_path):
     other_t = claim_b_cells("dual_exit", range(4), horizon=20, uavs=(12, 16), rates=(1.0,),
                             policies_dir=POLICIES)[:2]
     assert carry_over(now, other_t, tmp_path / "claims_b.csv")[0]["measured"] == "no"
+
+
+def test_the_best_planner_of_a_cell_is_the_highest_over_epg_of_the_planner_tables(tmp_path):
+    head = ("preset,n_uavs,charge_kj,base,seeds,mode,horizon,top_k,max_improved,ratio_vs_epg,"
+            "diff_vs_epg,diff_ci_lo,diff_ci_hi\n")
+    (tmp_path / "a.csv").write_text(
+        head + "paper-uniform,12,1.0,mlp_dagger-x,9000-9039,independent,20,4,,1.065,0.0269,"
+        "0.0171,0.0367\n")
+    (tmp_path / "b.csv").write_text(
+        head + "paper-uniform,12,1.0,epg,9600-9607,independent,10,3,2,1.070,0.0290,0.0100,"
+        "0.0480\npaper-uniform,24,2.0,epg,9600-9607,sequential,10,3,2,0.990,-0.0070,-0.0100,"
+        "-0.0040\n")
+    best = best_planners([tmp_path / "a.csv", tmp_path / "b.csv", tmp_path / "missing.csv"])
+    assert best[("paper-uniform", 1.0, 12)]["planner"] == \
+        "rollout over EPG (H 10, top 3, cap 2, independent)"
+    assert best[("paper-uniform", 1.0, 12)]["planner_ratio"] == pytest.approx(1.07)
+    assert best[("paper-uniform", 2.0, 24)]["planner_difference"] == pytest.approx(-0.007)
+    cells = claim_b_cells("dual_exit", range(4), horizon=10, uavs=(12, 16), rates=(1.0,),
+                          policies_dir=POLICIES)[:2]
+    rows = with_best_planner(claim_b_rows([(None, None), (None, None)], cells), best)
+    assert rows[0]["planner_seeds"] == "9600-9607" and rows[1]["planner"] == ""
+    md = claims_b_markdown(rows, "pytest", "dual_exit", horizon=10)
+    assert ("rollout over EPG (H 10, top 3, cap 2, independent): 1.070 × EPG, +0.0290 "
+            "[+0.0100, +0.0480] on 9600-9607 |") in md
+    u16 = next(line for line in md.splitlines() if line.startswith("| paper-uniform | 1 | 16 |"))
+    assert u16.endswith("| | not measured |")  # no planner table has U = 16

@@ -35,14 +35,20 @@ from uavsb3.experiments.figures.claims import CLAIM_B, Diff, n_for_half_width, p
 from uavsb3.experiments.figures.tables import write_csv
 from uavsb3.training.cli import positive_int
 
-__all__ = ["CLAIM_B_RATES", "CLAIM_B_UAVS", "claim_b_cells", "claim_b_rows", "carry_over",
-           "claims_b_markdown", "main"]
+__all__ = ["CLAIM_B_RATES", "CLAIM_B_UAVS", "PLANNER_TABLES", "best_planners", "claim_b_cells",
+           "claim_b_rows", "carry_over", "claims_b_markdown", "main", "with_best_planner"]
 
 #: The k and U of claim (b)'s cells.
 CLAIM_B_RATES: tuple[float, ...] = (1.0, 2.0)
 CLAIM_B_UAVS: tuple[int, ...] = tuple(range(12, 41, 4))
 #: The half-width of the paired 95 % interval the n column is for.
 HALF_WIDTH = 0.01
+#: The committed planner tables (``uavsb3 table rollout``, paired against EPG on their own
+#: seeds) the best-planner column reads: the rollout over a student, the rollout over EPG.
+PLANNER_TABLES: tuple[str, ...] = ("results/rollout.csv", "results/epg_rollout.csv")
+#: The best-planner columns of a row (empty where no planner table measured the cell).
+_PLANNER_KEYS = ("planner", "planner_ratio", "planner_difference", "planner_ci_low",
+                 "planner_ci_high", "planner_seeds", "planner_table")
 
 
 def claim_b_cells(family: str, seeds: Sequence[int], horizon: int = 1000,
@@ -137,6 +143,53 @@ def carry_over(rows: Sequence[dict[str, Any]], cells: Sequence[tuple[Cell, Cell]
     return out
 
 
+def _planner_name(row: dict[str, str]) -> str:
+    """How a planner table's row names its planner (its base and settings)."""
+    base = "EPG" if row["base"] == "epg" else f"`{row['base']}`"
+    cap = f", cap {row['max_improved']}" if row.get("max_improved") not in (None, "", "0") else ""
+    return (f"rollout over {base} (H {row['horizon']}, top {row['top_k']}{cap}, "
+            f"{row['mode']})")
+
+
+def best_planners(paths: Sequence[str | Path]) -> dict[tuple[str, float, int], dict[str, Any]]:
+    """Per (preset, k, U): the planner of highest coverage over EPG among the rows of the
+    planner tables ``paths`` (``uavsb3 table rollout`` CSVs; a missing file is skipped), with
+    its paired difference against EPG on its own seeds."""
+    best: dict[tuple[str, float, int], dict[str, Any]] = {}
+    for path in map(Path, paths):
+        if not path.is_file():
+            continue
+        with open(path, newline="") as fh:
+            for r in csv.DictReader(fh):
+                key = (r["preset"], float(r["charge_kj"]), int(r["n_uavs"]))
+                row = {"planner": _planner_name(r), "planner_ratio": float(r["ratio_vs_epg"]),
+                       "planner_difference": float(r["diff_vs_epg"]),
+                       "planner_ci_low": float(r["diff_ci_lo"]),
+                       "planner_ci_high": float(r["diff_ci_hi"]),
+                       "planner_seeds": r["seeds"], "planner_table": path.as_posix()}
+                if key not in best or row["planner_ratio"] > best[key]["planner_ratio"]:
+                    best[key] = row
+    return best
+
+
+def with_best_planner(rows: Sequence[dict[str, Any]],
+                      planners: dict[tuple[str, float, int], dict[str, Any]],
+                      ) -> list[dict[str, Any]]:
+    """``rows`` with the best planner of their cell (:func:`best_planners`), or its columns
+    empty where no planner table measured that cell."""
+    empty = dict.fromkeys(_PLANNER_KEYS, "")
+    return [{**r, **planners.get((r["preset"], float(r["k"]), int(r["U"])), empty)}
+            for r in rows]
+
+
+def _planner_cell(r: dict[str, Any]) -> str:
+    if r.get("planner") in (None, ""):
+        return "not measured"
+    return (f"{r['planner']}: {float(r['planner_ratio']):.3f} × EPG, "
+            f"{float(r['planner_difference']):+.4f} [{float(r['planner_ci_low']):+.4f}, "
+            f"{float(r['planner_ci_high']):+.4f}] on {r['planner_seeds']}")
+
+
 def _sd(values: Sequence[float]) -> float:
     m = sum(values) / len(values)
     return math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1))
@@ -171,23 +224,30 @@ def claims_b_markdown(rows: Sequence[dict[str, Any]], command: str, family: str,
           "standard deviation of the differences and `n ±0.01` the fields a paired 95 % "
           f"interval of half-width {HALF_WIDTH:g} would need at that sd. T = {horizon}. A "
           "row `from the previous table` was measured by an earlier run whose cache files are "
-          "gone; it is kept from that run's claims_b.csv (same card, seeds and T).", "",
+          "gone; it is kept from that run's claims_b.csv (same card, seeds and T). `best "
+          "planner` is the complete-information planner (a teacher, never a decentralised "
+          "policy) of highest coverage over EPG that the committed planner tables ("
+          + ", ".join(f"`{t}`" for t in PLANNER_TABLES) + ", `uavsb3 table rollout`) measured "
+          "in the cell, paired against EPG on its own seeds (the first of the cell's fields, "
+          "fewer of them): where it is above EPG the cell has a teacher above EPG.", "",
           f"Measured: {len(measured)} of {len(rows)} cells"
           + (", evaluation time " + f"{sum(r['seconds'] for r in measured):.0f} s (the cells' "
              "own times, one process)" if measured else "") + ".", "",
           "| preset | k | U | card | n | dual | EPG | difference [95 % CI] | p | above | "
-          "verdict | sd | n ±0.01 | from |", "|---" * 14 + "|"]
+          "verdict | sd | n ±0.01 | from | best planner (complete information) |",
+          "|---" * 15 + "|"]
     for r in rows:
         if r["measured"] != "yes":
             md.append(f"| {r['preset']} | {r['k']:g} | {r['U']} | – | – | – | – | – | – | – | "
-                      f"{r['verdict']} | – | – | |")
+                      f"{r['verdict']} | – | – | | {_planner_cell(r)} |")
             continue
         md.append(f"| {r['preset']} | {r['k']:g} | {r['U']} | `{r['card']}` | {r['n']} | "
                   f"{r['dual']:.4f} | {r['epg']:.4f} | {r['difference']:+.4f} "
                   f"[{r['ci_low']:+.4f}, {r['ci_high']:+.4f}] | {r['wilcoxon_p']:.2g} | "
                   f"{r['above']}/{r['n']} | {r['symbol']} {r['verdict']} | "
                   f"{r['sd_difference']:.4f} | {r['n_for_half_width']} |"
-                  + (" |" if r.get("from") != "previous table" else " from the previous table |"))
+                  + (" |" if r.get("from") != "previous table" else " from the previous table |")
+                  + f" {_planner_cell(r)} |")
     md += ["", "## Summary", ""]
     for preset in FIGURES.values():
         mine = [r for r in measured if r["preset"] == preset]
@@ -233,6 +293,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--policies", type=Path, default=Path("policies"))
     p.add_argument("--out", type=Path, default=Path("results"))
     p.add_argument("--cache", type=Path, help="default <out>/cache/claims_b")
+    p.add_argument("--planner-tables", type=Path, nargs="*",
+                   default=[Path(t) for t in PLANNER_TABLES],
+                   help="planner tables (uavsb3 table rollout CSVs) the best-planner column "
+                        "reads (default: " + " ".join(PLANNER_TABLES) + ")")
     p.add_argument("--no-progress", action="store_true")
     return p
 
@@ -269,7 +333,9 @@ def main(argv: list[str] | None = None) -> int:
         return by_key.get(key) or cached_record(cell, cache / f"fig{cell.figure}")
 
     pairs = [(record(c), record(e)) for c, e in cells]
-    rows = carry_over(claim_b_rows(pairs, cells), cells, args.out / "claims_b.csv")
+    rows = with_best_planner(carry_over(claim_b_rows(pairs, cells), cells,
+                                        args.out / "claims_b.csv"),
+                             best_planners(args.planner_tables))
     command = ("python scripts/claims_table.py " + shlex.join(argv)).strip()
     write_csv(rows, args.out / "claims_b.csv")
     md_path = args.out / "claims_b.md"
