@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import zipfile
 
 import numpy as np
 import pytest
@@ -336,3 +337,36 @@ def test_exploration_noise_replaces_actions_with_uniform_ones_and_stores_them():
     assert set(np.unique(forced_run(0.0)).tolist()) == {4}
     counts = np.bincount(forced_run(1.0), minlength=11)
     assert counts.sum() == 150 and np.all(counts > 0) and counts[4] < 40
+
+
+# ---------------------------------------------------------------------- save / load
+def _zip_names(path) -> set[str]:
+    with zipfile.ZipFile(path) as zf:
+        return set(zf.namelist())
+
+
+def test_a_target_equal_to_the_policy_is_left_out_of_the_zip_and_comes_back(tmp_path):
+    model = collected_model(steps=1)
+    assert model._target_is_policy()  # nothing trained: the target is the policy's copy
+    model.save(tmp_path / "same.zip")
+    assert "policy_target.pth" not in _zip_names(tmp_path / "same.zip")
+    loaded = A2CLSTM.load(tmp_path / "same.zip", device="cpu")
+    assert loaded._target_is_policy()
+    for a, b in zip(model.policy.parameters(), loaded.policy_target.parameters(), strict=True):
+        assert th.equal(a, b)
+    # A target that moved apart (a run mid-training) is saved and comes back exactly.
+    with th.no_grad():
+        for p in model.policy_target.value_net.parameters():
+            p.add_(0.5)
+    model.save(tmp_path / "apart.zip")
+    assert "policy_target.pth" in _zip_names(tmp_path / "apart.zip")
+    back = A2CLSTM.load(tmp_path / "apart.zip", device="cpu")
+    assert not back._target_is_policy()
+    for a, b in zip(model.policy_target.parameters(), back.policy_target.parameters(),
+                    strict=True):
+        assert th.equal(a, b)
+    # set_parameters reads both kinds, and refuses a zip of another model's parameters.
+    back.set_parameters(str(tmp_path / "same.zip"))
+    assert back._target_is_policy()
+    with pytest.raises(ValueError, match="Names of parameters do not match"):
+        back.set_parameters({"policy": model.policy.state_dict()})

@@ -156,6 +156,9 @@ def run_expert_iteration(base: str | Path, out: str | Path, *, preset: str, n_ua
     rows = expert_iteration(model.policy, config, settings, monitor, log=logged,
                             on_iteration=save_latest, expert_base=fixed)
     wall = time.perf_counter() - t0
+    target = getattr(model, "policy_target", None)
+    if target is not None:  # A2CLSTM's target critic is the student's, as after imitation
+        target.load_state_dict(model.policy.state_dict())
     atomic_save_model(model, out / "model.zip")
     write_rows(out / "iterations.csv", rows)
     kept = next(r["iteration"] for r in rows if r["kept"])

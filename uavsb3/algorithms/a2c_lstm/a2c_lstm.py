@@ -15,6 +15,7 @@ from gymnasium import spaces
 from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from sb3_contrib.common.recurrent.type_aliases import RNNStates
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import (
     FloatSchedule,
@@ -479,7 +480,45 @@ class A2CLSTM(RecurrentOffPolicyAlgorithm):
     # ------------------------------------------------------------------ save / load
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "policy_target", "_actor_params",
-                "_critic_params", "_online_params", "_target_params", "_zero_starts_cache"]
+                "_critic_params", "_online_params", "_target_params", "_zero_starts_cache",
+                "_with_target"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
-        return ["policy", "policy.optimizer", "policy_target"], []
+        names = ["policy", "policy.optimizer"]
+        if getattr(self, "_with_target", True):
+            names.append("policy_target")
+        return names, []
+
+    def _target_is_policy(self) -> bool:
+        """Whether the critic's target network holds exactly the policy's weights (an
+        imitation student's always does; a run's does at its start)."""
+        target = getattr(self, "policy_target", None)
+        if target is None:
+            return False
+        mine, theirs = self.policy.state_dict(), target.state_dict()
+        return mine.keys() == theirs.keys() and all(th.equal(mine[k], theirs[k]) for k in mine)
+
+    def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
+        """SB3's ``save``, leaving the target network out of the zip where it equals the
+        policy (it is the policy's copy again on load): half the size of a student's zip,
+        and a resumed run's target, where it differs, still comes back exactly."""
+        self._with_target = not self._target_is_policy()
+        try:
+            super().save(path, exclude=exclude, include=include)
+        finally:
+            self._with_target = True
+
+    def set_parameters(self, load_path_or_dict: Any, exact_match: bool = True,
+                       device: th.device | str = "auto") -> None:
+        """SB3's ``set_parameters``, for zips with the target network and without it (then
+        the target is the loaded policy's copy, as when it was saved)."""
+        params = load_path_or_dict
+        if not isinstance(params, dict):
+            params = load_from_zip_file(params, device=device, load_data=False)[1]
+        self._with_target = "policy_target" in params
+        try:
+            super().set_parameters(params, exact_match=exact_match, device=device)
+        finally:
+            self._with_target = True
+        if "policy_target" not in params:
+            self.policy_target.load_state_dict(self.policy.state_dict())
