@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from uavsb3 import ScenarioConfig, evaluate
+from uavsb3.cli.ship_policies import MIXED_SIZE_ROWS, size_rows_wanted
 from uavsb3.schedulers.card import load_policy, read_card
 from uavsb3.training import ship
 from uavsb3.training.ship import RECIPES, ShipJob, register_recipe, run_ship_jobs
@@ -263,3 +264,11 @@ def test_a_failed_evaluation_leaves_the_shipped_policy_as_it_was(shipped, tmp_pa
     with pytest.raises(RuntimeError, match="evaluation crashed"):
         ship.ship_run(run, name, fresh, eval_seeds="9000-9001")
     assert not fresh.exists()  # the policy folder appears only with a measured card
+
+
+def test_a_mixed_u_recipe_cell_measures_its_size_rows_unless_told_otherwise():
+    assert size_rows_wanted(None, (4, 40)) == list(MIXED_SIZE_ROWS) == [4, 12, 24, 40]
+    assert size_rows_wanted(None, (10, 30)) == [12, 24]  # only sizes inside the span
+    assert size_rows_wanted(None, None) == []  # a single-U cell: none
+    assert size_rows_wanted([], (4, 40)) == []  # "--sizes" given empty: none
+    assert size_rows_wanted([8, 16], None) == [8, 16]

@@ -85,8 +85,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="hyperparameter or scenario.<field> override, as scripts/train.py")
     p.add_argument("--eval-seeds", default="9000-9039", help="the cards' evaluation seeds")
-    p.add_argument("--sizes", type=positive_int, nargs="*", default=[], metavar="U",
-                   help="also measure each policy and EPG at these swarm sizes")
+    p.add_argument("--sizes", type=positive_int, nargs="*", default=None, metavar="U",
+                   help="also measure each policy and EPG at these swarm sizes (default: "
+                        "none; a family recipe's mixed-U cell: "
+                        + " ".join(map(str, MIXED_SIZE_ROWS)) + " within --train-n-uavs)")
     p.add_argument("--size-seeds", default="9000-9009", help="seeds of the --sizes rows")
     p.add_argument("--deterministic", action="store_true",
                    help="the cards say argmax (default: DRQN argmax, the others sample)")
@@ -96,6 +98,22 @@ def parser() -> argparse.ArgumentParser:
                    help="where the cards go (default policies/; a family recipe: "
                         "<runs-root>/<cell>/shipped, then --adopt)")
     return p
+
+
+#: The swarm sizes a mixed-U card of a family recipe is measured at beside EPG when the
+#: command gives no ``--sizes`` (its card's ``coverage_by_n_uavs``; those of the cards made
+#: by hand before the recipes).
+MIXED_SIZE_ROWS: tuple[int, ...] = (4, 12, 24, 40)
+
+
+def size_rows_wanted(sizes: list[int] | None, span: tuple[int, ...] | None) -> list[int]:
+    """The ``--sizes`` given, or with none given a mixed-U cell's (``span``, its training
+    sizes) :data:`MIXED_SIZE_ROWS` within it; a single-U cell's: none."""
+    if sizes is not None:
+        return list(sizes)
+    if span is None:
+        return []
+    return [u for u in MIXED_SIZE_ROWS if span[0] <= u <= span[-1]]
 
 
 def _recipe_main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
@@ -119,7 +137,8 @@ def _recipe_main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         print(f"{time.strftime('%H:%M:%S')} {line}", flush=True)
 
     kwargs = {"runs_root": runs_root, "out": args.out,
-              "eval_seeds": parse_seeds(args.eval_seeds), "size_n_uavs": args.sizes,
+              "eval_seeds": parse_seeds(args.eval_seeds),
+              "size_n_uavs": size_rows_wanted(args.sizes, span),
               "size_seeds": parse_seeds(args.size_seeds), "stage_cache": args.stage_cache,
               "last_only": args.last_only,
               "log": log}
@@ -163,7 +182,7 @@ def main(argv: list[str] | None = None) -> int:
                         timesteps=args.timesteps, seed=args.seed, n_uavs=args.n_uavs,
                         horizon=args.horizon, n_envs=args.n_envs, sets=sets,
                         eval_seeds=tuple(parse_seeds(args.eval_seeds)),
-                        size_n_uavs=tuple(args.sizes),
+                        size_n_uavs=tuple(args.sizes or ()),
                         size_seeds=tuple(parse_seeds(args.size_seeds)),
                         deterministic=args.deterministic or None, runs_root=str(args.runs_root))
                 for preset in args.preset for k in args.k for algo in args.algo]
