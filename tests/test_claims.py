@@ -6,6 +6,7 @@ cache and errors."""
 
 from __future__ import annotations
 
+import csv
 import math
 from pathlib import Path
 
@@ -29,6 +30,8 @@ from uavsb3.experiments.figures.claims_table import (
     claim_b_rows,
     claims_b_markdown,
     main,
+    merge_records,
+    seed_blocks,
     with_best_planner,
 )
 from uavsb3.experiments.figures.tables import episode_rows, read_episodes, write_csv
@@ -321,3 +324,26 @@ def test_the_best_planner_of_a_cell_is_the_highest_over_epg_of_the_planner_table
             "[+0.0100, +0.0480] on 9600-9607 |") in md
     u16 = next(line for line in md.splitlines() if line.startswith("| paper-uniform | 1 | 16 |"))
     assert u16.endswith("| | not measured |")  # no planner table has U = 16
+
+
+def test_seed_blocks_cache_apart_so_more_seeds_run_only_the_new_blocks(tmp_path, capsys):
+    assert seed_blocks(range(5), 2) == [(0, 1), (2, 3), (4,)]
+    with pytest.raises(ValueError, match="block"):
+        seed_blocks(range(5), 0)
+    a = {**_rec("epg", [0.5, 0.6], u=12), "seeds": [0, 1], "seconds": 1.0}
+    b = {**_rec("epg", [0.7, 0.8], u=12), "seeds": [2, 3], "seconds": 2.0}
+    for i, e in enumerate(b["episodes"]):
+        e["seed"] = 2 + i
+    merged = merge_records([a, None, b])
+    assert [e["seed"] for e in merged["episodes"]] == [0, 1, 2, 3]
+    assert merged["seconds"] == 3.0 and merge_records([None, None]) is None
+    assert merge_records([a, {**b, "status": "skipped"}])["status"] == "skipped"
+    common = ["--horizon", "5", "--uavs", "12", "--rates", "1", "--presets", "paper-uniform",
+              "--seed-block", "2", "--out", str(tmp_path), "--no-progress"]
+    assert main(["--seeds", "0-3", *common]) == 0
+    assert "4 evaluations asked (4 run now)" in capsys.readouterr().out  # 2 blocks x 2
+    assert main(["--seeds", "0-5", *common]) == 0
+    assert "6 evaluations asked (2 run now)" in capsys.readouterr().out  # one new block each
+    row = next(r for r in csv.DictReader((tmp_path / "claims_b.csv").open())
+               if r["preset"] == "paper-uniform" and r["U"] == "12" and float(r["k"]) == 1)
+    assert row["n"] == "6" and row["seeds"] == "0-5"

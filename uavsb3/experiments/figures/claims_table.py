@@ -11,7 +11,9 @@ dual − EPG with its 95 % t-interval, the Wilcoxon signed-rank p, the verdict
 (:class:`~.claims.Diff`: ``>`` / ``<`` only where the interval excludes 0) and the standard
 deviation of the differences with the n that would give a ±0.01 interval; the others as not
 measured (cells run earlier with the same seeds and policy are read from the cache without
-being asked for again). Run from the repository root::
+being asked for again). A cell's seeds run and are cached in blocks of ``--seed-block``
+(:data:`SEED_BLOCK`, 24) consecutive seeds, so a table on more seeds (``--seeds 9600-9671``)
+runs only the blocks not yet cached. Run from the repository root::
 
     python scripts/claims_table.py --uavs 12 24 40      # 12 cells: both presets, k = 1, 2
     python scripts/claims_table.py --uavs 16 20          # more cells; the table keeps all
@@ -26,6 +28,7 @@ import shlex
 import sys
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -35,14 +38,20 @@ from uavsb3.experiments.figures.claims import CLAIM_B, Diff, n_for_half_width, p
 from uavsb3.experiments.figures.tables import write_csv
 from uavsb3.training.cli import positive_int
 
-__all__ = ["CLAIM_B_RATES", "CLAIM_B_UAVS", "PLANNER_TABLES", "best_planners", "claim_b_cells",
-           "claim_b_rows", "carry_over", "claims_b_markdown", "main", "with_best_planner"]
+__all__ = ["CLAIM_B_RATES", "CLAIM_B_UAVS", "PLANNER_TABLES", "SEED_BLOCK", "best_planners",
+           "block_cells", "claim_b_cells", "claim_b_rows", "carry_over", "claims_b_markdown",
+           "main", "merge_records", "seed_blocks", "with_best_planner"]
 
 #: The k and U of claim (b)'s cells.
 CLAIM_B_RATES: tuple[float, ...] = (1.0, 2.0)
 CLAIM_B_UAVS: tuple[int, ...] = tuple(range(12, 41, 4))
 #: The half-width of the paired 95 % interval the n column is for.
 HALF_WIDTH = 0.01
+#: A cell's seeds are evaluated and cached in blocks of this many consecutive seeds of its
+#: list. An episode of a sampled policy depends on the other fields of its batch (one action
+#: generator per batch), so the blocks are fixed by the seed list alone: more seeds add
+#: blocks, and the blocks already cached are not run again.
+SEED_BLOCK = 24
 #: The committed planner tables (``uavsb3 table rollout``, paired against EPG on their own
 #: seeds) the best-planner column reads: the rollout over a student, the rollout over EPG.
 PLANNER_TABLES: tuple[str, ...] = ("results/rollout.csv", "results/epg_rollout.csv")
@@ -62,6 +71,36 @@ def claim_b_cells(family: str, seeds: Sequence[int], horizon: int = 1000,
     return [(Cell(fig, family, float(k), int(u), horizon, seeds, str(policies_dir)),
              Cell(fig, "epg", float(k), int(u), horizon, seeds, str(policies_dir)))
             for fig in sorted(FIGURES) for k in rates for u in uavs]
+
+
+def seed_blocks(seeds: Sequence[int], block: int = SEED_BLOCK) -> list[tuple[int, ...]]:
+    """``seeds`` cut into consecutive blocks of ``block`` (the last may be shorter)."""
+    if isinstance(block, bool) or not isinstance(block, int) or block < 1:
+        raise ValueError(f"block: expected an integer >= 1, got {block!r}")
+    seeds = tuple(int(s) for s in seeds)
+    return [seeds[i:i + block] for i in range(0, len(seeds), block)]
+
+
+def block_cells(cell: Cell, block: int = SEED_BLOCK) -> list[Cell]:
+    """The cell once per block of its seeds (:func:`seed_blocks`), each evaluated and cached
+    on its own."""
+    return [replace(cell, seeds=b) for b in seed_blocks(cell.seeds, block)]
+
+
+def merge_records(records: Sequence[dict[str, Any] | None]) -> dict[str, Any] | None:
+    """One record of a cell from those of its seed blocks: the episodes of the blocks that
+    ran (None where none did); a block that was skipped makes the cell skipped."""
+    present = [r for r in records if r is not None]
+    if not present:
+        return None
+    skipped = next((r for r in present if r.get("status") != "ok"), None)
+    if skipped is not None:
+        return skipped
+    out = dict(present[0])
+    out["episodes"] = [e for r in present for e in r["episodes"]]
+    out["seeds"] = [s for r in present for s in r.get("seeds", [])]
+    out["seconds"] = sum(float(r.get("seconds", math.nan)) for r in present)
+    return out
 
 
 def _coverage(rec: dict[str, Any] | None) -> dict[int, float] | None:
@@ -293,6 +332,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--policies", type=Path, default=Path("policies"))
     p.add_argument("--out", type=Path, default=Path("results"))
     p.add_argument("--cache", type=Path, help="default <out>/cache/claims_b")
+    p.add_argument("--seed-block", type=positive_int, default=SEED_BLOCK,
+                   help=f"seeds evaluated and cached together (default {SEED_BLOCK}): more "
+                        "seeds add blocks without rerunning those cached")
     p.add_argument("--planner-tables", type=Path, nargs="*",
                    default=[Path(t) for t in PLANNER_TABLES],
                    help="planner tables (uavsb3 table rollout CSVs) the best-planner column "
@@ -320,19 +362,21 @@ def main(argv: list[str] | None = None) -> int:
     # The asked cells run (or come from the cache); every other cell only from the cache.
     # A cell's key does not name its figure (the sweep keeps a cache folder per figure), so
     # each figure's cells have their own folder too.
-    todo = [c for i in wanted for c in cells[i]]
+    todo = [b for i in wanted for c in cells[i] for b in block_cells(c, args.seed_block)]
     start = time.perf_counter()
     done = []
     for fig in sorted({c.figure for c in todo}):
         done += run_cells([c for c in todo if c.figure == fig], cache / f"fig{fig}",
                           progress=not args.no_progress)
-    by_key = {(r["figure"], r["method"], r["charge_kj"], r["n_uavs"]): r for r in done}
+    # A record's cell key names its method, k, U, T and seeds (its block), not its figure.
+    by_key = {(r["figure"], r["cell"]): r for r in done}
 
     def record(cell: Cell) -> dict[str, Any] | None:
-        key = (cell.figure, cell.method, cell.charge_kj, cell.n_uavs)
-        return by_key.get(key) or cached_record(cell, cache / f"fig{cell.figure}")
+        return (by_key.get((cell.figure, cell.key()))
+                or cached_record(cell, cache / f"fig{cell.figure}"))
 
-    pairs = [(record(c), record(e)) for c, e in cells]
+    pairs = [tuple(merge_records([record(b) for b in block_cells(x, args.seed_block)])
+                   for x in (c, e)) for c, e in cells]
     rows = with_best_planner(carry_over(claim_b_rows(pairs, cells), cells,
                                         args.out / "claims_b.csv"),
                              best_planners(args.planner_tables))
