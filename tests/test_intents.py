@@ -27,7 +27,12 @@ from uavsb3.core.sim import (
     obs_channel_names,
 )
 from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers.card import load_policy
 from uavsb3.schedulers.policy import PolicyScheduler
+from uavsb3.training.expert_iteration import ExpertIterationSettings, make_expert
+from uavsb3.training.imitation import build_student, imitate, student_config
+from uavsb3.training.ship import ship_run
+from uavsb3.training.warm_start import DaggerSettings, collect
 
 CENTRE = 4  # the window centre of W = 9 (observation disk of radius 4.5 cells)
 FLY_E = 5   # fly east: column + 1
@@ -309,3 +314,68 @@ def test_aec_env_takes_turns_in_the_slot_order_and_plays_the_parallel_slot():
         assert aec.last()[3]
         aec.step(None)
     assert aec.agents == []
+
+
+# ---------------------------------------------------------------------- learning with intents
+def test_dagger_data_shows_what_the_earlier_uavs_executed():
+    """collect on local intent sharing: each UAV's recorded observation is the one it acted
+    on in the slot's turn order, its intents being what the UAVs before it executed (the
+    teacher's action where the teacher executes): with beta = 1 the teacher's profile."""
+    config = student_config(CFG)
+    policy = build_student("mlp", config, seed=0).policy
+    for beta in (1.0, 0.0):
+        seeds = [7, 8]
+        data = collect(policy, "epg", config, seeds, beta=beta, chunk=CFG.horizon)
+        # Replay: the same fields, EPG, and the executed actions read from the data's prev.
+        sim = UAVSim(config, len(seeds))
+        sim.reset(seeds=seeds)
+        epg = make_scheduler("epg")
+        epg.reset(len(seeds), seeds=seeds, config=config)
+        E, U = len(seeds), config.n_uavs
+        prev = data.prev.reshape(E * U, -1).T  # (T, N): the action executed the slot before
+        obs = data.obs.reshape(E * U, CFG.horizon, *data.obs.shape[2:]).swapaxes(0, 1)
+        labels = data.labels.reshape(E * U, -1).T
+        for t in range(CFG.horizon - 1):
+            teacher = epg.act(None, sim)
+            assert np.array_equal(labels[t], teacher.ravel())
+            executed = prev[t + 1].reshape(E, U)
+            if beta == 1.0:
+                assert np.array_equal(executed, teacher)
+            want = sim.observe_with_intents(executed).reshape(E * U, *obs.shape[2:])
+            assert np.allclose(obs[t].astype(np.float32), want, atol=1e-3)
+            epg.observe_executed(executed)
+            sim.step(executed)
+        channels = obs_channel_names(config)
+        intents = [channels.index(name) for name in INTENT_CHANNEL_NAMES]
+        assert intents and obs[:, :, intents].astype(np.float32).any()  # the test can fail
+
+
+def test_epg_plays_on_intents_and_the_student_planner_refuses_them():
+    assert evaluate(make_scheduler("epg"), CFG, seeds=[0]).config.obs_intents
+    policy = build_student("mlp", student_config(CFG), seed=0).policy
+    with pytest.raises(ValueError, match="obs_intents"):
+        make_expert(policy, student_config(CFG), ExpertIterationSettings(calib_seeds=(700,)))
+    expert = make_expert(policy, student_config(CFG), ExpertIterationSettings(
+        expert="epg_rollout", horizon=3, calib_seeds=(700,)))
+    data = collect(policy, expert, student_config(CFG), [3], beta=0.0, chunk=CFG.horizon)
+    assert data.advantages is not None and data.obs.shape[0] == CFG.n_uavs
+
+
+def test_a_student_cloned_on_intents_ships_with_them_and_acts_in_turn_order(tmp_path):
+    """DAgger from EPG into an MLP student on local intent sharing, shipped by the recipe
+    code's ship_run: its card observes the intents, it loads and evaluates in turn order,
+    and its card's baselines ran on the same fields (they act for every UAV at once)."""
+    run = imitate("mlp", CFG, tmp_path / "run", teacher="epg",
+                  settings=DaggerSettings(rounds=1, n_envs=2, chunk=CFG.horizon, burn_in=0,
+                                          epochs_first=1, epochs=1), monitor_seeds=[9],
+                  log=lambda s: None)
+    card = ship_run(run, "mlp_intents", tmp_path / "shipped", eval_seeds=[9000, 9001])
+    assert card["scenario"]["config"]["obs_intents"] is True
+    assert set(card["baselines"]) == {"epg", "greedy"}
+    policy = load_policy(tmp_path / "shipped" / "mlp_intents.zip")
+    result = evaluate(policy, CFG.replace(obs_intents=False), seeds=[9000, 9001])
+    assert result.config.obs_intents  # the card's observation, declared by the policy
+    assert [r.metrics["coverage_ratio"] for r in result.records] == \
+        card["coverage"]["per_seed"]
+    with pytest.raises(RuntimeError, match="obs_intents"):
+        build_student("mlp", student_config(CFG)).env.reset()

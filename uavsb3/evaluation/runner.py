@@ -186,9 +186,11 @@ def evaluate(scheduler: Scheduler, config: ScenarioConfig, seeds: int | Sequence
         declares what it observes (``observation_options()``, e.g. a policy loaded by
         :func:`uavsb3.load_policy`, which declares its card's) is evaluated on
         ``config.replace(**those options)``: the same fields and rules, observed as it was
-        trained (:data:`uavsb3.core.config.OBSERVATION_OPTIONS`). With ``obs_intents`` the
-        scheduler must act in turn order itself (``acts_in_turn_order``, e.g.
-        :class:`~uavsb3.schedulers.policy.PolicyScheduler`; docs/model.md §14.1).
+        trained (:data:`uavsb3.core.config.OBSERVATION_OPTIONS`). With ``obs_intents`` a
+        scheduler that reads the observations must act in turn order itself
+        (``acts_in_turn_order``, e.g. :class:`~uavsb3.schedulers.policy.PolicyScheduler`;
+        docs/model.md §14.1); one that never reads them (``reads_observations = False``:
+        EPG, the rollout over EPG) plays as on any scenario.
     :param seeds: the seeds, one env each (an int means one seed). Env ``e`` is reset
         with ``seeds[e]``, so equal seeds give every method the same field.
     :param n_episodes: episodes per seed (default 1), played back to back in the same env:
@@ -205,7 +207,8 @@ def evaluate(scheduler: Scheduler, config: ScenarioConfig, seeds: int | Sequence
         raise ValueError(f"scheduler: expected an object with reset() and act(), got "
                          f"{type(scheduler).__name__}")
     config = observed_config(scheduler, config)
-    if config.obs_intents and not getattr(scheduler, "acts_in_turn_order", False):
+    if (config.obs_intents and getattr(scheduler, "reads_observations", True)
+            and not getattr(scheduler, "acts_in_turn_order", False)):
         raise ValueError(f"obs_intents: {type(scheduler).__name__} acts for every UAV at once; "
                          "a scenario with local intent sharing needs a scheduler that acts in "
                          "the slot's turn order (acts_in_turn_order, e.g. PolicyScheduler)")

@@ -434,6 +434,11 @@ def check_compatible(card: dict[str, Any], config: ScenarioConfig | None = None)
     # This project's layouts: the channels of docs/obs.md §7, optionally the own-last-action ones.
     layouts = [list(OBS_CHANNELS + own + last) for own in ((), OWN_ACTION_CHANNEL_NAMES)
                for last in ((), LAST_ACTION_CHANNEL_NAMES)]
+    # ... and the one the card's own observation options give (e.g. with obs_intents).
+    own_layout = list(obs_channel_names(ScenarioConfig().replace(
+        **card_observation_options(card))))
+    if own_layout not in layouts:
+        layouts.append(own_layout)
     if config is not None:
         layouts = [list(obs_channel_names(config))]
     if list(card["obs_channels"]) not in layouts:

@@ -100,6 +100,10 @@ class EPGScheduler:
         break the lockstep (``make_scheduler("epg-async")``, docs/epg.md).
     """
 
+    #: It reads the simulator, never the observations: it plays as on any scenario,
+    #: local intent sharing (``obs_intents``) included (uavsb3.evaluate).
+    reads_observations = False
+
     def __init__(self, gamma: float = 0.5, margin_kj: float | None = None,
                  charge_target: float = 1.0, tie_discount: float = 0.9,
                  simultaneous: bool = False, decision_order: str = "turn",

@@ -113,6 +113,10 @@ class EPGRolloutScheduler:
         seeds).
     """
 
+    #: It reads the simulator, never the observations: it plays as on any scenario,
+    #: local intent sharing (``obs_intents``) included (uavsb3.evaluate).
+    reads_observations = False
+
     def __init__(self, horizon: int = 10, top_k: int = 3, gap: float | None = 0.0,
                  max_improved: int = 2, battery_value: float = 10.0,
                  mode: str = "independent", epg: EPGScheduler | None = None,

@@ -9,7 +9,7 @@ SB3 models.
 from __future__ import annotations
 
 import copy
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -190,20 +190,42 @@ class PolicyScheduler:
         if (sim.n_envs, sim.n_uavs) != (E, U):
             raise ValueError(f"obs: expected {(sim.n_envs, sim.n_uavs)} envs and UAVs (the "
                              f"simulator's), got {(E, U)}")
+        return self.act_in_turns(sim)[0]
+
+    def act_in_turns(self, sim: UAVSim,
+                     execute: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+                     | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One slot in the turn order with ``obs_intents``: the UAVs at turn position k of
+        every env act together, on observations showing what positions 0 .. k-1 executed.
+
+        :param execute: ``execute(envs, uavs, drawn)`` -> the actions those UAVs execute
+            (default: the drawn ones), e.g. DAgger's mix of teacher and student, so that the
+            later UAVs see what was executed, not what this policy would have done.
+        :return: this policy's draws ``(E, U)``, the observations it acted on ``(E, U, C, W,
+            W)`` (the intents filled in), and the executed actions ``(E, U)``.
+        """
+        E, U = sim.n_envs, sim.n_uavs
         order = sim.turn_order()
         envs = np.arange(E)
-        chosen = np.full((E, U), -1, dtype=np.int64)
+        drawn = np.full((E, U), -1, dtype=np.int64)
+        executed = np.full((E, U), -1, dtype=np.int64)
+        observed: np.ndarray | None = None
         logits = np.empty((E * U, N_ACTIONS), dtype=np.float32)
         for k in range(U):
             uavs = order[:, k]
-            seen = sim.observe_with_intents(chosen, upto=k, rows=(envs, uavs))
+            seen = sim.observe_with_intents(executed, upto=k, rows=(envs, uavs))
+            if observed is None:
+                observed = np.empty((E, U, *seen.shape[1:]), dtype=seen.dtype)
+            observed[envs, uavs] = seen
             masks = sim.action_masks(rows=(envs, uavs)) if self.use_masks else None
             rows = envs * U + uavs
             step = self._forward(seen, masks, E * U, rows).numpy()
             logits[rows] = step
-            chosen[envs, uavs] = sample_actions(step, self.deterministic, self._rng)
+            drawn[envs, uavs] = sample_actions(step, self.deterministic, self._rng)
+            executed[envs, uavs] = (drawn[envs, uavs] if execute is None
+                                    else execute(envs, uavs, drawn[envs, uavs]))
         self.last_logits = logits
-        return chosen
+        return drawn, observed, executed
 
     def __repr__(self) -> str:
         return (f"PolicyScheduler({type(self.policy).__name__}, "

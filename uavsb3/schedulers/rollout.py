@@ -424,6 +424,10 @@ class RolloutScheduler:
 
     def reset(self, n_envs: int, seeds: Sequence[int | None] | None = None,
               config: ScenarioConfig | None = None) -> None:
+        if config is not None and config.obs_intents:
+            raise ValueError("obs_intents: the rollout over a student plays every UAV of its "
+                             "copies at once, so no copy shows this slot's intents; on local "
+                             "intent sharing use the rollout over EPG (epg_rollout)")
         self.base.reset(n_envs, seeds, config)
         if self.hint is not None:
             self.hint.reset(n_envs, seeds, config)

@@ -200,6 +200,10 @@ def make_expert(policy: Any, config: ScenarioConfig, settings: ExpertIterationSe
         return EPGRolloutScheduler(horizon=settings.horizon, top_k=settings.top_k,
                                    max_improved=settings.max_improved, battery_value=c,
                                    mode=settings.mode, seed=settings.seed)
+    if config.obs_intents:
+        raise ValueError("expert: the rollout over a student cannot plan on local intent "
+                         "sharing (obs_intents: its copies play every UAV at once); use "
+                         "expert=epg_rollout")
     base = PolicyScheduler(copy_policy(policy), deterministic=False)
     c = (settings.battery_value if settings.battery_value is not None
          else battery_value_of(base, config, settings.calib_seeds))

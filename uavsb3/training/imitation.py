@@ -23,16 +23,20 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import torch as th
+from gymnasium import spaces
 from sb3_contrib import MaskablePPO
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 from uavsb3.algorithms.a2c_lstm import A2CLSTM
 from uavsb3.algorithms.ppo_mask_demo import MaskablePPODemo
 from uavsb3.algorithms.ppo_mask_recurrent import MaskableRecurrentPPO
 from uavsb3.core.config import RewardConfig, ScenarioConfig
 from uavsb3.core.io import atomic_save_model, atomic_write_yaml
+from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.envs.vec_env import make_vec_env
 from uavsb3.evaluation import evaluate
 from uavsb3.policies.dual_energy import DualEnergyCnnLstmPolicy
@@ -92,6 +96,33 @@ def student_config(config: ScenarioConfig) -> ScenarioConfig:
     return config if config.obs_last_action else config.replace(obs_last_action=True)
 
 
+class _SpacesOnly(gym.Env):
+    """The spaces of a scenario, for an SB3 model that is built and trained by imitation but
+    never stepped in a VecEnv (local intent sharing, which the VecEnv refuses)."""
+
+    def __init__(self, observation_space: spaces.Space, action_space: spaces.Space):
+        self.observation_space, self.action_space = observation_space, action_space
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
+        raise RuntimeError("obs_intents: this student's model has no environment to step; "
+                           "the UAVs act in turn order through PolicyScheduler (evaluate, "
+                           "DAgger), never at once in the SB3 VecEnv")
+
+    def step(self, action: Any) -> Any:
+        return self.reset()
+
+
+def student_env(config: ScenarioConfig, seed: int = 0) -> Any:
+    """The env a student's SB3 model is built on: the VecEnv of ``config``, or with local
+    intent sharing (``obs_intents``, where every UAV cannot act at once) an env of its
+    spaces only (the model is trained by imitation and acts through PolicyScheduler)."""
+    if not config.obs_intents:
+        return make_vec_env(config, n_envs=1, seed=seed)
+    shape = UAVSim(config, 1).observe().shape[2:]
+    obs = spaces.Box(0.0, 1.0, shape, np.float32)
+    return DummyVecEnv([lambda: _SpacesOnly(obs, spaces.Discrete(N_ACTIONS))])
+
+
 def build_student(name: str, config: ScenarioConfig, seed: int = 0,
                   policy_kwargs: dict[str, Any] | None = None) -> Any:
     """The SB3 model whose policy is student ``name`` (one of :data:`STUDENTS`) on ``config``
@@ -104,7 +135,7 @@ def build_student(name: str, config: ScenarioConfig, seed: int = 0,
     if not config.obs_last_action:
         raise ValueError("config: a student observes its last action: pass "
                          "student_config(config) (obs_last_action=True)")
-    venv = make_vec_env(config, n_envs=1, seed=seed)
+    venv = student_env(config, seed)
     extra = dict(policy_kwargs or {})
     if name in ("mlp", "cnn"):
         kwargs = {**local_policy_kwargs(config, "flat" if name == "mlp" else "cnn"), **extra}

@@ -198,7 +198,10 @@ def ship_run(run: str | Path, name: str, out: str | Path, *, model_file: str = "
         write_card(staged.with_suffix(".json"), card)  # loadable, not yet measured
         policy = load_policy(staged, config)
         coverage = coverage_stats(evaluate(policy, config, seeds), seeds)
-        baselines = {method: coverage_stats(evaluate(make_scheduler(method), config, seeds),
+        # The baselines on the same fields and rules; local intent sharing only changes what
+        # a UAV observes, and they act for every UAV at once.
+        plain = config.replace(obs_intents=False)
+        baselines = {method: coverage_stats(evaluate(make_scheduler(method), plain, seeds),
                                             seeds) for method in ("epg", "greedy")}
         rows = size_rows(staged, config, n_uavs, size_seeds, log)
     final = {**card, "coverage": coverage, "baselines": baselines}

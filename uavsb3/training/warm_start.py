@@ -352,8 +352,11 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
             prob_buf[t] = th.softmax(th.as_tensor(teacher.last_logits), dim=-1).numpy()
         if adv_buf is not None:
             adv_buf[t] = teacher.last_advantages
-        a_student = student.act(obs, sim)
-        executed = np.where(rng.random((E, U)) < beta, a_teacher, a_student)
+        if config.obs_intents:  # the student acts in turn order on what was executed
+            obs, executed = _student_in_turns(student, sim, a_teacher, rng.random((E, U)) < beta)
+        else:
+            a_student = student.act(obs, sim)
+            executed = np.where(rng.random((E, U)) < beta, a_teacher, a_student)
         obs_buf[t] = obs.reshape(N, *obs_shape)
         mask_buf[t], label_buf[t] = masks.reshape(N, -1), a_teacher.ravel()
         if t + 1 < T:
@@ -372,6 +375,19 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
                        states, coverage, n_seq=N,
                        probs=None if prob_buf is None else chunks(prob_buf),
                        advantages=None if adv_buf is None else chunks(adv_buf))
+
+
+def _student_in_turns(student: PolicyScheduler, sim: UAVSim, a_teacher: np.ndarray,
+                      teacher_executes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One slot of local intent sharing (``obs_intents``): the student acts in the slot's
+    turn order, each UAV observing what the UAVs before it executed (the teacher's action
+    where ``teacher_executes``, else the student's); those observations, the ones it is
+    labelled on, and the executed actions."""
+    def execute(envs: np.ndarray, uavs: np.ndarray, drawn: np.ndarray) -> np.ndarray:
+        return np.where(teacher_executes[envs, uavs], a_teacher[envs, uavs], drawn)
+
+    _, seen, executed = student.act_in_turns(sim, execute)
+    return seen, executed
 
 
 def refresh_states(policy: RecurrentActorCriticPolicy, data: TeacherData,
