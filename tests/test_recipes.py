@@ -278,3 +278,24 @@ def test_the_rebuild_status_names_every_manifest_card_and_its_command(tmp_path):
     write_status_table(rows, tmp_path / "status")
     made = sum(r["by_recipe"] == "yes" for r in rows)
     assert f"{made} of {len(rows)} cards" in (tmp_path / "status.md").read_text()
+
+
+@pytest.mark.parametrize("n_uavs", [24, 40])
+def test_the_specialists_at_24_and_40_train_the_mixed_cells_fields_at_one_size(n_uavs):
+    cell = RecipeCell("paper-clustered", 2.0, n_uavs=n_uavs)
+    stages = cell_stages("dual_exit", cell)
+    assert [s.name for s in stages] == ["mlp_dagger", "dual_dagger", "exit"]
+    mixed = cell_stages("dual_exit", RecipeCell("paper-clustered", 2.0, n_uavs=None,
+                                                train_n_uavs=(4, 40)))
+    for mine, theirs in zip(stages, mixed, strict=True):
+        sizes = theirs.args.get("train_n_uavs") or theirs.args["set"]["n_uavs"]
+        assert "train_n_uavs" not in mine.args and "n_uavs" not in mine.args.get("set", {})
+        if mine.kind == "imitate":  # as many fields a round, all of the one size
+            assert mine.args["n_envs"] == theirs.args["n_envs"] * len(sizes)
+        else:
+            assert mine.args["set"]["teacher_fields"] == \
+                theirs.args["set"]["teacher_fields"] * len(sizes)
+    assert [s.name for s in cell_stages("mlp_exit", cell)] == ["mlp_dagger", "mlp_exit"]
+    # The shipped U = 12 chain is untouched; other sizes keep the fallback.
+    assert len(cell_stages("dual_exit", RecipeCell("paper-uniform", 1.0, n_uavs=12))) == 5
+    assert len(cell_stages("dual_exit", RecipeCell("paper-uniform", 1.0, n_uavs=16))) == 5

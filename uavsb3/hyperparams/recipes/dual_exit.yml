@@ -122,6 +122,31 @@ cells:
       - *exit_mixed
   - match: {preset: paper-uniform, train_n_uavs: 4-40}
     stages: [*mlp_dagger_mixed, *dual_dagger_mixed, *exit_mixed]
+  # Specialists at U = 24 and 40 (one swarm size, any preset and k): the mixed-U cells'
+  # stages with as many fields a round, all of the one size, to measure what training across
+  # sizes costs a cell (mixed U: mlp_dagger 3 fields x 4 sizes, dual_dagger 2 x 10, exit
+  # 2 + 2 x 4).
+  - match: {n_uavs: 24}
+    stages: &specialist
+      - name: mlp_dagger
+        kind: imitate
+        ships: mlp_dagger
+        args: {student: mlp, teacher: epg, rounds: 3, n_envs: 12, epochs_first: 6, epochs: 4,
+               epoch_samples: 0, seed: 1, monitor_seeds: 500-503}
+      - name: dual_dagger
+        kind: imitate
+        ships: dual_dagger
+        args: {student: dual, teacher: "@mlp_dagger", rounds: 3, n_envs: 20, epochs_first: 6,
+               epochs: 3, epoch_samples: 288000, seed: 1, monitor_seeds: 500-507,
+               set: {memory: false}, policy_set: {lstm_skip: true}}
+      - name: exit
+        kind: exit
+        args: {base: "@dual_dagger", expert_base: "@mlp_dagger", monitor_seeds: 500-507,
+               set: {iterations: 3, teacher_fields: 8, student_fields: 8,
+                     epoch_samples: 192000, epochs: 10, update: advantage, kl_coef: 3.0,
+                     seed: 8, max_improved: 2}}
+  - match: {n_uavs: 40}
+    stages: *specialist
   # Any other specialist cell (one U, any preset and k): the uniform U = 12, k = 1 chain.
   - match: {}
     stages: *uniform_u12
