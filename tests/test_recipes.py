@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 import uavsb3.training.recipes as recipes_module
+from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import file_sha256
 from uavsb3.experiments.rebuild_cost import cost_rows, write_cost_table
 from uavsb3.experiments.rebuild_status import status_rows, write_status_table
@@ -299,3 +300,23 @@ def test_the_specialists_at_24_and_40_train_the_mixed_cells_fields_at_one_size(n
     # The shipped U = 12 chain is untouched; other sizes keep the fallback.
     assert len(cell_stages("dual_exit", RecipeCell("paper-uniform", 1.0, n_uavs=12))) == 5
     assert len(cell_stages("dual_exit", RecipeCell("paper-uniform", 1.0, n_uavs=16))) == 5
+
+
+def test_a_mixed_u_card_is_paired_at_every_size_it_serves_until_one_is_worse(monkeypatch):
+    config = ScenarioConfig.preset("paper-uniform", n_uavs=12)
+    assert recipes_module._other_sizes({"train_n_uavs": [4, 12, 24, 40]}, config) == [4, 24, 40]
+    assert recipes_module._other_sizes({"train_n_uavs": None}, config) == []  # a specialist
+    # Rebuilt: level with the old card at U = 4, worse at U = 24 (then U = 40 is not run).
+    values = {("new", 4): [0.5, 0.6, 0.7], ("old", 4): [0.5, 0.61, 0.69],
+              ("new", 24): [0.5, 0.55, 0.6], ("old", 24): [0.55, 0.6, 0.65]}
+    asked = []
+
+    def coverages(zip_path, at, stats=None):
+        asked.append((zip_path.stem, at.n_uavs))
+        return values[(zip_path.stem, at.n_uavs)]
+
+    monkeypatch.setattr(recipes_module, "_coverages", coverages)
+    text, worse_at = recipes_module._pair_sizes(Path("new.zip"), Path("old.zip"), config,
+                                                [1, 2, 3], [4, 24, 40], log=lambda _: None)
+    assert worse_at == 24 and asked == [("new", 4), ("old", 4), ("new", 24), ("old", 24)]
+    assert text.startswith("U4 +0.0000 [") and "; U24 -0.0500 [-0.0500, -0.0500]" in text

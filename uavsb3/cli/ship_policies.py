@@ -40,7 +40,15 @@ from uavsb3.schedulers.manifest import parse_sizes
 from uavsb3.training.cli import positive_float, positive_int
 from uavsb3.training.recipes import FAMILIES, RecipeCell, adopt, run_recipe_cells
 from uavsb3.training.run import parse_set
-from uavsb3.training.ship import BACKENDS, RECIPES, SHIPPABLE, ShipJob, run_ship_jobs
+from uavsb3.training.ship import (
+    BACKENDS,
+    MIXED_SIZE_ROWS,
+    RECIPES,
+    SHIPPABLE,
+    ShipJob,
+    run_ship_jobs,
+    size_rows_wanted,
+)
 
 
 def parser() -> argparse.ArgumentParser:
@@ -98,22 +106,6 @@ def parser() -> argparse.ArgumentParser:
                    help="where the cards go (default policies/; a family recipe: "
                         "<runs-root>/<cell>/shipped, then --adopt)")
     return p
-
-
-#: The swarm sizes a mixed-U card of a family recipe is measured at beside EPG when the
-#: command gives no ``--sizes`` (its card's ``coverage_by_n_uavs``; those of the cards made
-#: by hand before the recipes).
-MIXED_SIZE_ROWS: tuple[int, ...] = (4, 12, 24, 40)
-
-
-def size_rows_wanted(sizes: list[int] | None, span: tuple[int, ...] | None) -> list[int]:
-    """The ``--sizes`` given, or with none given a mixed-U cell's (``span``, its training
-    sizes) :data:`MIXED_SIZE_ROWS` within it; a single-U cell's: none."""
-    if sizes is not None:
-        return list(sizes)
-    if span is None:
-        return []
-    return [u for u in MIXED_SIZE_ROWS if span[0] <= u <= span[-1]]
 
 
 def _recipe_main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:

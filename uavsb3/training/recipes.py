@@ -84,6 +84,7 @@ from uavsb3.training.ship import (
     eval_config,
     measured_per_seed,
     ship_run,
+    size_rows_wanted,
     stage_card,
 )
 from uavsb3.training.warm_start import DaggerSettings
@@ -581,8 +582,36 @@ def recipe_command(family: str, cell: RecipeCell) -> str:
 #: seeds is at least this, or its 95 % interval holds 0.
 NOT_WORSE = -0.005
 PAIR_COLUMNS = ["card", "preset", "k", "cell", "n", "rebuilt", "old", "diff", "ci_lo", "ci_hi",
-                "wilcoxon_p", "epg", "diff_vs_epg", "epg_ci_lo", "epg_ci_hi", "decision",
-                "rebuilt_sha256", "old_sha256", "date"]
+                "wilcoxon_p", "epg", "diff_vs_epg", "epg_ci_lo", "epg_ci_hi", "other_sizes",
+                "decision", "rebuilt_sha256", "old_sha256", "date"]
+
+
+def _not_worse(d: Mapping[str, float]) -> bool:
+    return d["mean"] >= NOT_WORSE or d["ci_lo"] <= 0 <= d["ci_hi"]
+
+
+def _other_sizes(card: Mapping[str, Any], config: ScenarioConfig) -> list[int]:
+    """The sizes besides the card's own U at which a mixed-U card is paired too (it serves
+    them all in the figures): :data:`~uavsb3.training.ship.MIXED_SIZE_ROWS` within its
+    training span; none for a specialist."""
+    span = card.get("train_n_uavs")
+    return [u for u in size_rows_wanted(None, span or None) if u != config.n_uavs]
+
+
+def _pair_sizes(zip_path: Path, old_zip: Path, config: ScenarioConfig, seeds: Sequence[int],
+                sizes: Sequence[int], log: Callable[[str], None],
+                ) -> tuple[str, int | None]:
+    """Pair the rebuilt and the old card at each of ``sizes`` on ``seeds``, stopping at the
+    first size where the rebuilt one is worse; the pairs as text and that size (None: none)."""
+    parts = []
+    for u in sizes:
+        at = config.replace(n_uavs=int(u))
+        d = paired_difference(_coverages(zip_path, at), _coverages(old_zip, at))
+        parts.append(f"U{u} {d['mean']:+.4f} [{d['ci_lo']:+.4f}, {d['ci_hi']:+.4f}]")
+        log(f"{zip_path.stem}: at U = {u} rebuilt - old {parts[-1][len(str(u)) + 2:]}")
+        if not _not_worse(d):
+            return "; ".join(parts), int(u)
+    return "; ".join(parts), None
 
 
 def _coverages(zip_path: Path, config: ScenarioConfig, seeds: Sequence[int],
@@ -628,7 +657,9 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
           log: Callable[[str], None] = print) -> list[dict[str, Any]]:
     """Pair each rebuilt card with the card of the same name that the manifest uses, on
     ``seeds`` (every method the same fields), and replace it where the rebuilt one is not
-    worse (:data:`NOT_WORSE`): its zip and card are copied into ``policies_dir`` (each
+    worse (:data:`NOT_WORSE`), for a mixed-U card at its own U and at each other size it
+    serves (:func:`_other_sizes`, the first worse one ends it): its zip and card are copied
+    into ``policies_dir`` (each
     atomically) and the manifest's sha256 updated. Cards go in the order given (a recipe's:
     parents first); a card whose parent was not adopted is held, since the manifest would
     then lack its parent. The rows (with EPG on the same fields) go to ``table``.csv/.md,
@@ -674,9 +705,14 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
                        ci_lo=round(d["ci_lo"], 4), ci_hi=round(d["ci_hi"], 4),
                        wilcoxon_p=float(f"{d['wilcoxon_p']:.2g}"),
                        old_sha256=mine[0].sha256[:12])
-            not_worse = d["mean"] >= NOT_WORSE or d["ci_lo"] <= 0 <= d["ci_hi"]
-            if not not_worse:
-                row["decision"] = "worse: kept the old card"
+            worse_at = None if _not_worse(d) else config.n_uavs
+            if worse_at is None and _other_sizes(card, config):
+                row["other_sizes"], worse_at = _pair_sizes(
+                    zip_path, old_zip, config, seeds, _other_sizes(card, config), log)
+            if worse_at is not None:
+                row["decision"] = (f"worse at U = {worse_at}: kept the old card"
+                                   if worse_at != config.n_uavs
+                                   else "worse: kept the old card")
             elif missing:
                 row["decision"] = f"held: parent(s) {missing} not in the manifest"
             else:
@@ -723,14 +759,17 @@ def _write_pair_markdown(prefix: Path, merged: Sequence[dict[str, Any]]) -> None
           " each card rebuilt from EPG by its recipe and the card the manifest used for its "
           "cell, evaluated on the same fields (seeds 9000-9039 unless n says otherwise), with "
           f"EPG. A rebuilt card replaces the old one when the paired difference is >= "
-          f"{NOT_WORSE} or its 95 % interval holds 0.", "",
+          f"{NOT_WORSE} or its 95 % interval holds 0: a mixed-U card at its own U (12) and, "
+          "since 2026-12-24, at each other size it serves (`other sizes`: U = 4, 24, 40 on the "
+          "same seeds, rebuilt - old [95 %], in order until one is worse).", "",
           "| card | n | rebuilt | old | rebuilt - old [95 %] | p | EPG | rebuilt - EPG [95 %] "
-          "| decision | date |", "|---|---:|---:|---:|---|---:|---:|---|---|---|"]
+          "| other sizes | decision | date |", "|---|---:|---:|---:|---|---:|---:|---|---|---|---|"]
     for r in merged:
         md.append(f"| {r['card']} | {r['n']} | {r['rebuilt']} | {r.get('old') or ''} | "
                   f"{r.get('diff') or ''} [{r.get('ci_lo') or ''}, {r.get('ci_hi') or ''}] | "
                   f"{r.get('wilcoxon_p') or ''} | {r['epg']} | {r['diff_vs_epg']} "
-                  f"[{r['epg_ci_lo']}, {r['epg_ci_hi']}] | {r['decision']} | {r['date']} |")
+                  f"[{r['epg_ci_lo']}, {r['epg_ci_hi']}] | {r.get('other_sizes') or ''} | "
+                  f"{r['decision']} | {r['date']} |")
     atomic_write_text(prefix.with_suffix(".md"), "\n".join(md) + "\n")
 
 

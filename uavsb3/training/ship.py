@@ -56,6 +56,20 @@ __all__ = ["EVAL_SEEDS", "SIZE_SEEDS", "coverage_stats", "measured_per_seed", "e
 EVAL_SEEDS: tuple[int, ...] = tuple(range(9000, 9040))
 #: Seeds of the card's per-swarm-size rows.
 SIZE_SEEDS: tuple[int, ...] = tuple(range(9000, 9010))
+#: The swarm sizes a mixed-U card is measured at beside its own U: its card's size rows
+#: (``coverage_by_n_uavs``, those of the cards made by hand before the recipes), and the sizes
+#: ``adopt`` pairs a rebuilt mixed-U card with the card it rebuilds.
+MIXED_SIZE_ROWS: tuple[int, ...] = (4, 12, 24, 40)
+
+
+def size_rows_wanted(sizes: Sequence[int] | None, span: Sequence[int] | None) -> list[int]:
+    """The sizes given, or with none given a mixed-U cell's (``span``, its training sizes)
+    :data:`MIXED_SIZE_ROWS` within it; a single-U cell's (``span`` None): none."""
+    if sizes is not None:
+        return [int(u) for u in sizes]
+    if not span:
+        return []
+    return [u for u in MIXED_SIZE_ROWS if span[0] <= u <= span[-1]]
 BACKENDS = ("local", "ray")
 
 
