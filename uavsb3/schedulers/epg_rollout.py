@@ -68,6 +68,7 @@ import numpy as np
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.schedulers.epg import EPGScheduler
+from uavsb3.schedulers.rollout import rollout_advantages
 
 __all__ = ["EPGRolloutScheduler", "EPGRolloutStats", "EPG_ROLLOUT_MODES"]
 
@@ -345,14 +346,10 @@ class EPGRolloutScheduler:
     def _advantages(n: int, scored: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
                     ) -> np.ndarray:
         """``(n, 11)`` score minus the mean over the UAV's candidates, NaN off them."""
-        adv = np.full((n, N_ACTIONS), np.nan, dtype=np.float32)
         if not scored:
-            return adv
+            return np.full((n, N_ACTIONS), np.nan, dtype=np.float32)
         pair, acts, scores = (np.concatenate(parts) for parts in zip(*scored, strict=True))
-        total = np.bincount(pair, weights=scores, minlength=n)
-        count = np.bincount(pair, minlength=n)
-        adv[pair, acts] = scores - total[pair] / np.maximum(count[pair], 1)
-        return adv
+        return rollout_advantages(n, pair, acts, scores)
 
     def _tally(self, improved: np.ndarray, changed: np.ndarray) -> None:
         s = self.stats

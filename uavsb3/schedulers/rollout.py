@@ -67,7 +67,7 @@ from uavsb3.schedulers.base import check_obs, observed_config
 from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
 
 __all__ = ["RolloutScheduler", "RolloutStats", "ROLLOUT_MODES", "ROLLOUT_ENGINES",
-           "base_probabilities", "battery_value_of"]
+           "base_probabilities", "battery_value_of", "rollout_advantages"]
 
 ROLLOUT_MODES = ("independent", "sequential")
 #: How the lookahead is computed (:class:`RolloutScheduler`'s ``engine``).
@@ -270,6 +270,18 @@ def battery_value_of(base: PolicyScheduler, config: ScenarioConfig,
         result = sim.step(base.act(sim.observe(), sim))
         spent += float((result.served * config.serve_kj + result.moved * config.fly_kj).sum())
     return float(sim.ssl_sum.sum() / max(spent, 1e-9))
+
+
+def rollout_advantages(n: int, pair: np.ndarray, acts: np.ndarray, scores: np.ndarray,
+                       ) -> np.ndarray:
+    """``(n, 11)``: each candidate's score minus the mean score of its UAV's candidates
+    (``pair``: the UAV's flat index, ``acts``: the candidate actions), NaN off them; the
+    advantages both rollout planners leave for expert iteration's actor update."""
+    total = np.bincount(pair, weights=scores, minlength=n)
+    count = np.bincount(pair, minlength=n)
+    adv = np.full((n, N_ACTIONS), np.nan, dtype=np.float32)
+    adv[pair, acts] = scores - total[pair] / np.maximum(count[pair], 1)
+    return adv
 
 
 @dataclass
@@ -488,7 +500,7 @@ class RolloutScheduler:
             self.stats.hinted += int(hinted.sum())
             self.stats.hint_taken += int((hinted & (actions == hint)).sum())
             self.observe_executed(actions)
-        self.last_advantages = self._advantages(E * U, envs * U + uavs, acts, scores)
+        self.last_advantages = rollout_advantages(E * U, envs * U + uavs, acts, scores)
         self.last_logits = self._target_logits(p, actions, improved)
         return actions.astype(np.int64)
 
@@ -701,16 +713,6 @@ class RolloutScheduler:
         first[1:] = pair[order][1:] != pair[order][:-1]
         best = order[first]
         actions[envs[best], uavs[best]] = acts[best]
-
-    @staticmethod
-    def _advantages(n: int, pair: np.ndarray, acts: np.ndarray, scores: np.ndarray,
-                    ) -> np.ndarray:
-        """``(n, 11)`` score minus the mean over the UAV's candidates, NaN off them."""
-        total = np.bincount(pair, weights=scores, minlength=n)
-        count = np.bincount(pair, minlength=n)
-        adv = np.full((n, N_ACTIONS), np.nan, dtype=np.float32)
-        adv[pair, acts] = scores - total[pair] / np.maximum(count[pair], 1)
-        return adv
 
     def _target_logits(self, p: np.ndarray, actions: np.ndarray,
                        improved: np.ndarray) -> np.ndarray:

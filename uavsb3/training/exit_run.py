@@ -25,7 +25,7 @@ from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.io import atomic_save_model, atomic_write_csv, atomic_write_yaml
 from uavsb3.schedulers.card import card_observation_options, read_card, with_card_observation
 from uavsb3.training.expert_iteration import ExpertIterationSettings, expert_iteration
-from uavsb3.training.imitation import monitor_sizes, student_config
+from uavsb3.training.imitation import monitor_sizes, student_config, sync_target
 
 __all__ = ["run_expert_iteration", "describe", "seed_text", "update_text", "write_rows"]
 
@@ -156,9 +156,7 @@ def run_expert_iteration(base: str | Path, out: str | Path, *, preset: str, n_ua
     rows = expert_iteration(model.policy, config, settings, monitor, log=logged,
                             on_iteration=save_latest, expert_base=fixed)
     wall = time.perf_counter() - t0
-    target = getattr(model, "policy_target", None)
-    if target is not None:  # A2CLSTM's target critic is the student's, as after imitation
-        target.load_state_dict(model.policy.state_dict())
+    sync_target(model)
     atomic_save_model(model, out / "model.zip")
     write_rows(out / "iterations.csv", rows)
     kept = next(r["iteration"] for r in rows if r["kept"])

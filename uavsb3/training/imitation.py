@@ -123,6 +123,14 @@ def student_env(config: ScenarioConfig, seed: int = 0) -> Any:
     return DummyVecEnv([lambda: _SpacesOnly(obs, spaces.Discrete(N_ACTIONS))])
 
 
+def sync_target(model: Any) -> None:
+    """Set an A2CLSTM model's target critic to its policy (a student trained by imitation or
+    expert iteration starts any later A2C fine-tune from itself); other models have none."""
+    target = getattr(model, "policy_target", None)
+    if target is not None:
+        target.load_state_dict(model.policy.state_dict())
+
+
 def build_student(name: str, config: ScenarioConfig, seed: int = 0,
                   policy_kwargs: dict[str, Any] | None = None) -> Any:
     """The SB3 model whose policy is student ``name`` (one of :data:`STUDENTS`) on ``config``
@@ -226,9 +234,7 @@ def imitate(student: str, config: ScenarioConfig, run_dir: str | Path,
                                                           n_uavs=sizes),
                      log=logged, parts=parts)
     wall = time.perf_counter() - t0
-    target = getattr(model, "policy_target", None)
-    if target is not None:  # A2CLSTM's target critic starts from the clone too
-        target.load_state_dict(model.policy.state_dict())
+    sync_target(model)
     atomic_save_model(model, run / "model.zip")
     atomic_write_yaml(run / "warm_start.yml", {
         "teacher": str(teacher), "settings": settings_dict,

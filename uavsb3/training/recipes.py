@@ -607,8 +607,9 @@ def _pair_sizes(zip_path: Path, old_zip: Path, config: ScenarioConfig, seeds: Se
     for u in sizes:
         at = config.replace(n_uavs=int(u))
         d = paired_difference(_coverages(zip_path, at), _coverages(old_zip, at))
-        parts.append(f"U{u} {d['mean']:+.4f} [{d['ci_lo']:+.4f}, {d['ci_hi']:+.4f}]")
-        log(f"{zip_path.stem}: at U = {u} rebuilt - old {parts[-1][len(str(u)) + 2:]}")
+        diff = f"{d['mean']:+.4f} [{d['ci_lo']:+.4f}, {d['ci_hi']:+.4f}]"
+        parts.append(f"U{u} {diff}")
+        log(f"{zip_path.stem}: at U = {u} rebuilt - old {diff}")
         if not _not_worse(d):
             return "; ".join(parts), int(u)
     return "; ".join(parts), None

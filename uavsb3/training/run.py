@@ -42,6 +42,7 @@ from uavsb3.training.dqfd import (
     demo_settings,
     pretrain_from_demonstrations,
 )
+from uavsb3.training.imitation import sync_target
 from uavsb3.training.resume import ResumableCheckpointCallback
 from uavsb3.training.warm_start import DaggerSettings, critic_only, dagger, dagger_settings
 
@@ -580,9 +581,7 @@ def _warm_start(model: Any, config: ScenarioConfig, teacher: str, knobs: DaggerS
     t0 = time.perf_counter()
     history = dagger(model.policy, config, teacher, knobs,
                      evaluate_fn=clone_coverage, log=lines.append)
-    target = getattr(model, "policy_target", None)
-    if target is not None:  # A2CLSTM's target critic starts from the clone too
-        target.load_state_dict(model.policy.state_dict())
+    sync_target(model)  # A2CLSTM's target critic starts from the clone too
     record: dict[str, Any] = {"teacher": teacher, "settings": _plain(settings),
                               "eval_seeds": list(eval_seeds),
                               "rounds": _plain(history),
