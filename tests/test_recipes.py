@@ -311,7 +311,8 @@ def test_a_mixed_u_card_is_paired_at_every_size_it_serves_until_one_is_worse(mon
               ("new", 24): [0.5, 0.55, 0.6], ("old", 24): [0.55, 0.6, 0.65]}
     asked = []
 
-    def coverages(zip_path, at, stats=None):
+    def coverages(zip_path, at, seeds, stats=None):
+        assert list(seeds) == [1, 2, 3]  # the same fields for both cards at every size
         asked.append((zip_path.stem, at.n_uavs))
         return values[(zip_path.stem, at.n_uavs)]
 

@@ -606,7 +606,7 @@ def _pair_sizes(zip_path: Path, old_zip: Path, config: ScenarioConfig, seeds: Se
     parts = []
     for u in sizes:
         at = config.replace(n_uavs=int(u))
-        d = paired_difference(_coverages(zip_path, at), _coverages(old_zip, at))
+        d = paired_difference(_coverages(zip_path, at, seeds), _coverages(old_zip, at, seeds))
         diff = f"{d['mean']:+.4f} [{d['ci_lo']:+.4f}, {d['ci_hi']:+.4f}]"
         parts.append(f"U{u} {diff}")
         log(f"{zip_path.stem}: at U = {u} rebuilt - old {diff}")
