@@ -36,7 +36,10 @@ x-stages:
     name: mlp_dagger
     kind: imitate
     ships: mlp_dagger
-    args: {student: mlp, teacher: epg, rounds: 3, n_envs: 3, epochs_first: 6, epochs: 4,
+    # 6 fields of each size a round (the hand-made cards had 3): on 2026-12-25 the 3-field
+    # rebuild of uniform k = 0.5 trailed the hand-made card at U = 24 (-0.0159 paired on
+    # 9000-9039), the 6-field one was level or above at every size (U = 40 +0.0237).
+    args: {student: mlp, teacher: epg, rounds: 3, n_envs: 6, epochs_first: 6, epochs: 4,
            epoch_samples: 0, seed: 1, monitor_seeds: 500-503, train_n_uavs: [4, 12, 24, 40]}
   dual_dagger_mixed: &dual_dagger_mixed
     name: dual_dagger
@@ -124,14 +127,14 @@ cells:
     stages: [*mlp_dagger_mixed, *dual_dagger_mixed, *exit_mixed]
   # Specialists at U = 24 and 40 (one swarm size, any preset and k): the mixed-U cells'
   # stages with as many fields a round, all of the one size, to measure what training across
-  # sizes costs a cell (mixed U: mlp_dagger 3 fields x 4 sizes, dual_dagger 2 x 10, exit
+  # sizes costs a cell (mixed U: mlp_dagger 6 fields x 4 sizes, dual_dagger 2 x 10, exit
   # 2 + 2 x 4).
   - match: {n_uavs: 24}
     stages: &specialist
       - name: mlp_dagger
         kind: imitate
         ships: mlp_dagger
-        args: {student: mlp, teacher: epg, rounds: 3, n_envs: 12, epochs_first: 6, epochs: 4,
+        args: {student: mlp, teacher: epg, rounds: 3, n_envs: 24, epochs_first: 6, epochs: 4,
                epoch_samples: 0, seed: 1, monitor_seeds: 500-503}
       - name: dual_dagger
         kind: imitate
