@@ -321,3 +321,18 @@ def test_a_mixed_u_card_is_paired_at_every_size_it_serves_until_one_is_worse(mon
                                                 [1, 2, 3], [4, 24, 40], log=lambda _: None)
     assert worse_at == 24 and asked == [("new", 4), ("old", 4), ("new", 24), ("old", 24)]
     assert text.startswith("U4 +0.0000 [") and "; U24 -0.0500 [-0.0500, -0.0500]" in text
+
+
+def test_a_shipped_card_is_kept_across_commits_but_not_across_stages_seeds_or_sizes():
+    prov = {"recipe": "tiny", "recipe_sha256": "r1", "commit": "c1", "stage": "improve",
+            "stages": [{"stage": "clone", "key": "k1", "sha256": "s1", "wall_s": 1.0}]}
+    old = {"provenance": prov, "coverage": {"seeds": "9000-9001", "per_seed": [0.5, 0.6]},
+           "coverage_by_n_uavs": [{"n_uavs": 4}, {"n_uavs": 24}]}
+    kept = recipes_module._shipped_before
+    # A later commit, or an edit to another cell of the recipe file: the same build.
+    assert kept(old, {**prov, "commit": "c2", "recipe_sha256": "r2"}, [9000, 9001], [4, 24])
+    other_stage = {**prov, "stages": [{**prov["stages"][0], "sha256": "s2"}]}
+    assert not kept(old, other_stage, [9000, 9001], [4, 24])
+    assert not kept(old, prov, [9000, 9002], [4, 24])  # other evaluation fields
+    assert not kept(old, prov, [9000, 9001], [4, 24, 40])  # a size row it lacks
+    assert not kept({**old, "coverage": None}, prov, [9000, 9001], [4, 24])

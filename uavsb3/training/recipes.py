@@ -547,15 +547,15 @@ def _write_cost(root: Path, family: str, cell: RecipeCell, command: str,
 def _ship(stage: Stage, stage_dir: Path, name: str, out: Path, provenance: dict[str, Any],
           command: str, eval_seeds: Sequence[int], size_n_uavs: Sequence[int],
           size_seeds: Sequence[int], log: Callable[[str], None]) -> dict[str, Any]:
-    """Ship a stage's policy as ``out/<name>``; an identical card already there (same
-    weights, same provenance) is kept as it is, so a resumed command measures nothing twice."""
+    """Ship a stage's policy as ``out/<name>``; a card already there for the same weights,
+    built by the same stages and measured on the same seeds and sizes is kept as it is, so a
+    resumed command measures nothing twice (:func:`_shipped_before`)."""
     card_path = out / f"{name}.json"
     zip_path = out / f"{name}.zip"
     if card_path.is_file() and zip_path.is_file():
         old = json.loads(card_path.read_text())
         if (file_sha256(zip_path) == file_sha256(stage_dir / "policy.zip")
-                and old.get("provenance") == json.loads(json.dumps(provenance))
-                and old.get("coverage") is not None):
+                and _shipped_before(old, provenance, eval_seeds, size_n_uavs)):
             log(f"{name}: shipped before, kept ({zip_path})")
             return old
     log(f"{name}: measuring on seeds {eval_seeds[0]}-{eval_seeds[-1]} beside EPG and greedy")
@@ -564,6 +564,26 @@ def _ship(stage: Stage, stage_dir: Path, name: str, out: Path, provenance: dict[
     log(f"{name}: coverage {card['coverage']['mean']} | EPG "
         f"{card['baselines']['epg']['mean']} -> {zip_path}")
     return card
+
+
+#: Provenance keys that name the checkout a card was built from, not how its weights were
+#: made: a command resumed after a commit (or an edit to another cell of the recipe file)
+#: reuses a card whose stages are the same.
+_CHECKOUT_KEYS = ("commit", "recipe_sha256")
+
+
+def _shipped_before(old: Mapping[str, Any], provenance: Mapping[str, Any],
+                    eval_seeds: Sequence[int], size_n_uavs: Sequence[int]) -> bool:
+    """Whether the card ``old`` (of the same weights) needs no new measurement: the same
+    stages by key and sha256 made it (its provenance but for :data:`_CHECKOUT_KEYS`), and it
+    holds each seed's coverage on ``eval_seeds`` and a row at each of ``size_n_uavs``."""
+    def build(p: Mapping[str, Any]) -> dict[str, Any]:
+        return {k: v for k, v in json.loads(json.dumps(p)).items() if k not in _CHECKOUT_KEYS}
+
+    sizes = [r.get("n_uavs") for r in old.get("coverage_by_n_uavs") or []]
+    return (build(old.get("provenance") or {}) == build(provenance)
+            and measured_per_seed(old.get("coverage"), eval_seeds) is not None
+            and sizes == [int(u) for u in size_n_uavs])
 
 
 def recipe_command(family: str, cell: RecipeCell) -> str:
