@@ -336,3 +336,69 @@ def test_a_shipped_card_is_kept_across_commits_but_not_across_stages_seeds_or_si
     assert not kept(old, prov, [9000, 9002], [4, 24])  # other evaluation fields
     assert not kept(old, prov, [9000, 9001], [4, 24, 40])  # a size row it lacks
     assert not kept({**old, "coverage": None}, prov, [9000, 9001], [4, 24])
+
+
+def test_a_specialist_enters_the_manifest_before_the_mixed_card_only_where_not_worse(
+        tmp_path, monkeypatch):
+    (tmp_path / "tiny.yml").write_text(TINY_RECIPE)
+    cell = RecipeCell("paper-uniform", 1.0, n_uavs=3, scenario={"horizon": 50, **{
+        k: v for k, v in SMALL.items() if k != "n_uavs"}})
+    result = run_recipe("tiny", cell, runs_root=tmp_path / "runs", recipes_dir=tmp_path,
+                        eval_seeds=[9000, 9001], log=lambda _: None)
+    out = Path(result["out"])
+    specialists = [out / "clone_family-paper-uniform-U3-k1.zip",
+                   out / "tiny-paper-uniform-U3-k1.zip"]
+
+    def fresh_policies() -> Path:
+        # "Mixed-U" cards serving U = 2-4: the same policies under other names, so every
+        # paired difference is 0 (not worse) and the parents' hashes are manifest cards.
+        policies = tmp_path / "policies"
+        shutil.rmtree(policies, ignore_errors=True)
+        policies.mkdir()
+        entries = []
+        for fam, zip_path in zip(["clone_family", "tiny"], specialists):
+            mixed = f"{fam}-paper-uniform-U2-4-k1"
+            shutil.copy(zip_path, policies / f"{mixed}.zip")
+            shutil.copy(zip_path.with_suffix(".json"), policies / f"{mixed}.json")
+            entries.append(ManifestEntry(fam, "paper-uniform", 1.0, (2, 4), True, mixed,
+                                         file_sha256(policies / f"{mixed}.zip")))
+        write_manifest(entries, policies)
+        return policies
+
+    policies = fresh_policies()
+    rows = adopt(specialists, policies, [9000, 9001], None, log=lambda _: None)
+    assert [r["decision"] for r in rows] == [
+        "specialist: entered before clone_family-paper-uniform-U2-4-k1 at U = 3",
+        "specialist: entered before tiny-paper-uniform-U2-4-k1 at U = 3"]
+    assert [e.card for e in read_manifest(policies)] == [
+        "clone_family-paper-uniform-U3-k1", "clone_family-paper-uniform-U2-4-k1",
+        "tiny-paper-uniform-U3-k1", "tiny-paper-uniform-U2-4-k1"]
+    cards = {u: next(e.card for e in read_manifest(policies)
+                     if e.serves("tiny", "paper-uniform", 1.0, u)) for u in (2, 3, 4)}
+    assert cards == {2: "tiny-paper-uniform-U2-4-k1", 3: "tiny-paper-uniform-U3-k1",
+                     4: "tiny-paper-uniform-U2-4-k1"}
+    assert manifest_problems(policies) == []
+
+    # Worse at its U: the clone stays out, and its child, whose parent is then not a
+    # manifest card, is held.
+    policies = fresh_policies()
+    real = recipes_module._coverages
+
+    def worse_clone(zip_path, config, seeds, stats=None):
+        values = real(zip_path, config, seeds, stats)
+        if zip_path == specialists[0]:
+            return [v - 0.1 for v in values]
+        return values
+
+    monkeypatch.setattr(recipes_module, "_coverages", worse_clone)
+    # The child's parent is the specialist clone, which is not the mixed card's hash here.
+    with zipfile.ZipFile(policies / "clone_family-paper-uniform-U2-4-k1.zip", "a") as z:
+        z.writestr("note.txt", "other bytes, same weights")
+    write_manifest([replace(e, sha256=file_sha256(policies / f"{e.card}.zip"))
+                    for e in read_manifest(policies)], policies)
+    rows = adopt(specialists, policies, [9000, 9001], None, log=lambda _: None)
+    assert rows[0]["decision"] == ("specialist worse than clone_family-paper-uniform-U2-4-k1 "
+                                   "at U = 3: not entered")
+    assert rows[0]["diff"] == -0.1
+    assert rows[1]["decision"].startswith("held: parent")
+    assert len(read_manifest(policies)) == 2

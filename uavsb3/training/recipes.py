@@ -69,6 +69,7 @@ from uavsb3.schedulers.card import (
     write_card,
 )
 from uavsb3.schedulers.manifest import (
+    ManifestEntry,
     manifest_lock,
     parse_sizes,
     read_manifest,
@@ -692,9 +693,9 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
     :returns: one row per card (:data:`PAIR_COLUMNS`).
     """
     folder = Path(policies_dir)
-    entries = read_manifest(folder)
     rows: list[dict[str, Any]] = []
     for zip_path in map(Path, shipped):
+        entries = read_manifest(folder)  # with the cards adopted so far (parents first)
         name = zip_path.stem
         card = read_card(zip_path)
         config = eval_config(card["scenario"]["config"])
@@ -717,7 +718,11 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
                    epg_ci_hi=round(vs_epg["ci_hi"], 4))
         missing = [p["name"] for p in (card.get("provenance") or {}).get("parents") or []
                    if p["sha256"] not in {e.sha256 for e in entries}]
-        if not mine or not old_zip.is_file():
+        covering = None if mine else _covering_entry(entries, name, card)
+        if covering is not None:
+            row.update(_enter_specialist(zip_path, card, covering, folder, config, seeds,
+                                         missing, log))
+        elif not mine or not old_zip.is_file():
             row["decision"] = "no manifest card of this name: not adopted"
         else:
             old_cov = _coverages(old_zip, config, seeds, _old_measurement(old_zip, card))
@@ -737,13 +742,8 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
             elif missing:
                 row["decision"] = f"held: parent(s) {missing} not in the manifest"
             else:
-                with manifest_lock(folder):  # read again: another command may adopt too
-                    atomic_write_bytes(old_zip, zip_path.read_bytes())
-                    write_card(old_zip.with_suffix(".json"), card)
-                    sha = file_sha256(old_zip)
-                    entries = [replace(e, sha256=sha) if e.card == name else e
-                               for e in read_manifest(folder)]
-                    write_manifest(entries, folder)
+                _install(zip_path, card, folder, lambda current, sha, n=name: [
+                    replace(e, sha256=sha) if e.card == n else e for e in current])
                 row["decision"] = "adopted"
         log(f"{name}: {row['decision']} (rebuilt {row['rebuilt']}, old {row.get('old')}, "
             f"diff {row.get('diff')} [{row.get('ci_lo')}, {row.get('ci_hi')}]; EPG {row['epg']})")
@@ -751,6 +751,68 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
     if table is not None:
         write_pair_table(rows, table)
     return rows
+
+
+def _install(zip_path: Path, card: Mapping[str, Any], folder: Path,
+             edit: Callable[[list[ManifestEntry], str], list[ManifestEntry]]) -> None:
+    """Copy a card's zip and card into ``folder`` (each atomically) and write the manifest
+    ``edit`` makes of the current one and the zip's sha256, under the manifest's lock (read
+    again there: another command may adopt too)."""
+    target = folder / zip_path.name
+    with manifest_lock(folder):
+        atomic_write_bytes(target, zip_path.read_bytes())
+        write_card(target.with_suffix(".json"), dict(card))
+        write_manifest(edit(read_manifest(folder), file_sha256(target)), folder)
+
+
+def _covering_entry(entries: Sequence[ManifestEntry], name: str,
+                    card: Mapping[str, Any]) -> ManifestEntry | None:
+    """For a specialist's card (its provenance cell has one ``n_uavs``) that the manifest does
+    not name: the entry serving its family's cell at that U now (a mixed-U card), else None."""
+    cell = (card.get("provenance") or {}).get("cell") or {}
+    if cell.get("n_uavs") is None or cell.get("preset") is None or cell.get("k") is None:
+        return None
+    label = f"{cell['preset']}-U{cell['n_uavs']}-k{float(cell['k']):g}"
+    if not name.endswith(f"-{label}"):
+        return None
+    family = name[: -len(label) - 1]
+    return next((e for e in entries
+                 if e.serves(family, cell["preset"], float(cell["k"]), int(cell["n_uavs"]))),
+                None)
+
+
+def _enter_specialist(zip_path: Path, card: Mapping[str, Any], covering: ManifestEntry,
+                      folder: Path, config: ScenarioConfig, seeds: Sequence[int],
+                      missing: Sequence[str], log: Callable[[str], None]) -> dict[str, Any]:
+    """Pair a specialist with the card that serves its cell now (``covering``, at the
+    specialist's U on ``seeds``); where it is not worse (:data:`NOT_WORSE`) and its parents
+    are manifest cards, it enters the manifest just before ``covering``, so it serves its U
+    and ``covering`` the others. The row's fields."""
+    u = config.n_uavs
+    old_zip = folder / f"{covering.card}.zip"
+    old_cov = _coverages(old_zip, config, seeds)  # measured at its own U: run here
+    d = paired_difference(_coverages(zip_path, config, seeds, card.get("coverage")), old_cov)
+    row: dict[str, Any] = {
+        "old": round(float(np.mean(old_cov)), 4), "diff": round(d["mean"], 4),
+        "ci_lo": round(d["ci_lo"], 4), "ci_hi": round(d["ci_hi"], 4),
+        "wilcoxon_p": float(f"{d['wilcoxon_p']:.2g}"), "old_sha256": covering.sha256[:12]}
+    if not _not_worse(d):
+        row["decision"] = f"specialist worse than {covering.card} at U = {u}: not entered"
+    elif missing:
+        row["decision"] = f"held: parent(s) {list(missing)} not in the manifest"
+    else:
+        entry = ManifestEntry(covering.family, covering.preset, covering.k, (u,), False,
+                              zip_path.stem, "")
+
+        def before_covering(current: list[ManifestEntry], sha: str) -> list[ManifestEntry]:
+            kept = [e for e in current if e.card != entry.card]
+            at = next(i for i, e in enumerate(kept) if e.card == covering.card)
+            return [*kept[:at], replace(entry, sha256=sha), *kept[at:]]
+
+        _install(zip_path, card, folder, before_covering)
+        row["decision"] = f"specialist: entered before {covering.card} at U = {u}"
+    log(f"{zip_path.stem}: against {covering.card} at U = {u}: {row['decision']}")
+    return row
 
 
 def write_pair_table(rows: Sequence[dict[str, Any]], table: str | Path) -> None:
