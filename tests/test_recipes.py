@@ -402,3 +402,48 @@ def test_a_specialist_enters_the_manifest_before_the_mixed_card_only_where_not_w
     assert rows[0]["diff"] == -0.1
     assert rows[1]["decision"].startswith("held: parent")
     assert len(read_manifest(policies)) == 2
+
+
+def test_the_intent_sharing_recipe_observes_intents_at_every_stage():
+    stages = cell_stages("dual_exit_intents", RecipeCell("paper-uniform", 1.0, n_uavs=12))
+    assert [s.name for s in stages] == ["mlp_dagger", "dual_dagger", "exit"]
+    assert all(s.args["scenario_set"] == {"obs_intents": True} for s in stages[:2])
+    assert all(s.args["teacher"] == "epg" for s in stages[:2])  # EPG acts in turns
+    assert stages[2].args["set"]["expert"] == "epg_rollout"  # the exit base's card says intents
+
+
+TINY_INTENTS_RECIPE = """\
+family: tinyi
+cells:
+  - match: {}
+    stages:
+      - name: clone
+        kind: imitate
+        ships: clone_intents
+        args: {student: mlp, teacher: epg, rounds: 1, n_envs: 1, epochs_first: 1, epochs: 1,
+               epoch_samples: 0, seed: 3, monitor_seeds: 500-500,
+               scenario_set: {obs_intents: true}}
+      - name: improve
+        kind: exit
+        args: {base: "@clone", monitor_seeds: 500-500,
+               set: {expert: epg_rollout, update: advantage, kl_coef: 3.0, iterations: 1,
+                     teacher_fields: 1, student_fields: 1, epochs: 1, horizon: 3, top_k: 2,
+                     max_improved: 1, calib_seeds: [700], seed: 4, monitor_expert: false}}
+"""
+
+
+def test_a_tiny_intent_sharing_recipe_runs_from_epg_to_an_expert_iteration_card(tmp_path):
+    (tmp_path / "tinyi.yml").write_text(TINY_INTENTS_RECIPE)
+    cell = RecipeCell("paper-uniform", 1.0, n_uavs=3, scenario={"horizon": 50, **{
+        k: v for k, v in SMALL.items() if k != "n_uavs"}})
+    result = run_recipe("tinyi", cell, runs_root=tmp_path / "runs", recipes_dir=tmp_path,
+                        eval_seeds=[9000, 9001], log=lambda _: None)
+    assert sorted(result["shipped"]) == ["clone_intents-paper-uniform-U3-k1",
+                                         "tinyi-paper-uniform-U3-k1"]
+    for card in result["shipped"].values():
+        assert card["scenario"]["config"]["obs_intents"] is True
+        assert "intent_fly" in card["obs_channels"]
+        # EPG beside it on the same fields, acting for every UAV at once as it always does
+        assert card["baselines"]["epg"]["seeds"] == "9000-9001"
+    final = result["shipped"]["tinyi-paper-uniform-U3-k1"]
+    assert final["provenance"]["parents"][0]["name"] == "clone_intents-paper-uniform-U3-k1"

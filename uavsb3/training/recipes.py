@@ -96,7 +96,7 @@ __all__ = ["FAMILIES", "RecipeCell", "Stage", "recipe_path", "load_recipe", "cel
 
 #: The learned families that have a recipe file.
 FAMILIES: tuple[str, ...] = ("mlp_dagger", "mlp_exit", "dual_dagger", "dual_exit", "drqn",
-                             "a2c_lstm")
+                             "a2c_lstm", "dual_exit_intents")
 STAGE_KINDS = ("imitate", "exit", "train")
 _STAGE_KEYS = {"name", "kind", "args", "ships"}
 _IMITATE_ARGS = {"student", "teacher", "rounds", "n_envs", "epochs_first", "epochs",
