@@ -267,10 +267,17 @@ def test_a_card_names_its_weights_by_content_and_another_zip_is_refused(shipped,
     card = read_card(a2c_zip)
     digest = weights_sha256(read_weights(a2c_zip))
     assert card["weights_sha256"] == digest  # write_card stamped it from the zip beside
-    # the same weights saved again: other zip bytes, the same digest
+    # the same weights saved again: the same digest
     again = atomic_save_model(a2c, tmp_path / "again.zip")
-    assert again.read_bytes() != a2c_zip.read_bytes()
     assert weights_sha256(read_weights(again)) == digest
+    # ... and in a zip of other bytes (its members re-dated: a save within the same two
+    # seconds of the zip's clock writes the same bytes, so the save alone cannot show it)
+    redated = tmp_path / "redated.zip"
+    with zipfile.ZipFile(a2c_zip) as src, zipfile.ZipFile(redated, "w") as dst:
+        for info in src.infolist():
+            dst.writestr(zipfile.ZipInfo(info.filename, (2000, 1, 1, 0, 0, 0)), src.read(info))
+    assert redated.read_bytes() != a2c_zip.read_bytes()
+    assert weights_sha256(read_weights(redated)) == digest
     loaded = load_policy(a2c_zip)
     assert loaded.weights_sha256 == digest and loaded.version == f"a2c@{digest[:12]}"
     # the card of one build beside the zip of another (same architecture, other weights)
