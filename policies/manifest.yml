@@ -4,7 +4,7 @@
 # uavsb3.schedulers.manifest.write_manifest; tests/test_manifest.py checks it.
 version: 1
 cards:
-- {family: mlp_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k0.5, sha256: b1954533cbcd09aaccf6ec42fe5a35795c09594ce672b48c4c5a797eb9bff239}
+- {family: mlp_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k0.5, sha256: dd8971586af549496e3e44e95804092fda712c9f52cff5d8b82a8738bfaea556}
 - {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-uniform-U12-k1, sha256: d8e5f8cc13efa29fc4589be421b54f49c085047364d10414de3bbbb14b6d387b}
 - {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k1, sha256: 036e0a93e8d870cb38bfdb1fb918bb3f4568d06f95dcf950162a44846b2b6a16}
 - {family: mlp_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k2, sha256: 98fe20fc332f2d1558069c66f2116df2d29df28a52e42f8210f29450af3d698f}
@@ -20,7 +20,7 @@ cards:
 - {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_exit-paper-clustered-U12-k1, sha256: 3cf91a01df58a0627634595177abba7b71a1ef09b3b729f33f40b8d2bf77bb3f}
 - {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k1, sha256: 3c940118fbc842371bfdd55cd62767f705b0e1f4da58a3ed2733364a59ea7a8f}
 - {family: mlp_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k2, sha256: d08f5dbf6d066145082f80d8d59e529cec0ffb371be2e098e2e4de3097dab716}
-- {family: dual_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k0.5, sha256: 491ad7b3499ed90cbe000138f8f72c47bbd5efa32d89b74959d8a9304e2b2521}
+- {family: dual_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k0.5, sha256: b5b4b79a03a7f06f112f6d3510cdb50944d2b77d3ecd26db5f0c17daefe538d9}
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_dagger-paper-uniform-U12-k1, sha256: 40fbbe6abcbd41766a62196ba4191eea17acad080f755117fdcc2d0eb143033c}
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k1, sha256: 5e45d679c810c9c811885baaefa37f050ea5f92288302e4498666ace1d0ef266}
 - {family: dual_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k2, sha256: 1c0ff6aa1bef4dba2ac74844653b4d12f0d1c75f1cacb23d7a60b85a353173ef}
@@ -28,7 +28,7 @@ cards:
 - {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_dagger-paper-clustered-U12-k1, sha256: 4e53b61154eb5bfb7e982dac9be27ada203b16224ad489a004960c61e417aec0}
 - {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k1, sha256: 16ac75239c7b42620fa13d8e937eb2f39b5598dfd4e21116cf333415579ac385}
 - {family: dual_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k2, sha256: 5eac47c47eeaca2d7f93ed29b572a9d5408c6ce563f55faa1c392c2093181c37}
-- {family: dual_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k0.5, sha256: bf91e3efd3381fcbb88595caa15b70eca244ceecd71ae7e2ac6536c446394223}
+- {family: dual_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k0.5, sha256: 7ce16119aac0605579fd612f088dfb9e30c2a6e2af5138808ed009422ea28a06}
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_exit-paper-uniform-U12-k1, sha256: 90b8d13dd76e8cafb9b3543c54cfd5de70914a4ccaecce13057af549f65d8377}
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k1, sha256: f6259264a2d4a8c5eeddfec5a7fec2d0979522cf09552a0a87955eb2ad0e87b5}
 - {family: dual_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k2, sha256: c4268a1c9a29ca76df86bfcd58163e951507824ae17c94a2c9f6908a6483751a}
