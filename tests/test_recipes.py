@@ -274,7 +274,13 @@ def test_the_rebuild_status_names_every_manifest_card_and_its_command(tmp_path):
     for row in rows:
         card = read_card(ROOT / "policies" / f"{row['card']}.zip")
         assert (row["by_recipe"] == "yes") == ("provenance" in card)
-        assert row["command"].startswith(f"uavsb3 ship --recipe {row['family']} ")
+        if row["by_recipe"] == "yes":  # the command that made it: its family's, or a recipe
+            recipe = card["provenance"]["recipe"]  # whose prefix stage ships this family
+            assert row["command"].startswith(f"uavsb3 ship --recipe {recipe} ")
+            stages = cell_stages(recipe, _cell_of(row["card"]))
+            assert row["family"] in {recipe, *(s.ships for s in stages if s.ships)}
+        else:
+            assert row["command"].startswith(f"uavsb3 ship --recipe {row['family']} ")
         assert f"--preset {row['preset']} " in row["command"]
     write_status_table(rows, tmp_path / "status")
     made = sum(r["by_recipe"] == "yes" for r in rows)
