@@ -727,10 +727,7 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
         else:
             old_cov = _coverages(old_zip, config, seeds, _old_measurement(old_zip, card))
             d = paired_difference(new_cov, old_cov)
-            row.update(old=round(float(np.mean(old_cov)), 4), diff=round(d["mean"], 4),
-                       ci_lo=round(d["ci_lo"], 4), ci_hi=round(d["ci_hi"], 4),
-                       wilcoxon_p=float(f"{d['wilcoxon_p']:.2g}"),
-                       old_sha256=mine[0].sha256[:12])
+            row.update(_pair_fields(d, old_cov, mine[0].sha256))
             worse_at = None if _not_worse(d) else config.n_uavs
             if worse_at is None and _other_sizes(card, config):
                 row["other_sizes"], worse_at = _pair_sizes(
@@ -753,6 +750,15 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
     return rows
 
 
+def _pair_fields(d: Mapping[str, float], old_cov: Sequence[float], old_sha: str
+                 ) -> dict[str, Any]:
+    """A pair row's fields for the card it is paired with: its mean, the paired difference
+    ``d`` with its interval and p, and its sha256's head."""
+    return {"old": round(float(np.mean(old_cov)), 4), "diff": round(d["mean"], 4),
+            "ci_lo": round(d["ci_lo"], 4), "ci_hi": round(d["ci_hi"], 4),
+            "wilcoxon_p": float(f"{d['wilcoxon_p']:.2g}"), "old_sha256": old_sha[:12]}
+
+
 def _install(zip_path: Path, card: Mapping[str, Any], folder: Path,
              edit: Callable[[list[ManifestEntry], str], list[ManifestEntry]]) -> None:
     """Copy a card's zip and card into ``folder`` (each atomically) and write the manifest
@@ -772,7 +778,7 @@ def _covering_entry(entries: Sequence[ManifestEntry], name: str,
     cell = (card.get("provenance") or {}).get("cell") or {}
     if cell.get("n_uavs") is None or cell.get("preset") is None or cell.get("k") is None:
         return None
-    label = f"{cell['preset']}-U{cell['n_uavs']}-k{float(cell['k']):g}"
+    label = RecipeCell(cell["preset"], float(cell["k"]), n_uavs=int(cell["n_uavs"])).label
     if not name.endswith(f"-{label}"):
         return None
     family = name[: -len(label) - 1]
@@ -792,10 +798,7 @@ def _enter_specialist(zip_path: Path, card: Mapping[str, Any], covering: Manifes
     old_zip = folder / f"{covering.card}.zip"
     old_cov = _coverages(old_zip, config, seeds)  # measured at its own U: run here
     d = paired_difference(_coverages(zip_path, config, seeds, card.get("coverage")), old_cov)
-    row: dict[str, Any] = {
-        "old": round(float(np.mean(old_cov)), 4), "diff": round(d["mean"], 4),
-        "ci_lo": round(d["ci_lo"], 4), "ci_hi": round(d["ci_hi"], 4),
-        "wilcoxon_p": float(f"{d['wilcoxon_p']:.2g}"), "old_sha256": covering.sha256[:12]}
+    row = _pair_fields(d, old_cov, covering.sha256)
     if not _not_worse(d):
         row["decision"] = f"specialist worse than {covering.card} at U = {u}: not entered"
     elif missing:
