@@ -26,7 +26,7 @@ from uavsb3.core.sim import (
     UAVSim,
     obs_channel_names,
 )
-from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers import EPGScheduler, make_scheduler
 from uavsb3.schedulers.card import load_policy
 from uavsb3.schedulers.policy import PolicyScheduler
 from uavsb3.training.expert_iteration import ExpertIterationSettings, make_expert
@@ -379,3 +379,71 @@ def test_a_student_cloned_on_intents_ships_with_them_and_acts_in_turn_order(tmp_
         card["coverage"]["per_seed"]
     with pytest.raises(RuntimeError, match="obs_intents"):
         build_student("mlp", student_config(CFG)).env.reset()
+
+
+# ------------------------------------------------------- labels that respond to the executed
+def test_epg_labels_respond_to_what_the_earlier_uav_executed():
+    """Two UAVs on the one demanded cell (demand 1): in EPG's own round the first serves and
+    the second rests; when the first executes REST instead, the label of the second is SERVE
+    (the cell is then uncovered), and the first's label stays EPG's SERVE."""
+    sim = hand_sim([(3, 3), (3, 3)], {(3, 3): 1}, obs_intents=True)
+    first, second = sim.turn_order()[0]
+    epg = EPGScheduler(respond_to_executed=True)
+    epg.reset(1, seeds=[0], config=sim.config)
+    own = epg.act(None, sim)[0]
+    assert (own[first], own[second]) == (SERVE, REST)
+    epg.reset(1, seeds=[0], config=sim.config)
+    committed = []
+
+    def commit(uavs, choice):
+        committed.append(int(uavs[0]))
+        return np.where(uavs == first, REST, choice)
+
+    labels = epg.label_in_turns(sim, commit)[0]
+    assert committed == [first, second]  # one call per turn position, in the turn order
+    assert (labels[first], labels[second]) == (SERVE, SERVE)
+    epg.reset(1, seeds=[0], config=sim.config)
+    assert np.array_equal(epg.label_in_turns(sim, lambda uavs, choice: choice)[0], own)
+
+
+@pytest.mark.parametrize("bad", [{"simultaneous": True}, {"decision_order": "raster"},
+                                 {"respond_to_executed": 1}])
+def test_respond_to_executed_needs_the_turn_order_epg(bad):
+    settings = {"respond_to_executed": True, **bad}
+    with pytest.raises(ValueError, match="respond_to_executed"):
+        EPGScheduler(**settings)
+
+
+def test_responding_labels_without_intents_are_refused():
+    config = student_config(CFG).replace(obs_intents=False)
+    policy = build_student("mlp", config, seed=0).policy
+    with pytest.raises(ValueError, match="epg-respond"):
+        collect(policy, "epg-respond", config, [7], beta=0.0, chunk=CFG.horizon)
+
+
+def test_responding_labels_replay_from_the_executed_actions():
+    """collect with the teacher ``epg-respond``: with beta = 1 (EPG executes) the data are
+    those of ``epg``; with beta = 0 each slot's labels are EPG's responses, in turn order, to
+    what the students before each UAV executed (replayed from the data's prev)."""
+    config = student_config(CFG)
+    policy = build_student("mlp", config, seed=0).policy
+    seeds, E, U = [7, 8], 2, config.n_uavs
+    plain = collect(policy, "epg", config, seeds, beta=1.0, chunk=CFG.horizon)
+    same = collect(policy, "epg-respond", config, seeds, beta=1.0, chunk=CFG.horizon)
+    assert np.array_equal(plain.labels, same.labels) and np.array_equal(plain.obs, same.obs)
+    data = collect(policy, "epg-respond", config, seeds, beta=0.0, chunk=CFG.horizon)
+    sim = UAVSim(config, E)
+    sim.reset(seeds=seeds)
+    epg = EPGScheduler(respond_to_executed=True)
+    epg.reset(E, seeds=seeds, config=config)
+    prev = data.prev.reshape(E * U, -1).T
+    labels = data.labels.reshape(E * U, -1).T
+    differs = 0
+    for t in range(CFG.horizon - 1):
+        executed = prev[t + 1].reshape(E, U)
+        want = epg.label_in_turns(sim, lambda uavs, choice: executed[np.arange(E), uavs])
+        assert np.array_equal(labels[t], want.ravel())
+        differs += int((want != executed).sum())
+        epg.observe_executed(executed)
+        sim.step(executed)
+    assert differs  # the untrained student's actions are not EPG's: the test can fail

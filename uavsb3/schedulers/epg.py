@@ -33,7 +33,7 @@ to the nearest station with free slots plus a margin: it flies there and charges
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -50,6 +50,9 @@ if TYPE_CHECKING:
 __all__ = ["EPGScheduler"]
 
 _TOL = 1e-9
+#: ``commit(uavs, choice)`` -> the ``(E,)`` actions executed by ``uavs[e]`` (see
+#: :meth:`EPGScheduler.label_in_turns`).
+Commit = Callable[[np.ndarray, np.ndarray], np.ndarray]
 DECISION_ORDERS = ("turn", "raster")
 
 
@@ -98,6 +101,12 @@ class EPGScheduler:
         A UAV sent to charge by the energy-safety rule always revises. 1.0 (the default)
         is the plain simultaneous variant, whose UAVs revise in lockstep; below 1 the coins
         break the lockstep (``make_scheduler("epg-async")``, docs/epg.md).
+    :param respond_to_executed: as a teacher of a student with local intent sharing
+        (``obs_intents``), label each UAV with the best response to what the UAVs before it
+        in the turn order *executed* (:meth:`label_in_turns`, the teacher ``epg-respond`` of
+        :func:`uavsb3.training.warm_start.collect`), not with EPG's own round, whose earlier
+        choices the student's observation does not show when students executed instead. It
+        changes labels only: acting, it is EPG.
     """
 
     #: It reads the simulator, never the observations: it plays as on any scenario,
@@ -107,7 +116,7 @@ class EPGScheduler:
     def __init__(self, gamma: float = 0.5, margin_kj: float | None = None,
                  charge_target: float = 1.0, tie_discount: float = 0.9,
                  simultaneous: bool = False, decision_order: str = "turn",
-                 revise_prob: float = 1.0):
+                 revise_prob: float = 1.0, respond_to_executed: bool = False):
         if isinstance(gamma, bool) or not isinstance(gamma, (int, float)) \
                 or not 0 <= gamma < float("inf"):
             raise ValueError(f"gamma: expected a finite number >= 0, got {gamma!r}")
@@ -134,6 +143,13 @@ class EPGScheduler:
         if revise_prob < 1 and not simultaneous:
             raise ValueError("revise_prob: below 1 only with simultaneous=True (in turn order "
                              "every UAV sees the revisions before it)")
+        if not isinstance(respond_to_executed, bool):
+            raise ValueError(f"respond_to_executed: expected a bool, got "
+                             f"{respond_to_executed!r}")
+        if respond_to_executed and (simultaneous or decision_order != "turn"):
+            raise ValueError("respond_to_executed: needs the turn-order EPG "
+                             "(simultaneous=False, decision_order='turn')")
+        self.respond_to_executed = respond_to_executed
         self.revise_prob = float(revise_prob)
         self._rngs: list[np.random.Generator] = []
         self.simultaneous = simultaneous
@@ -376,8 +392,26 @@ class EPGScheduler:
         keep_charge = (a == CHARGE) & at_station & (sim.battery < cfg.battery_kj)
         return np.where(keep_serve, SERVE, np.where(keep_charge, CHARGE, REST)).astype(np.int64)
 
+    def label_in_turns(self, sim: UAVSim, commit: Commit) -> np.ndarray:
+        """EPG's choice for every UAV of the slot in turn order, each the best response to
+        the profile in which the UAVs before it hold what they *executed* (``commit``), not
+        what EPG chose for them: labels for a student that sees those choices
+        (``obs_intents``, docs/model.md §14.1) and may have executed its own.
+
+        :param commit: ``commit(uavs, choice)`` -> ``(E,)`` the actions the UAVs ``uavs[e]``
+            (one per env, the turn position being labelled) execute, given EPG's ``choice``.
+        :return: the labels ``(E, U)``.
+        """
+        if self.simultaneous or self.decision_order != "turn":
+            raise ValueError("label_in_turns: needs the turn-order EPG (simultaneous=False, "
+                             "decision_order='turn'), whose UAVs decide in the order they act")
+        if self._standing is None or self._standing.shape != (sim.n_envs, sim.n_uavs):
+            raise RuntimeError("EPGScheduler: call reset(n_envs, config=...) first")
+        labels, _ = self.play_round(sim, commit=commit)
+        return labels
+
     def play_round(self, sim: UAVSim, profile: np.ndarray | None = None,
-                   safety: bool = True, trace: bool = False
+                   safety: bool = True, trace: bool = False, commit: Commit | None = None
                    ) -> tuple[np.ndarray, np.ndarray | None]:
         """One best-response round in turn order on the current (frozen) slot.
 
@@ -388,9 +422,13 @@ class EPGScheduler:
         :param profile: the starting profile (default: :meth:`standing_profile`).
         :param safety: apply the energy-safety rule (and update its latch).
         :param trace: also return the potential after each revision.
+        :param commit: see :meth:`label_in_turns`; the profile takes the executed actions
+            and the return the choices (not with ``simultaneous``).
         :return: the final actions ``(E, U)`` and, with ``trace``, the potentials
             ``(U + 1, E)`` (row 0: the starting profile), else None.
         """
+        if commit is not None and self.simultaneous:
+            raise ValueError("commit: a simultaneous round has no turn to commit in")
         tab, cfg = self._need_setup(sim), sim.config
         E, U = sim.n_envs, sim.n_uavs
         ar = np.arange(E)
@@ -421,6 +459,7 @@ class EPGScheduler:
         if potentials is not None:
             potentials[0] = self.potential(sim, actions, rank)
         decided = np.zeros((E, U), dtype=bool)
+        labels = np.empty((E, U), dtype=np.int64)
         for k in range(U):
             u = order[:, k]
             util, gets, m_minus, cand, bumped = self._utilities(sim, actions, u, rank, n_now,
@@ -456,15 +495,19 @@ class EPGScheduler:
                 allowed[d, REST] = True
             choice = self._choose(sim, util, allowed, cu, bu, m_minus, cand)
             old = actions[ar, u]
+            taken = choice
+            if commit is not None:
+                labels[ar, u] = choice
+                taken = np.asarray(commit(u, choice), dtype=np.int64)
             if self.simultaneous:
                 final[ar, u] = choice
-            elif np.any(old != choice):
-                actions[ar, u] = choice
-                n_now, m_next = self._recount(sim, n_now, m_next, u, old, choice)
+            elif np.any(old != taken):
+                actions[ar, u] = taken
+                n_now, m_next = self._recount(sim, n_now, m_next, u, old, taken)
             decided[ar, u] = True
             if potentials is not None:
                 potentials[k + 1] = self.potential(sim, final, rank)
-        return final, potentials
+        return (final if commit is None else labels), potentials
 
     def _decision_order(self, sim: UAVSim, rank: np.ndarray) -> np.ndarray:
         """``(E, U)`` UAV indices in the order they best-respond (see ``decision_order``)."""
@@ -555,5 +598,7 @@ class EPGScheduler:
             extra += f", decision_order={self.decision_order!r}"
         if self.revise_prob < 1:
             extra += f", revise_prob={self.revise_prob}"
+        if self.respond_to_executed:
+            extra += ", respond_to_executed=True"
         return (f"EPGScheduler(gamma={self.gamma}, margin_kj={self.margin_kj}, "
                 f"charge_target={self.charge_target}{extra})")

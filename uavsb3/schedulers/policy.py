@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -21,7 +22,8 @@ from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.policies.masking import mask_logits
 from uavsb3.schedulers.base import check_obs
 
-__all__ = ["PolicyScheduler", "copy_policy", "is_q_policy", "is_recurrent", "sample_actions"]
+__all__ = ["PolicyScheduler", "TurnRecord", "copy_policy", "is_q_policy", "is_recurrent",
+           "sample_actions"]
 
 
 def copy_policy(policy: Any) -> Any:
@@ -204,32 +206,59 @@ class PolicyScheduler:
         :return: this policy's draws ``(E, U)``, the observations it acted on ``(E, U, C, W,
             W)`` (the intents filled in), and the executed actions ``(E, U)``.
         """
+        turns = TurnRecord.start(sim)
+        for _ in range(sim.n_uavs):
+            self.act_at_turn(sim, turns, execute)
+        self.last_logits = turns.logits
+        return turns.drawn, turns.observed, turns.executed
+
+    def act_at_turn(self, sim: UAVSim, turns: TurnRecord,
+                    execute: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+                    | None = None) -> np.ndarray:
+        """The next turn position of :meth:`act_in_turns` (``turns.position``, then one on):
+        its UAVs draw on what the positions before executed; returns what they execute."""
         E, U = sim.n_envs, sim.n_uavs
-        order = sim.turn_order()
-        envs = np.arange(E)
-        drawn = np.full((E, U), -1, dtype=np.int64)
-        executed = np.full((E, U), -1, dtype=np.int64)
-        observed: np.ndarray | None = None
-        logits = np.empty((E * U, N_ACTIONS), dtype=np.float32)
-        for k in range(U):
-            uavs = order[:, k]
-            seen = sim.observe_with_intents(executed, upto=k, rows=(envs, uavs))
-            if observed is None:
-                observed = np.empty((E, U, *seen.shape[1:]), dtype=seen.dtype)
-            observed[envs, uavs] = seen
-            masks = sim.action_masks(rows=(envs, uavs)) if self.use_masks else None
-            rows = envs * U + uavs
-            step = self._forward(seen, masks, E * U, rows).numpy()
-            logits[rows] = step
-            drawn[envs, uavs] = sample_actions(step, self.deterministic, self._rng)
-            executed[envs, uavs] = (drawn[envs, uavs] if execute is None
-                                    else execute(envs, uavs, drawn[envs, uavs]))
-        self.last_logits = logits
-        return drawn, observed, executed
+        envs, k = np.arange(E), turns.position
+        if k >= U:
+            raise ValueError(f"turns: all {U} positions of this slot have acted")
+        uavs = turns.order[:, k]
+        seen = sim.observe_with_intents(turns.executed, upto=k, rows=(envs, uavs))
+        if turns.observed is None:
+            turns.observed = np.empty((E, U, *seen.shape[1:]), dtype=seen.dtype)
+        turns.observed[envs, uavs] = seen
+        masks = sim.action_masks(rows=(envs, uavs)) if self.use_masks else None
+        rows = envs * U + uavs
+        step = self._forward(seen, masks, E * U, rows).numpy()
+        turns.logits[rows] = step
+        drawn = sample_actions(step, self.deterministic, self._rng)
+        turns.drawn[envs, uavs] = drawn
+        turns.executed[envs, uavs] = drawn if execute is None else execute(envs, uavs, drawn)
+        turns.position += 1
+        return turns.executed[envs, uavs]
 
     def __repr__(self) -> str:
         return (f"PolicyScheduler({type(self.policy).__name__}, "
                 f"deterministic={self.deterministic}, use_masks={self.use_masks})")
+
+
+@dataclass
+class TurnRecord:
+    """One slot played in turn order (``obs_intents``): the order, the next position to act,
+    and what every UAV so far drew, executed and observed (its logits too)."""
+
+    order: np.ndarray
+    drawn: np.ndarray
+    executed: np.ndarray
+    logits: np.ndarray
+    observed: np.ndarray | None = None
+    position: int = 0
+
+    @classmethod
+    def start(cls, sim: UAVSim) -> TurnRecord:
+        E, U = sim.n_envs, sim.n_uavs
+        return cls(order=sim.turn_order(), drawn=np.full((E, U), -1, dtype=np.int64),
+                   executed=np.full((E, U), -1, dtype=np.int64),
+                   logits=np.empty((E * U, N_ACTIONS), dtype=np.float32))
 
 
 def sample_actions(logits: np.ndarray, deterministic: bool,

@@ -39,9 +39,9 @@ from sb3_contrib.common.recurrent.type_aliases import RNNStates
 from uavsb3.core.config import ScenarioConfig
 from uavsb3.core.sim import N_ACTIONS, UAVSim
 from uavsb3.policies.masking import mask_logits
-from uavsb3.schedulers import make_scheduler
+from uavsb3.schedulers import EPGScheduler, make_scheduler
 from uavsb3.schedulers.epg_rollout import EPGRolloutScheduler
-from uavsb3.schedulers.policy import PolicyScheduler, is_recurrent
+from uavsb3.schedulers.policy import PolicyScheduler, TurnRecord, is_recurrent
 from uavsb3.schedulers.rollout import RolloutScheduler
 
 __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_parameters",
@@ -49,9 +49,11 @@ __all__ = ["DaggerSettings", "TeacherData", "collect", "critic_only", "critic_pa
            "refresh_states", "round_parts", "train_bc", "TEACHERS"]
 
 #: Rule teachers by name (complete information all; ``epg_rollout`` is the rollout over
-#: EPG with its defaults, :class:`~uavsb3.schedulers.epg_rollout.EPGRolloutScheduler`).
+#: EPG with its defaults, :class:`~uavsb3.schedulers.epg_rollout.EPGRolloutScheduler`;
+#: ``epg-respond`` is EPG whose labels, on a scenario with ``obs_intents``, respond to what
+#: the UAVs before each one executed: ``EPGScheduler(respond_to_executed=True)``).
 TEACHERS = ("greedy", "epg", "epg-raster", "epg-async", "epg-lookahead",
-            "epg-lookahead-raster", "epg_rollout")
+            "epg-lookahead-raster", "epg_rollout", "epg-respond")
 
 
 @dataclass(frozen=True)
@@ -308,6 +310,8 @@ def make_teacher(teacher: Teacher) -> Any:
     if teacher not in TEACHERS:
         raise ValueError(f"teacher: expected one of {TEACHERS}, a PolicyScheduler or a "
                          f"RolloutScheduler, got {teacher!r}")
+    if teacher == "epg-respond":
+        return EPGScheduler(respond_to_executed=True)
     return make_scheduler(teacher)
 
 
@@ -318,6 +322,9 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
     else the student's; every step is labelled with the teacher's action (and, for a policy
     teacher, the teacher's action probabilities)."""
     teacher = make_teacher(teacher_name)
+    if getattr(teacher, "respond_to_executed", False) and not config.obs_intents:
+        raise ValueError("teacher: epg-respond's labels respond to the intents a student "
+                         "observes, and this scenario has none (obs_intents is off); use epg")
     soft = is_distribution_teacher(teacher)
     E, U, T = len(seeds), config.n_uavs, config.horizon
     if T % chunk:
@@ -347,16 +354,20 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
         if t % chunk == 0 and student._state is not None:
             state_buf[0, :, t // chunk] = student._state[0].numpy()
             state_buf[1, :, t // chunk] = student._state[1].numpy()
-        a_teacher = teacher.act(obs, sim)
-        if soft:  # the masked distribution the teacher's label was drawn from
-            prob_buf[t] = th.softmax(th.as_tensor(teacher.last_logits), dim=-1).numpy()
-        if adv_buf is not None:
-            adv_buf[t] = teacher.last_advantages
-        if config.obs_intents:  # the student acts in turn order on what was executed
-            obs, executed = _student_in_turns(student, sim, a_teacher, rng.random((E, U)) < beta)
+        executes = rng.random((E, U)) < beta
+        if config.obs_intents and getattr(teacher, "respond_to_executed", False):
+            # EPG's labels and the student's turns interleave (EPGScheduler.label_in_turns)
+            a_teacher, obs, executed = _respond_in_turns(student, teacher, sim, executes)
         else:
-            a_student = student.act(obs, sim)
-            executed = np.where(rng.random((E, U)) < beta, a_teacher, a_student)
+            a_teacher = teacher.act(obs, sim)
+            if soft:  # the masked distribution the teacher's label was drawn from
+                prob_buf[t] = th.softmax(th.as_tensor(teacher.last_logits), dim=-1).numpy()
+            if adv_buf is not None:
+                adv_buf[t] = teacher.last_advantages
+            if config.obs_intents:  # the student acts in turn order on what was executed
+                obs, executed = _student_in_turns(student, sim, a_teacher, executes)
+            else:
+                executed = np.where(executes, a_teacher, student.act(obs, sim))
         obs_buf[t] = obs.reshape(N, *obs_shape)
         mask_buf[t], label_buf[t] = masks.reshape(N, -1), a_teacher.ravel()
         if t + 1 < T:
@@ -388,6 +399,25 @@ def _student_in_turns(student: PolicyScheduler, sim: UAVSim, a_teacher: np.ndarr
 
     _, seen, executed = student.act_in_turns(sim, execute)
     return seen, executed
+
+
+def _respond_in_turns(student: PolicyScheduler, teacher: EPGScheduler, sim: UAVSim,
+                      teacher_executes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One slot of local intent sharing whose labels respond to what was executed: at each
+    turn position EPG labels its UAVs given what the positions before executed, then the
+    student draws on the same (its intents filled in) and the teacher's label is executed
+    where ``teacher_executes``, else the student's draw. The labels, the observations and the
+    executed actions."""
+    turns = TurnRecord.start(sim)
+
+    def commit(uavs: np.ndarray, choice: np.ndarray) -> np.ndarray:
+        def execute(envs: np.ndarray, uavs: np.ndarray, drawn: np.ndarray) -> np.ndarray:
+            return np.where(teacher_executes[envs, uavs], choice, drawn)
+        return student.act_at_turn(sim, turns, execute)
+
+    labels = teacher.label_in_turns(sim, commit)
+    student.last_logits = turns.logits
+    return labels, turns.observed, turns.executed
 
 
 def refresh_states(policy: RecurrentActorCriticPolicy, data: TeacherData,
