@@ -12,7 +12,7 @@ cards:
 - {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-clustered-U12-k1, sha256: 8213dd21d50d9784161977cb934e1cb82bdf20da0b12a82414187bc8fa2ece20}
 - {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k1, sha256: dec4b0f6c2dd3a2a6818a7d4e832e9bfcd217b26e956ff8eb8fb1b37b538af4d}
 - {family: mlp_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k2, sha256: 1d6729a670c428c9133acff6cfc286b58e6e49b368372237bd700462ca4f2188}
-- {family: mlp_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k0.5, sha256: 71e621ae0403af1ba150b5b4c755cdfeed2d50b46c5a91c61bc3ba3964951ada}
+- {family: mlp_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k0.5, sha256: a8f0fb5c899259d1f59634ef06729587870d364444671065c113004db5dc0c1c}
 - {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_exit-paper-uniform-U12-k1, sha256: ab3e791f479933980186d9304f017608b0f349c63ff5b468192d099f076cac02}
 - {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k1, sha256: c32dfee5deb8cc654e2568f1b9e9ef87cf00be6ef416cd1d2eb148c1b773a39a}
 - {family: mlp_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k2, sha256: de429de4d629319377b5576f7a40c24adf6809b64878b205de1fba4c3e3fbdf9}
