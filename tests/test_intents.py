@@ -441,7 +441,7 @@ def test_responding_labels_replay_from_the_executed_actions():
     differs = 0
     for t in range(CFG.horizon - 1):
         executed = prev[t + 1].reshape(E, U)
-        want = epg.label_in_turns(sim, lambda uavs, choice: executed[np.arange(E), uavs])
+        want = epg.label_in_turns(sim, lambda uavs, choice, ex=executed: ex[np.arange(E), uavs])
         assert np.array_equal(labels[t], want.ravel())
         differs += int((want != executed).sum())
         epg.observe_executed(executed)

@@ -459,7 +459,7 @@ class EPGScheduler:
         if potentials is not None:
             potentials[0] = self.potential(sim, actions, rank)
         decided = np.zeros((E, U), dtype=bool)
-        labels = np.empty((E, U), dtype=np.int64)
+        labels = np.empty((E, U), dtype=np.int64) if commit is not None else final
         for k in range(U):
             u = order[:, k]
             util, gets, m_minus, cand, bumped = self._utilities(sim, actions, u, rank, n_now,
@@ -507,7 +507,7 @@ class EPGScheduler:
             decided[ar, u] = True
             if potentials is not None:
                 potentials[k + 1] = self.potential(sim, final, rank)
-        return (final if commit is None else labels), potentials
+        return labels, potentials
 
     def _decision_order(self, sim: UAVSim, rank: np.ndarray) -> np.ndarray:
         """``(E, U)`` UAV indices in the order they best-respond (see ``decision_order``)."""

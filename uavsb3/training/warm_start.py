@@ -322,7 +322,8 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
     else the student's; every step is labelled with the teacher's action (and, for a policy
     teacher, the teacher's action probabilities)."""
     teacher = make_teacher(teacher_name)
-    if getattr(teacher, "respond_to_executed", False) and not config.obs_intents:
+    responding = getattr(teacher, "respond_to_executed", False)
+    if responding and not config.obs_intents:
         raise ValueError("teacher: epg-respond's labels respond to the intents a student "
                          "observes, and this scenario has none (obs_intents is off); use epg")
     soft = is_distribution_teacher(teacher)
@@ -355,8 +356,8 @@ def collect(policy: RecurrentActorCriticPolicy, teacher_name: Teacher, config: S
             state_buf[0, :, t // chunk] = student._state[0].numpy()
             state_buf[1, :, t // chunk] = student._state[1].numpy()
         executes = rng.random((E, U)) < beta
-        if config.obs_intents and getattr(teacher, "respond_to_executed", False):
-            # EPG's labels and the student's turns interleave (EPGScheduler.label_in_turns)
+        if responding:  # on obs_intents (checked above): EPG's labels and the student's
+            # turns interleave (EPGScheduler.label_in_turns)
             a_teacher, obs, executed = _respond_in_turns(student, teacher, sim, executes)
         else:
             a_teacher = teacher.act(obs, sim)
@@ -411,6 +412,10 @@ def _respond_in_turns(student: PolicyScheduler, teacher: EPGScheduler, sim: UAVS
     turns = TurnRecord.start(sim)
 
     def commit(uavs: np.ndarray, choice: np.ndarray) -> np.ndarray:
+        # EPG decides in the env's turn order, so its UAVs are the student's next position's
+        if not np.array_equal(uavs, turns.order[:, turns.position]):
+            raise RuntimeError("epg-respond: EPG's decision order left the slot's turn order")
+
         def execute(envs: np.ndarray, uavs: np.ndarray, drawn: np.ndarray) -> np.ndarray:
             return np.where(teacher_executes[envs, uavs], choice, drawn)
         return student.act_at_turn(sim, turns, execute)
