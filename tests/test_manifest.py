@@ -14,10 +14,13 @@ from uavsb3.core.io import file_sha256
 from uavsb3.experiments.figures import FAMILIES, FIGURES, RATES, UAVS
 from uavsb3.schedulers.card import CardError, find_policy
 from uavsb3.schedulers.manifest import (
+    LineageEntry,
     ManifestEntry,
     manifest_policy,
     manifest_problems,
+    read_lineage,
     read_manifest,
+    unused_lineage,
     write_manifest,
 )
 
@@ -97,6 +100,64 @@ def test_a_card_that_is_its_own_ancestor_fails(tmp_path):
     (tmp_path / "a.json").write_text(json.dumps(card))
     write_manifest([a, b.__class__(**{**b.__dict__, "sizes": (24,)})], tmp_path)
     assert any("lead back to itself" in p for p in manifest_problems(tmp_path))
+
+
+def _lineage(folder: Path, name: str, parents: list[dict]) -> LineageEntry:
+    """A fixture card moved into ``lineage/``: a parent that serves no cell."""
+    entry = _card(folder, name, parents)
+    (folder / "lineage").mkdir(exist_ok=True)
+    for suffix in (".zip", ".json"):
+        (folder / f"{name}{suffix}").rename(folder / "lineage" / f"{name}{suffix}")
+    return LineageEntry(name, entry.sha256)
+
+
+def test_a_parent_kept_as_lineage_passes_and_serves_no_cell(tmp_path):
+    root = _lineage(tmp_path, "root", [])
+    mid = _lineage(tmp_path, "mid", [{"role": "base", "name": "root", "sha256": root.sha256}])
+    b = _card(tmp_path, "b", [{"role": "base", "name": "mid", "sha256": mid.sha256}])
+    write_manifest([b], tmp_path, lineage=[root, mid])
+    assert manifest_problems(tmp_path) == [] and unused_lineage(tmp_path) == []
+    assert read_lineage(tmp_path) == [root, mid]
+    write_manifest([b], tmp_path)  # lineage=None keeps the file's lineage
+    assert read_lineage(tmp_path) == [root, mid]
+    assert manifest_policy("mlp_dagger", "paper-uniform", 1, 12, tmp_path).stem == "b"
+
+
+def test_lineage_no_card_descends_from_fails(tmp_path):
+    stray = _lineage(tmp_path, "stray", [])
+    a = _card(tmp_path, "a", [])
+    write_manifest([a], tmp_path, lineage=[stray])
+    assert unused_lineage(tmp_path) == [stray]
+    assert manifest_problems(tmp_path) == [
+        "stray: a lineage card that no manifest card descends from"]
+
+
+def test_a_lineage_card_with_a_manifest_cards_name_or_a_wrong_hash_fails(tmp_path):
+    a = _card(tmp_path, "a", [])
+    twin = _lineage(tmp_path, "twin", [])
+    (tmp_path / "lineage" / "twin.zip").rename(tmp_path / "lineage" / "a.zip")
+    (tmp_path / "lineage" / "twin.json").rename(tmp_path / "lineage" / "a.json")
+    b = _card(tmp_path, "b", [{"role": "base", "name": "a", "sha256": twin.sha256}])
+    write_manifest([a, b.__class__(**{**b.__dict__, "sizes": (24,)})], tmp_path,
+                   lineage=[LineageEntry("a", twin.sha256)])
+    assert manifest_problems(tmp_path) == ["a: a lineage card with the name of a manifest card"]
+    write_manifest([b], tmp_path, lineage=[LineageEntry("a", "0" * 64)])
+    problems = manifest_problems(tmp_path)
+    assert any("a: zip sha256" in p for p in problems)
+
+
+def test_a_malformed_lineage_entry_is_named(tmp_path):
+    import yaml
+
+    good = {"family": "x", "preset": "p", "k": 1, "n_uavs": [12], "card": "c",
+            "sha256": "0" * 64}
+    (tmp_path / "manifest.yml").write_text(yaml.safe_dump(
+        {"cards": [good], "lineage": [{"card": "c2"}]}))
+    with pytest.raises(CardError, match="lineage entry 0: expected a mapping with exactly"):
+        read_lineage(tmp_path)
+    (tmp_path / "manifest.yml").write_text(yaml.safe_dump({"cards": [good], "lineage": "c2"}))
+    with pytest.raises(CardError, match="'lineage' must be a list"):
+        read_manifest(tmp_path)
 
 
 def test_a_replaced_zip_is_refused_naming_both_hashes(tmp_path):

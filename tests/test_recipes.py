@@ -20,8 +20,10 @@ from uavsb3.experiments.rebuild_cost import cost_rows, write_cost_table
 from uavsb3.experiments.rebuild_status import status_rows, write_status_table
 from uavsb3.schedulers.card import load_policy, read_card, write_card
 from uavsb3.schedulers.manifest import (
+    LineageEntry,
     ManifestEntry,
     manifest_problems,
+    read_lineage,
     read_manifest,
     write_manifest,
 )
@@ -385,8 +387,8 @@ def test_a_specialist_enters_the_manifest_before_the_mixed_card_only_where_not_w
                      4: "tiny-paper-uniform-U2-4-k1"}
     assert manifest_problems(policies) == []
 
-    # Worse at its U: the clone stays out, and its child, whose parent is then not a
-    # manifest card, is held.
+    # Worse at its U: the clone stays out of the cells, and its child, not worse, enters
+    # with the clone as its lineage (in lineage/, named by its hash, serving no cell).
     policies = fresh_policies()
     real = recipes_module._coverages
 
@@ -406,7 +408,35 @@ def test_a_specialist_enters_the_manifest_before_the_mixed_card_only_where_not_w
     assert rows[0]["decision"] == ("specialist worse than clone_family-paper-uniform-U2-4-k1 "
                                    "at U = 3: not entered")
     assert rows[0]["diff"] == -0.1
-    assert rows[1]["decision"].startswith("held: parent")
+    clone_sha = file_sha256(specialists[0])
+    lineage_name = f"clone_family-paper-uniform-U3-k1-{clone_sha[:12]}"
+    assert rows[1]["decision"] == ("specialist: entered before tiny-paper-uniform-U2-4-k1 at "
+                                   "U = 3; parent(s) ['clone_family-paper-uniform-U3-k1'] "
+                                   "kept as lineage")
+    assert [e.card for e in read_manifest(policies)] == [
+        "clone_family-paper-uniform-U2-4-k1", "tiny-paper-uniform-U3-k1",
+        "tiny-paper-uniform-U2-4-k1"]
+    assert read_lineage(policies) == [LineageEntry(lineage_name, clone_sha)]
+    assert file_sha256(policies / "lineage" / f"{lineage_name}.zip") == clone_sha
+    assert not (policies / "clone_family-paper-uniform-U3-k1.zip").exists()
+    assert manifest_problems(policies) == []
+    # Lineage leaves with its last descendants: the specialist out of the manifest and the
+    # mixed tiny card (here a copy of the specialist, so a child of the clone too) replaced
+    # by one whose parent is the mixed clone: the lineage card is pruned, files and all.
+    mixed = policies / "tiny-paper-uniform-U2-4-k1.zip"
+    mixed_clone = policies / "clone_family-paper-uniform-U2-4-k1.zip"
+    mixed_card = read_card(mixed)
+    mixed_card["provenance"]["parents"] = [{"role": "base", "name": mixed_clone.stem,
+                                            "sha256": file_sha256(mixed_clone)}]
+    recipes_module._install(mixed, mixed_card, policies, lambda current, sha: [
+        e for e in current if e.card != "tiny-paper-uniform-U3-k1"])
+    assert read_lineage(policies) == []
+    assert not (policies / "lineage" / f"{lineage_name}.zip").exists()
+    assert manifest_problems(policies) == []
+    # Without its parent in the same call the child is held, as before.
+    monkeypatch.setattr(recipes_module, "_coverages", real)
+    rows = adopt(specialists[1:], policies, [9000, 9001], None, log=lambda _: None)
+    assert rows[0]["decision"].startswith("held: parent")
     assert len(read_manifest(policies)) == 2
 
 

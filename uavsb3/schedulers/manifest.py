@@ -14,12 +14,20 @@ the choice is data: one manifest beside the cards, a list of entries, each
       sha256: 5b0f...            # of <card>.zip: the weights, not the name
 
 For a cell (family, preset, k, U) the *first* entry in file order that matches serves it, so a
-specialist is listed before the mixed-U card that covers the other sizes. :func:`manifest_policy`
+specialist is listed before the mixed-U card that covers the other sizes.
+
+A card's parents need not serve a cell themselves: a specialist ``dual_exit`` that beats the
+mixed-U card at its U may descend from a specialist ``mlp_dagger`` that does not. Such a
+parent is kept as *lineage*: its zip and card in ``<policies_dir>/lineage/`` (out of the folder
+that tables and figures read), listed by name and sha256 under ``lineage:``, serving nothing.
+A lineage card must be an ancestor of a card of the manifest; once none descends from it, it
+is pruned (:func:`unused_lineage`). :func:`manifest_policy`
 returns that card's zip after checking its sha256: a zip replaced without the manifest being
 updated is an error naming both hashes, never a silent change of a figure.
 :func:`manifest_problems` lists what is wrong with a manifest (missing cards, hash mismatches,
 duplicate cells, and, for cards that carry ``provenance``, parents that are missing, not in the
-manifest, or lead back to the card itself); ``tests/test_manifest.py`` asserts it is empty.
+manifest or its lineage, or lead back to the card itself; lineage that no card descends from);
+``tests/test_manifest.py`` asserts it is empty.
 """
 
 from __future__ import annotations
@@ -37,12 +45,16 @@ from filelock import FileLock
 from uavsb3.core.io import atomic_write_text, file_sha256
 from uavsb3.schedulers.card import CardError, read_card
 
-__all__ = ["MANIFEST_FILE", "ManifestEntry", "read_manifest", "write_manifest", "manifest_lock",
-           "manifest_policy", "manifest_entry", "manifest_problems", "parse_sizes"]
+__all__ = ["MANIFEST_FILE", "LINEAGE_DIR", "ManifestEntry", "LineageEntry", "read_manifest",
+           "read_lineage", "write_manifest", "manifest_lock", "manifest_policy", "manifest_entry",
+           "manifest_problems", "unused_lineage", "parse_sizes"]
 
 #: The manifest's file name inside a policies folder.
 MANIFEST_FILE = "manifest.yml"
+#: The folder (inside a policies folder) of the lineage cards: parents that serve no cell.
+LINEAGE_DIR = "lineage"
 _FIELDS = ("family", "preset", "k", "n_uavs", "card", "sha256")
+_LINEAGE_FIELDS = ("card", "sha256")
 
 
 def parse_sizes(value: Any, where: str = "n_uavs") -> tuple[int, ...]:
@@ -96,6 +108,37 @@ class ManifestEntry:
                 "card": self.card, "sha256": self.sha256}
 
 
+@dataclass(frozen=True)
+class LineageEntry:
+    """A parent kept for the lineage of manifest cards; it serves no cell. Its files are
+    ``<policies_dir>/lineage/<card>.zip`` and ``.json``."""
+
+    card: str
+    sha256: str
+
+    def zip_path(self, policies_dir: str | Path) -> Path:
+        return Path(policies_dir) / LINEAGE_DIR / f"{self.card}.zip"
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"card": self.card, "sha256": self.sha256}
+
+
+def _check_sha(value: Any, where: str) -> None:
+    if not isinstance(value, str) or len(value) != 64:
+        raise CardError(f"{where}: sha256 must be 64 hex digits, got {value!r}")
+
+
+def _lineage_entry(raw: Any, i: int) -> LineageEntry:
+    where = f"manifest lineage entry {i}"
+    if not isinstance(raw, dict) or set(raw) != set(_LINEAGE_FIELDS):
+        raise CardError(f"{where}: expected a mapping with exactly {list(_LINEAGE_FIELDS)}, "
+                        f"got {raw!r:.80}")
+    if not isinstance(raw["card"], str) or not raw["card"]:
+        raise CardError(f"{where}: card must be a non-empty string, got {raw['card']!r}")
+    _check_sha(raw["sha256"], where)
+    return LineageEntry(raw["card"], raw["sha256"])
+
+
 def _entry(raw: Any, i: int) -> ManifestEntry:
     where = f"manifest entry {i}"
     if not isinstance(raw, dict):
@@ -110,18 +153,13 @@ def _entry(raw: Any, i: int) -> ManifestEntry:
             raise CardError(f"{where}: {key} must be a non-empty string, got {raw[key]!r}")
     if isinstance(raw["k"], bool) or not isinstance(raw["k"], int | float) or raw["k"] <= 0:
         raise CardError(f"{where}: k must be a positive number, got {raw['k']!r}")
-    if len(raw["sha256"]) != 64:
-        raise CardError(f"{where}: sha256 must be 64 hex digits, got {raw['sha256']!r}")
+    _check_sha(raw["sha256"], where)
     sizes = parse_sizes(raw["n_uavs"], f"{where}: n_uavs")
     return ManifestEntry(raw["family"], raw["preset"], float(raw["k"]), sizes,
                          isinstance(raw["n_uavs"], str), raw["card"], raw["sha256"])
 
 
-def read_manifest(policies_dir: str | Path = "policies") -> list[ManifestEntry]:
-    """The entries of ``<policies_dir>/manifest.yml`` in file order.
-
-    :raises CardError: no manifest, not YAML, or a malformed entry (naming it).
-    """
+def _load(policies_dir: str | Path) -> dict[str, Any]:
     path = Path(policies_dir) / MANIFEST_FILE
     if not path.is_file():
         raise CardError(f"manifest: no such file {str(path)!r} (it says which card each figure "
@@ -130,10 +168,25 @@ def read_manifest(policies_dir: str | Path = "policies") -> list[ManifestEntry]:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except yaml.YAMLError as err:
         raise CardError(f"manifest: {path} is not valid YAML ({err})") from err
-    raw = (data or {}).get("cards") if isinstance(data, dict) else None
-    if not isinstance(raw, list):
+    if not isinstance(data, dict) or not isinstance(data.get("cards"), list):
         raise CardError(f"manifest: {path} must be a mapping with a list 'cards'")
-    return [_entry(r, i) for i, r in enumerate(raw)]
+    if not isinstance(data.get("lineage", []), list):
+        raise CardError(f"manifest: {path}: 'lineage' must be a list, got "
+                        f"{data['lineage']!r:.80}")
+    return data
+
+
+def read_manifest(policies_dir: str | Path = "policies") -> list[ManifestEntry]:
+    """The entries of ``<policies_dir>/manifest.yml`` in file order.
+
+    :raises CardError: no manifest, not YAML, or a malformed entry (naming it).
+    """
+    return [_entry(r, i) for i, r in enumerate(_load(policies_dir)["cards"])]
+
+
+def read_lineage(policies_dir: str | Path = "policies") -> list[LineageEntry]:
+    """The manifest's lineage entries (parents that serve no cell), in file order."""
+    return [_lineage_entry(r, i) for i, r in enumerate(_load(policies_dir).get("lineage", []))]
 
 
 _HEADER = """\
@@ -141,17 +194,27 @@ _HEADER = """\
 # For a cell (family, preset, k, U) the first entry that matches serves it; sha256 is the
 # zip's, so a replaced zip fails loudly instead of changing a figure. Written by
 # uavsb3.schedulers.manifest.write_manifest; tests/test_manifest.py checks it.
+# 'lineage' lists parents of those cards that serve no cell (their files are in lineage/).
 """
 
 
-def write_manifest(entries: Sequence[ManifestEntry], policies_dir: str | Path = "policies"
-                   ) -> Path:
-    """Write ``entries`` (in order) as ``<policies_dir>/manifest.yml``, atomically."""
+def _lines(entries: Sequence[ManifestEntry | LineageEntry]) -> str:
     # One entry a line, in order: the order is the choice, so a diff shows it at a glance.
-    lines = ["- " + yaml.safe_dump(e.as_dict(), sort_keys=False, default_flow_style=True,
-                                   width=10_000).strip() for e in entries]
-    body = "version: 1\ncards:\n" + "".join(f"{line}\n" for line in lines)
-    return atomic_write_text(Path(policies_dir) / MANIFEST_FILE, _HEADER + body)
+    return "".join("- " + yaml.safe_dump(e.as_dict(), sort_keys=False, default_flow_style=True,
+                                         width=10_000).strip() + "\n" for e in entries)
+
+
+def write_manifest(entries: Sequence[ManifestEntry], policies_dir: str | Path = "policies",
+                   lineage: Sequence[LineageEntry] | None = None) -> Path:
+    """Write ``entries`` (in order) and ``lineage`` as ``<policies_dir>/manifest.yml``,
+    atomically; ``lineage=None`` keeps the lineage the file has now (none for a new file)."""
+    folder = Path(policies_dir)
+    if lineage is None:
+        lineage = read_lineage(folder) if (folder / MANIFEST_FILE).is_file() else []
+    body = "version: 1\ncards:\n" + _lines(entries)
+    if lineage:
+        body += "lineage:\n" + _lines(lineage)
+    return atomic_write_text(folder / MANIFEST_FILE, _HEADER + body)
 
 
 @contextmanager
@@ -216,58 +279,99 @@ def _parents(card: dict[str, Any]) -> Iterator[dict[str, Any]]:
                 yield parent
 
 
+def _ancestors(start: str, cards: dict[str, dict[str, Any]], by_sha: dict[str, str]
+               ) -> tuple[set[str], str | None]:
+    """The names of ``start``'s ancestors among ``cards`` (by their sha256 in ``by_sha``),
+    and the card through which its parents lead back to ``start`` (None: no loop)."""
+    stack, seen = [start], set()
+    while stack:
+        current = stack.pop()
+        for parent in _parents(cards.get(current, {})):
+            nxt = by_sha.get(str(parent.get("sha256")))
+            if nxt == start:
+                return seen, current
+            if nxt is not None and nxt not in seen:
+                seen.add(nxt)
+                stack.append(nxt)
+    return seen, None
+
+
+def _read_cards(folder: Path, named: Sequence[tuple[str, str, Path]], problems: list[str]
+                ) -> tuple[dict[str, dict[str, Any]], dict[str, str]]:
+    """Each (name, sha256, zip)'s card and the name of each zip's actual sha256; what is
+    missing or does not match goes to ``problems``."""
+    cards: dict[str, dict[str, Any]] = {}
+    by_sha: dict[str, str] = {}
+    for name, sha, zip_path in named:
+        if not zip_path.is_file():
+            problems.append(f"{name}: no zip {zip_path}")
+            continue
+        actual = file_sha256(zip_path)
+        if actual != sha:
+            problems.append(f"{name}: zip sha256 {actual[:12]}..., manifest {sha[:12]}...")
+        try:
+            cards[name] = read_card(zip_path)
+        except CardError as err:
+            problems.append(f"{name}: {err}")
+            continue
+        by_sha[actual] = name
+    return cards, by_sha
+
+
+def unused_lineage(policies_dir: str | Path = "policies") -> list[LineageEntry]:
+    """The lineage entries that no card of the manifest descends from (by sha256)."""
+    folder = Path(policies_dir)
+    entries, lineage = read_manifest(folder), read_lineage(folder)
+    cards, by_sha = _read_cards(folder, [(e.card, e.sha256, folder / f"{e.card}.zip")
+                                         for e in entries]
+                                + [(e.card, e.sha256, e.zip_path(folder)) for e in lineage], [])
+    used: set[str] = set()
+    for e in entries:
+        used |= _ancestors(e.card, cards, by_sha)[0]
+    return [e for e in lineage if e.card not in used]
+
+
 def manifest_problems(policies_dir: str | Path = "policies") -> list[str]:
     """Everything wrong with the manifest of ``policies_dir`` (empty: all is well).
 
-    Checks: each entry's zip and card exist and the zip's sha256 is the entry's; no two
-    entries are identical cells; and for each card with ``provenance``: each parent (by
-    sha256) is a card of the manifest, and following parents never leads back to the card.
+    Checks: each entry's zip and card exist and the zip's sha256 is the entry's (lineage
+    entries' in ``lineage/``); no two entries are identical cells; no lineage card shares a
+    name with a manifest card; for each card with ``provenance``: each parent (by sha256) is
+    a card of the manifest or its lineage, and following parents never leads back to the
+    card; and each lineage card is an ancestor of a manifest card.
     """
     folder = Path(policies_dir)
     try:
-        entries = read_manifest(folder)
+        entries, lineage = read_manifest(folder), read_lineage(folder)
     except CardError as err:
         return [str(err)]
     problems: list[str] = []
-    by_sha: dict[str, str] = {}
-    cards: dict[str, dict[str, Any]] = {}
     seen: set[tuple[str, str, float, tuple[int, ...], bool]] = set()
     for e in entries:
         cell = (e.family, e.preset, e.k, e.sizes, e.is_range)
         if cell in seen:
             problems.append(f"{e.card}: a second entry for the same cells {cell}")
         seen.add(cell)
-        zip_path = folder / f"{e.card}.zip"
-        if not zip_path.is_file():
-            problems.append(f"{e.card}: no zip {zip_path}")
-            continue
-        actual = file_sha256(zip_path)
-        if actual != e.sha256:
-            problems.append(f"{e.card}: zip sha256 {actual[:12]}..., manifest {e.sha256[:12]}...")
-        try:
-            cards[e.card] = read_card(zip_path)
-        except CardError as err:
-            problems.append(f"{e.card}: {err}")
-            continue
-        by_sha[actual] = e.card
+    names = {e.card for e in entries}
+    problems += [f"{e.card}: a lineage card with the name of a manifest card"
+                 for e in lineage if e.card in names]
+    cards, by_sha = _read_cards(folder, [(e.card, e.sha256, folder / f"{e.card}.zip")
+                                         for e in entries]
+                                + [(e.card, e.sha256, e.zip_path(folder)) for e in lineage],
+                                problems)
     for name, card in cards.items():
         for parent in _parents(card):
             sha = str(parent.get("sha256"))
             if sha not in by_sha:
                 problems.append(f"{name}: parent {parent.get('name')!r} (sha256 {sha[:12]}...) "
-                                "is not a card of the manifest")
-    # A cycle: walk parents from each card; meeting the card again is a loop.
+                                "is not a card of the manifest or its lineage")
+    used: set[str] = set()
     for name in cards:
-        stack, visited = [name], set()
-        while stack:
-            current = stack.pop()
-            for parent in _parents(cards.get(current, {})):
-                nxt = by_sha.get(str(parent.get("sha256")))
-                if nxt == name:
-                    problems.append(f"{name}: its parents lead back to itself (via {current})")
-                    stack.clear()
-                    break
-                if nxt is not None and nxt not in visited:
-                    visited.add(nxt)
-                    stack.append(nxt)
+        ancestors, via = _ancestors(name, cards, by_sha)
+        if via is not None:
+            problems.append(f"{name}: its parents lead back to itself (via {via})")
+        if name in names:
+            used |= ancestors
+    problems += [f"{e.card}: a lineage card that no manifest card descends from"
+                 for e in lineage if e.card in cards and e.card not in used]
     return problems

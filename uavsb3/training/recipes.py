@@ -69,10 +69,14 @@ from uavsb3.schedulers.card import (
     write_card,
 )
 from uavsb3.schedulers.manifest import (
+    LINEAGE_DIR,
+    LineageEntry,
     ManifestEntry,
     manifest_lock,
     parse_sizes,
+    read_lineage,
     read_manifest,
+    unused_lineage,
     write_manifest,
 )
 from uavsb3.training.exit_run import run_expert_iteration
@@ -681,19 +685,22 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
     ``seeds`` (every method the same fields), and replace it where the rebuilt one is not
     worse (:data:`NOT_WORSE`), for a mixed-U card at its own U and at each other size it
     serves (:func:`_other_sizes`, the first worse one ends it): its zip and card are copied
-    into ``policies_dir`` (each
-    atomically) and the manifest's sha256 updated. Cards go in the order given (a recipe's:
-    parents first); a card whose parent was not adopted is held, since the manifest would
-    then lack its parent. The rows (with EPG on the same fields) go to ``table``.csv/.md,
-    replacing earlier rows of the same card. Per-seed coverages a card already holds for
-    these seeds in the same scenario (the rebuilt card's and EPG's from shipping, the old
-    card's when it was shipped so) are reused, not run again.
+    into ``policies_dir`` (each atomically) and the manifest's sha256 updated. Cards go in the
+    order given (a recipe's: parents first). A card whose parent is not a manifest card enters
+    with that parent as *lineage* (``policies_dir/lineage/``, serving no cell) when this call
+    was given the parent too (a specialist parent worse than the mixed-U card, say), and is
+    held otherwise, since the manifest would then lack its parent. The rows (with EPG on the
+    same fields) go to ``table``.csv/.md, replacing earlier rows of the same card. Per-seed
+    coverages a card already holds for these seeds in the same scenario (the rebuilt card's
+    and EPG's from shipping, the old card's when it was shipped so) are reused, not run
+    again.
 
     :param shipped: the rebuilt cards' zips (``run_recipe``'s ``out``).
     :returns: one row per card (:data:`PAIR_COLUMNS`).
     """
     folder = Path(policies_dir)
     rows: list[dict[str, Any]] = []
+    built: dict[str, tuple[Path, dict[str, Any]]] = {}  # sha256 -> the cards given before
     for zip_path in map(Path, shipped):
         entries = read_manifest(folder)  # with the cards adopted so far (parents first)
         name = zip_path.stem
@@ -716,12 +723,16 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
         row.update(rebuilt=round(float(np.mean(new_cov)), 4), epg=round(float(np.mean(epg)), 4),
                    diff_vs_epg=round(vs_epg["mean"], 4), epg_ci_lo=round(vs_epg["ci_lo"], 4),
                    epg_ci_hi=round(vs_epg["ci_hi"], 4))
-        missing = [p["name"] for p in (card.get("provenance") or {}).get("parents") or []
-                   if p["sha256"] not in {e.sha256 for e in entries}]
+        known = {e.sha256 for e in [*entries, *read_lineage(folder)]}
+        missing = [p for p in _parent_refs(card) if p["sha256"] not in known]
+        kept = _lineage_for([p["sha256"] for p in missing], built, known)
+        held = (f"held: parent(s) {[p['name'] for p in missing]} not in the manifest"
+                if kept is None else None)
+        built[file_sha256(zip_path)] = (zip_path, card)
         covering = None if mine else _covering_entry(entries, name, card)
         if covering is not None:
             row.update(_enter_specialist(zip_path, card, covering, folder, config, seeds,
-                                         missing, log))
+                                         held, kept or [], log))
         elif not mine or not old_zip.is_file():
             row["decision"] = "no manifest card of this name: not adopted"
         else:
@@ -736,12 +747,12 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
                 row["decision"] = (f"worse at U = {worse_at}: kept the old card"
                                    if worse_at != config.n_uavs
                                    else "worse: kept the old card")
-            elif missing:
-                row["decision"] = f"held: parent(s) {missing} not in the manifest"
+            elif held is not None:
+                row["decision"] = held
             else:
                 _install(zip_path, card, folder, lambda current, sha, n=name: [
-                    replace(e, sha256=sha) if e.card == n else e for e in current])
-                row["decision"] = "adopted"
+                    replace(e, sha256=sha) if e.card == n else e for e in current], kept)
+                row["decision"] = "adopted" + _as_lineage(kept)
         log(f"{name}: {row['decision']} (rebuilt {row['rebuilt']}, old {row.get('old')}, "
             f"diff {row.get('diff')} [{row.get('ci_lo')}, {row.get('ci_hi')}]; EPG {row['epg']})")
         rows.append(row)
@@ -759,16 +770,70 @@ def _pair_fields(d: Mapping[str, float], old_cov: Sequence[float], old_sha: str
             "wilcoxon_p": float(f"{d['wilcoxon_p']:.2g}"), "old_sha256": old_sha[:12]}
 
 
+def _parent_refs(card: Mapping[str, Any]) -> list[dict[str, Any]]:
+    return list((card.get("provenance") or {}).get("parents") or [])
+
+
+def _lineage_for(missing: Sequence[str], built: Mapping[str, tuple[Path, dict[str, Any]]],
+                 known: set[str]) -> list[tuple[Path, dict[str, Any]]] | None:
+    """The cards among ``built`` (sha256 -> zip and card) that close a card's lineage: each
+    ``missing`` parent (by sha256) and, in turn, its parents that are not in ``known`` (the
+    manifest's cards and lineage); None when one of them is not among ``built``."""
+    found: dict[str, tuple[Path, dict[str, Any]]] = {}
+    todo = list(missing)
+    while todo:
+        sha = todo.pop()
+        if sha in known or sha in found:
+            continue
+        if sha not in built:
+            return None
+        found[sha] = built[sha]
+        todo += [str(p["sha256"]) for p in _parent_refs(built[sha][1])]
+    return list(found.values())
+
+
+def _as_lineage(kept: Sequence[tuple[Path, dict[str, Any]]] | None) -> str:
+    return f"; parent(s) {[z.stem for z, _ in kept]} kept as lineage" if kept else ""
+
+
 def _install(zip_path: Path, card: Mapping[str, Any], folder: Path,
-             edit: Callable[[list[ManifestEntry], str], list[ManifestEntry]]) -> None:
+             edit: Callable[[list[ManifestEntry], str], list[ManifestEntry]],
+             lineage: Sequence[tuple[Path, dict[str, Any]]] | None = None) -> None:
     """Copy a card's zip and card into ``folder`` (each atomically) and write the manifest
     ``edit`` makes of the current one and the zip's sha256, under the manifest's lock (read
-    again there: another command may adopt too)."""
+    again there: another command may adopt too). ``lineage`` (zip, card) go to
+    ``folder/lineage/`` as ``<name>-<sha256 head>`` (a name never holds two policies, and the
+    parent may share its name with the manifest card it did not replace); lineage that no
+    manifest card descends from any more leaves the manifest and the folder."""
     target = folder / zip_path.name
     with manifest_lock(folder):
+        current = read_lineage(folder)
+        for parent_zip, parent_card in lineage or []:
+            sha = file_sha256(parent_zip)
+            if any(e.sha256 == sha for e in current):
+                continue
+            entry = LineageEntry(f"{parent_zip.stem}-{sha[:12]}", sha)
+            entry.zip_path(folder).parent.mkdir(exist_ok=True)
+            atomic_write_bytes(entry.zip_path(folder), parent_zip.read_bytes())
+            write_card(entry.zip_path(folder).with_suffix(".json"), dict(parent_card))
+            current.append(entry)
         atomic_write_bytes(target, zip_path.read_bytes())
         write_card(target.with_suffix(".json"), dict(card))
-        write_manifest(edit(read_manifest(folder), file_sha256(target)), folder)
+        write_manifest(edit(read_manifest(folder), file_sha256(target)), folder, current)
+        _prune_lineage(folder)
+
+
+def _prune_lineage(folder: Path) -> None:
+    """Drop the lineage entries no manifest card descends from, and their files (git keeps
+    them); the caller holds the manifest's lock."""
+    unused = {e.card for e in unused_lineage(folder)}
+    if not unused:
+        return
+    write_manifest(read_manifest(folder), folder,
+                   [e for e in read_lineage(folder) if e.card not in unused])
+    for name in unused:
+        for suffix in (".zip", ".json"):
+            (folder / LINEAGE_DIR / f"{name}{suffix}").unlink(missing_ok=True)
 
 
 def _covering_entry(entries: Sequence[ManifestEntry], name: str,
@@ -789,11 +854,13 @@ def _covering_entry(entries: Sequence[ManifestEntry], name: str,
 
 def _enter_specialist(zip_path: Path, card: Mapping[str, Any], covering: ManifestEntry,
                       folder: Path, config: ScenarioConfig, seeds: Sequence[int],
-                      missing: Sequence[str], log: Callable[[str], None]) -> dict[str, Any]:
+                      held: str | None, kept: Sequence[tuple[Path, dict[str, Any]]],
+                      log: Callable[[str], None]) -> dict[str, Any]:
     """Pair a specialist with the card that serves its cell now (``covering``, at the
-    specialist's U on ``seeds``); where it is not worse (:data:`NOT_WORSE`) and its parents
-    are manifest cards, it enters the manifest just before ``covering``, so it serves its U
-    and ``covering`` the others. The row's fields."""
+    specialist's U on ``seeds``); where it is not worse (:data:`NOT_WORSE`) and it is not
+    ``held`` (a parent neither a manifest card nor given to this adoption), it enters the
+    manifest just before ``covering``, so it serves its U and ``covering`` the others, with
+    ``kept`` as its lineage. The row's fields."""
     u = config.n_uavs
     old_zip = folder / f"{covering.card}.zip"
     old_cov = _coverages(old_zip, config, seeds)  # measured at its own U: run here
@@ -801,8 +868,8 @@ def _enter_specialist(zip_path: Path, card: Mapping[str, Any], covering: Manifes
     row = _pair_fields(d, old_cov, covering.sha256)
     if not _not_worse(d):
         row["decision"] = f"specialist worse than {covering.card} at U = {u}: not entered"
-    elif missing:
-        row["decision"] = f"held: parent(s) {list(missing)} not in the manifest"
+    elif held is not None:
+        row["decision"] = held
     else:
         entry = ManifestEntry(covering.family, covering.preset, covering.k, (u,), False,
                               zip_path.stem, "")
@@ -812,8 +879,9 @@ def _enter_specialist(zip_path: Path, card: Mapping[str, Any], covering: Manifes
             at = next(i for i, e in enumerate(kept) if e.card == covering.card)
             return [*kept[:at], replace(entry, sha256=sha), *kept[at:]]
 
-        _install(zip_path, card, folder, before_covering)
-        row["decision"] = f"specialist: entered before {covering.card} at U = {u}"
+        _install(zip_path, card, folder, before_covering, kept)
+        row["decision"] = (f"specialist: entered before {covering.card} at U = {u}"
+                           + _as_lineage(kept))
     log(f"{zip_path.stem}: against {covering.card} at U = {u}: {row['decision']}")
     return row
 
