@@ -284,9 +284,11 @@ def test_the_rebuild_status_names_every_manifest_card_and_its_command(tmp_path):
         else:
             assert row["command"].startswith(f"uavsb3 ship --recipe {row['family']} ")
         assert f"--preset {row['preset']} " in row["command"]
-    write_status_table(rows, tmp_path / "status")
+    write_status_table(rows, tmp_path / "status", ["mlp_dagger-paper-uniform-U24-k1-0123"])
     made = sum(r["by_recipe"] == "yes" for r in rows)
-    assert f"{made} of {len(rows)} cards" in (tmp_path / "status.md").read_text()
+    text = (tmp_path / "status.md").read_text()
+    assert f"{made} of {len(rows)} cards" in text
+    assert "Lineage: 1 parent card(s)" in text and "`mlp_dagger-paper-uniform-U24-k1-0123`" in text
 
 
 @pytest.mark.parametrize("n_uavs", [24, 40])

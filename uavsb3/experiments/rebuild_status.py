@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.schedulers.card import read_card
-from uavsb3.schedulers.manifest import ManifestEntry, read_manifest
+from uavsb3.schedulers.manifest import ManifestEntry, read_lineage, read_manifest
 from uavsb3.training.recipes import RecipeCell, recipe_command
 
 __all__ = ["status_rows", "write_status_table", "main"]
@@ -54,8 +55,10 @@ def status_rows(policies_dir: str | Path = "policies") -> list[dict[str, Any]]:
     return rows
 
 
-def write_status_table(rows: list[dict[str, Any]], out: str | Path) -> None:
-    """``out``.csv and ``out``.md of :func:`status_rows`."""
+def write_status_table(rows: list[dict[str, Any]], out: str | Path,
+                       lineage: Sequence[str] = ()) -> None:
+    """``out``.csv and ``out``.md of :func:`status_rows`; ``lineage``: the names of the
+    manifest's lineage cards (parents that serve no cell), listed under the table."""
     out = Path(out)
     atomic_write_csv(out.with_suffix(".csv"), rows, COLUMNS)
     made = sum(r["by_recipe"] == "yes" for r in rows)
@@ -71,6 +74,10 @@ def write_status_table(rows: list[dict[str, Any]], out: str | Path) -> None:
              "|---|---|---:|---|---|---|---:|---|"]
     lines += [f"| {r['family']} | {r['preset']} | {r['k']:g} | {r['sizes']} | `{r['card']}` | "
               f"{r['by_recipe']} | {r['stages_s']} | `{r['command']}` |" for r in rows]
+    if lineage:
+        lines += ["", f"Lineage: {len(lineage)} parent card(s) of these that serve no cell, in "
+                  "`policies/lineage/` (made by the command of the card they lead to): "
+                  + ", ".join(f"`{name}`" for name in lineage) + "."]
     atomic_write_text(out.with_suffix(".md"), "\n".join(lines) + "\n")
 
 
@@ -84,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, ValueError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    write_status_table(rows, args.out)
+    write_status_table(rows, args.out, [e.card for e in read_lineage(args.policies)])
     print(f"{sum(r['by_recipe'] == 'yes' for r in rows)} of {len(rows)} cards made by their "
           f"recipe command -> {args.out}.md")
     return 0
