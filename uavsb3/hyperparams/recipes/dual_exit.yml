@@ -113,16 +113,8 @@ cells:
                set: {iterations: 3, teacher_fields: 2, student_fields: 2,
                      epoch_samples: 192000, epochs: 10, update: advantage, kl_coef: 3.0,
                      seed: 9, n_uavs: [4, 12, 24, 40], max_improved: 2}}
-  - match: {preset: paper-uniform, k: 1, train_n_uavs: 4-40}
-    stages:
-      - name: mlp_dagger
-        kind: imitate
-        ships: mlp_dagger
-        args: {student: mlp, teacher: epg, rounds: 4, n_envs: 2, epochs_first: 6, epochs: 4,
-               epoch_samples: 0, seed: 1, monitor_seeds: 500-503,
-               train_n_uavs: [4, 8, 12, 16, 20, 24, 28, 32, 36, 40]}
-      - *dual_dagger_mixed
-      - *exit_mixed
+  # uniform k = 1 too: its hand-made MLP card had 2 fields of each of 10 sizes for 4 rounds;
+  # since 2026-12-25 it takes the 6-field stage that rebuilt the other mixed-U cells.
   - match: {preset: paper-uniform, train_n_uavs: 4-40}
     stages: [*mlp_dagger_mixed, *dual_dagger_mixed, *exit_mixed]
   # Specialists at U = 24 and 40 (one swarm size, any preset and k): the mixed-U cells'
