@@ -295,10 +295,15 @@ def test_the_rebuild_status_names_every_manifest_card_and_its_command(tmp_path):
 def test_the_specialists_at_24_and_40_train_the_mixed_cells_fields_at_one_size(n_uavs):
     cell = RecipeCell("paper-clustered", 2.0, n_uavs=n_uavs)
     stages = cell_stages("dual_exit", cell)
-    assert [s.name for s in stages] == ["mlp_dagger", "dual_dagger", "exit"]
+    # At U = 24 expert iteration goes on from the rollout over EPG (above EPG there).
+    more = ["exit_epgr"] if n_uavs == 24 else []
+    assert [s.name for s in stages] == ["mlp_dagger", "dual_dagger", "exit", *more]
+    if more:
+        assert stages[3].args["base"] == "@exit"
+        assert stages[3].args["set"]["expert"] == "epg_rollout"
     mixed = cell_stages("dual_exit", RecipeCell("paper-clustered", 2.0, n_uavs=None,
                                                 train_n_uavs=(4, 40)))
-    for mine, theirs in zip(stages, mixed, strict=True):
+    for mine, theirs in zip(stages[:3], mixed, strict=True):
         sizes = theirs.args.get("train_n_uavs") or theirs.args["set"]["n_uavs"]
         assert "train_n_uavs" not in mine.args and "n_uavs" not in mine.args.get("set", {})
         if mine.kind == "imitate":  # as many fields a round, all of the one size

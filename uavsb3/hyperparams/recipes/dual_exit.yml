@@ -122,26 +122,41 @@ cells:
   # sizes costs a cell (mixed U: mlp_dagger 6 fields x 4 sizes, dual_dagger 2 x 10, exit
   # 2 + 2 x 4).
   - match: {n_uavs: 24}
-    stages: &specialist
-      - name: mlp_dagger
+    stages:
+      - &specialist_mlp
+        name: mlp_dagger
         kind: imitate
         ships: mlp_dagger
         args: {student: mlp, teacher: epg, rounds: 3, n_envs: 24, epochs_first: 6, epochs: 4,
                epoch_samples: 0, seed: 1, monitor_seeds: 500-503}
-      - name: dual_dagger
+      - &specialist_dual
+        name: dual_dagger
         kind: imitate
         ships: dual_dagger
         args: {student: dual, teacher: "@mlp_dagger", rounds: 3, n_envs: 20, epochs_first: 6,
                epochs: 3, epoch_samples: 288000, seed: 1, monitor_seeds: 500-507,
                set: {memory: false}, policy_set: {lstm_skip: true}}
-      - name: exit
+      - &specialist_exit
+        name: exit
         kind: exit
         args: {base: "@dual_dagger", expert_base: "@mlp_dagger", monitor_seeds: 500-507,
                set: {iterations: 3, teacher_fields: 8, student_fields: 8,
                      epoch_samples: 192000, epochs: 10, update: advantage, kl_coef: 3.0,
                      seed: 8, max_improved: 2}}
+      # At U = 24 the rollout over the MLP student is below EPG (0.7105 against 0.7203 on the
+      # monitor fields, 2026-12-25), the rollout over EPG above it (+0.0711 on 9600-9607,
+      # results/epg_rollout.md): expert iteration goes on from the rollout over EPG. 4 + 4
+      # fields an iteration (the 2 + 2 of the 2026-12-24 probe from the mixed-U card gained
+      # +0.0068, research/LOG.md) and 16 monitor fields to pick the iteration.
+      - name: exit_epgr
+        kind: exit
+        args: {base: "@exit", monitor_seeds: 500-515,
+               set: {expert: epg_rollout, update: advantage, kl_coef: 3.0, iterations: 3,
+                     teacher_fields: 4, student_fields: 4, horizon: 10, top_k: 3,
+                     max_improved: 2, epochs: 10, epoch_samples: 192000,
+                     monitor_expert: false, seed: 11}}
   - match: {n_uavs: 40}
-    stages: *specialist
+    stages: [*specialist_mlp, *specialist_dual, *specialist_exit]
   # Any other specialist cell (one U, any preset and k): the uniform U = 12, k = 1 chain.
   - match: {}
     stages: *uniform_u12
