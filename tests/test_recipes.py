@@ -353,7 +353,7 @@ def test_a_shipped_card_is_kept_across_commits_but_not_across_stages_seeds_or_si
     assert not kept({**old, "coverage": None}, prov, [9000, 9001], [4, 24])
 
 
-def test_a_specialist_enters_the_manifest_before_the_mixed_card_only_where_not_worse(
+def test_a_specialist_enters_the_manifest_before_the_mixed_card_only_where_better(
         tmp_path, monkeypatch):
     (tmp_path / "tiny.yml").write_text(TINY_RECIPE)
     cell = RecipeCell("paper-uniform", 1.0, n_uavs=3, scenario={"horizon": 50, **{
@@ -363,10 +363,12 @@ def test_a_specialist_enters_the_manifest_before_the_mixed_card_only_where_not_w
     out = Path(result["out"])
     specialists = [out / "clone_family-paper-uniform-U3-k1.zip",
                    out / "tiny-paper-uniform-U3-k1.zip"]
+    clone, tiny = ("clone_family-paper-uniform-U3-k1", "tiny-paper-uniform-U3-k1")
+    clone_mixed, tiny_mixed = ("clone_family-paper-uniform-U2-4-k1", "tiny-paper-uniform-U2-4-k1")
 
     def fresh_policies() -> Path:
         # "Mixed-U" cards serving U = 2-4: the same policies under other names, so every
-        # paired difference is 0 (not worse) and the parents' hashes are manifest cards.
+        # paired difference is 0 unless ``shift`` moves a specialist's coverage.
         policies = tmp_path / "policies"
         shutil.rmtree(policies, ignore_errors=True)
         policies.mkdir()
@@ -380,40 +382,65 @@ def test_a_specialist_enters_the_manifest_before_the_mixed_card_only_where_not_w
         write_manifest(entries, policies)
         return policies
 
+    real = recipes_module._coverages
+    shift: dict[Path, float] = {}
+
+    def shifted(zip_path, config, seeds, stats=None):
+        return [v + shift.get(zip_path, 0.0) for v in real(zip_path, config, seeds, stats)]
+
+    monkeypatch.setattr(recipes_module, "_coverages", shifted)
+    quiet = {"log": lambda _: None}
+
+    # A tie keeps the one card that serves every U: a specialist enters only where better.
     policies = fresh_policies()
-    rows = adopt(specialists, policies, [9000, 9001], None, log=lambda _: None)
+    rows = adopt(specialists, policies, [9000, 9001], None, **quiet)
     assert [r["decision"] for r in rows] == [
-        "specialist: entered before clone_family-paper-uniform-U2-4-k1 at U = 3",
-        "specialist: entered before tiny-paper-uniform-U2-4-k1 at U = 3"]
-    assert [e.card for e in read_manifest(policies)] == [
-        "clone_family-paper-uniform-U3-k1", "clone_family-paper-uniform-U2-4-k1",
-        "tiny-paper-uniform-U3-k1", "tiny-paper-uniform-U2-4-k1"]
+        f"specialist not better than {clone_mixed} at U = 3: not entered",
+        f"specialist not better than {tiny_mixed} at U = 3: not entered"]
+    shift.update({specialists[0]: 0.05, specialists[1]: 0.05})
+    rows = adopt(specialists, policies, [9000, 9001], None, **quiet)
+    assert [r["decision"] for r in rows] == [
+        f"specialist: entered before {clone_mixed} at U = 3",
+        f"specialist: entered before {tiny_mixed} at U = 3"]
+    assert [e.card for e in read_manifest(policies)] == [clone, clone_mixed, tiny, tiny_mixed]
     cards = {u: next(e.card for e in read_manifest(policies)
                      if e.serves("tiny", "paper-uniform", 1.0, u)) for u in (2, 3, 4)}
-    assert cards == {2: "tiny-paper-uniform-U2-4-k1", 3: "tiny-paper-uniform-U3-k1",
-                     4: "tiny-paper-uniform-U2-4-k1"}
+    assert cards == {2: tiny_mixed, 3: tiny, 4: tiny_mixed}
+    assert manifest_problems(policies) == []
+
+    # Adopted again, a specialist in the manifest is paired again: one no longer better
+    # leaves the cells, kept as lineage while a manifest card descends from it (tiny from
+    # the clone), for good otherwise.
+    shift[specialists[0]] = 0.0
+    rows = adopt(specialists, policies, [9000, 9001], None, **quiet)
+    assert [r["decision"] for r in rows] == [
+        f"specialist not better than {clone_mixed} at U = 3: withdrawn, kept as lineage",
+        f"specialist: stays before {tiny_mixed} at U = 3"]
+    assert [e.card for e in read_manifest(policies)] == [clone_mixed, tiny, tiny_mixed]
+    assert [e.card for e in read_lineage(policies)] == [
+        f"{clone}-{file_sha256(specialists[0])[:12]}"]
+    assert not (policies / f"{clone}.zip").exists()
+    assert manifest_problems(policies) == []
+    shift[specialists[1]] = 0.0
+    rows = adopt(specialists[1:], policies, [9000, 9001], None, **quiet)
+    assert rows[0]["decision"] == (f"specialist not better than {tiny_mixed} at U = 3: "
+                                   "withdrawn")
+    assert [e.card for e in read_manifest(policies)] == [clone_mixed, tiny_mixed]
+    assert not (policies / f"{tiny}.zip").exists()
     assert manifest_problems(policies) == []
 
     # Worse at its U: the clone stays out of the cells, and its child, not worse, enters
     # with the clone as its lineage (in lineage/, named by its hash, serving no cell).
     policies = fresh_policies()
-    real = recipes_module._coverages
-
-    def worse_clone(zip_path, config, seeds, stats=None):
-        values = real(zip_path, config, seeds, stats)
-        if zip_path == specialists[0]:
-            return [v - 0.1 for v in values]
-        return values
-
-    monkeypatch.setattr(recipes_module, "_coverages", worse_clone)
+    shift.update({specialists[0]: -0.1, specialists[1]: 0.05})
     # The child's parent is the specialist clone, which is not the mixed card's hash here.
     with zipfile.ZipFile(policies / "clone_family-paper-uniform-U2-4-k1.zip", "a") as z:
         z.writestr("note.txt", "other bytes, same weights")
     write_manifest([replace(e, sha256=file_sha256(policies / f"{e.card}.zip"))
                     for e in read_manifest(policies)], policies)
     rows = adopt(specialists, policies, [9000, 9001], None, log=lambda _: None)
-    assert rows[0]["decision"] == ("specialist worse than clone_family-paper-uniform-U2-4-k1 "
-                                   "at U = 3: not entered")
+    assert rows[0]["decision"] == (f"specialist not better than {clone_mixed} at U = 3: "
+                                   "not entered")
     assert rows[0]["diff"] == -0.1
     clone_sha = file_sha256(specialists[0])
     lineage_name = f"clone_family-paper-uniform-U3-k1-{clone_sha[:12]}"
@@ -441,7 +468,6 @@ def test_a_specialist_enters_the_manifest_before_the_mixed_card_only_where_not_w
     assert not (policies / "lineage" / f"{lineage_name}.zip").exists()
     assert manifest_problems(policies) == []
     # Without its parent in the same call the child is held, as before.
-    monkeypatch.setattr(recipes_module, "_coverages", real)
     rows = adopt(specialists[1:], policies, [9000, 9001], None, log=lambda _: None)
     assert rows[0]["decision"].startswith("held: parent")
     assert len(read_manifest(policies)) == 2

@@ -689,7 +689,9 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
     order given (a recipe's: parents first). A card whose parent is not a manifest card enters
     with that parent as *lineage* (``policies_dir/lineage/``, serving no cell) when this call
     was given the parent too (a specialist parent worse than the mixed-U card, say), and is
-    held otherwise, since the manifest would then lack its parent. The rows (with EPG on the
+    held otherwise, since the manifest would then lack its parent. A specialist (one U, with
+    a mixed-U card serving that U after it) enters only where better than that card, and is
+    paired again on each adoption (:func:`_enter_specialist`). The rows (with EPG on the
     same fields) go to ``table``.csv/.md, replacing earlier rows of the same card. Per-seed
     coverages a card already holds for these seeds in the same scenario (the rebuilt card's
     and EPG's from shipping, the old card's when it was shipped so) are reused, not run
@@ -708,7 +710,11 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
         config = eval_config(card["scenario"]["config"])
         mine = [e for e in entries if e.card == name]
         old_zip = folder / f"{name}.zip"
-        if mine and mine[0].sha256 == file_sha256(zip_path):
+        present = bool(mine) and mine[0].sha256 == file_sha256(zip_path)
+        # A specialist is paired with the card that would serve its U without it, again when
+        # it is in the manifest already: one better there once may not be under today's rule.
+        covering = _covering_entry([e for e in entries if e.card != name], name, card)
+        if present and covering is None:
             # a prefix stage another recipe command built and adopted already
             log(f"{name}: the manifest's card already holds these weights; nothing to pair")
             continue
@@ -729,10 +735,9 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
         held = (f"held: parent(s) {[p['name'] for p in missing]} not in the manifest"
                 if kept is None else None)
         built[file_sha256(zip_path)] = (zip_path, card)
-        covering = None if mine else _covering_entry(entries, name, card)
-        if covering is not None:
+        if covering is not None and (present or not mine):
             row.update(_enter_specialist(zip_path, card, covering, folder, config, seeds,
-                                         held, kept or [], log))
+                                         held, kept or [], present, log))
         elif not mine or not old_zip.is_file():
             row["decision"] = "no manifest card of this name: not adopted"
         else:
@@ -807,20 +812,31 @@ def _install(zip_path: Path, card: Mapping[str, Any], folder: Path,
     manifest card descends from any more leaves the manifest and the folder."""
     target = folder / zip_path.name
     with manifest_lock(folder):
-        current = read_lineage(folder)
-        for parent_zip, parent_card in lineage or []:
-            sha = file_sha256(parent_zip)
-            if any(e.sha256 == sha for e in current):
-                continue
-            entry = LineageEntry(f"{parent_zip.stem}-{sha[:12]}", sha)
-            entry.zip_path(folder).parent.mkdir(exist_ok=True)
-            atomic_write_bytes(entry.zip_path(folder), parent_zip.read_bytes())
-            write_card(entry.zip_path(folder).with_suffix(".json"), dict(parent_card))
-            current.append(entry)
+        current = _add_lineage(folder, lineage or [])
         atomic_write_bytes(target, zip_path.read_bytes())
         write_card(target.with_suffix(".json"), dict(card))
         write_manifest(edit(read_manifest(folder), file_sha256(target)), folder, current)
         _prune_lineage(folder)
+
+
+def _add_lineage(folder: Path, cards: Sequence[tuple[Path, dict[str, Any]]]
+                 ) -> list[LineageEntry]:
+    """Copy each (zip, card) into ``folder/lineage/`` as ``<name>-<sha256 head>`` and list it
+    in the manifest's lineage (one already there by sha256 is not copied again); the lineage
+    now. The caller holds the manifest's lock."""
+    current = read_lineage(folder)
+    for parent_zip, parent_card in cards:
+        sha = file_sha256(parent_zip)
+        if any(e.sha256 == sha for e in current):
+            continue
+        entry = LineageEntry(f"{parent_zip.stem}-{sha[:12]}", sha)
+        entry.zip_path(folder).parent.mkdir(exist_ok=True)
+        atomic_write_bytes(entry.zip_path(folder), parent_zip.read_bytes())
+        write_card(entry.zip_path(folder).with_suffix(".json"), dict(parent_card))
+        current.append(entry)
+    if cards:
+        write_manifest(read_manifest(folder), folder, current)
+    return current
 
 
 def _prune_lineage(folder: Path) -> None:
@@ -855,19 +871,25 @@ def _covering_entry(entries: Sequence[ManifestEntry], name: str,
 def _enter_specialist(zip_path: Path, card: Mapping[str, Any], covering: ManifestEntry,
                       folder: Path, config: ScenarioConfig, seeds: Sequence[int],
                       held: str | None, kept: Sequence[tuple[Path, dict[str, Any]]],
-                      log: Callable[[str], None]) -> dict[str, Any]:
-    """Pair a specialist with the card that serves its cell now (``covering``, at the
-    specialist's U on ``seeds``); where it is not worse (:data:`NOT_WORSE`) and it is not
+                      present: bool, log: Callable[[str], None]) -> dict[str, Any]:
+    """Pair a specialist with the card that serves its cell without it (``covering``, at the
+    specialist's U on ``seeds``). Where it is *better* (a paired mean above 0: a cell ships
+    whichever card is better, and a tie keeps the one card that serves every U) and not
     ``held`` (a parent neither a manifest card nor given to this adoption), it enters the
     manifest just before ``covering``, so it serves its U and ``covering`` the others, with
-    ``kept`` as its lineage. The row's fields."""
+    ``kept`` as its lineage. One already ``present`` with these weights that is not better
+    leaves the cells (:func:`_withdraw`). The row's fields."""
     u = config.n_uavs
     old_zip = folder / f"{covering.card}.zip"
     old_cov = _coverages(old_zip, config, seeds)  # measured at its own U: run here
     d = paired_difference(_coverages(zip_path, config, seeds, card.get("coverage")), old_cov)
     row = _pair_fields(d, old_cov, covering.sha256)
-    if not _not_worse(d):
-        row["decision"] = f"specialist worse than {covering.card} at U = {u}: not entered"
+    if d["mean"] <= 0:
+        row["decision"] = (f"specialist not better than {covering.card} at U = {u}: "
+                           + (_withdraw(folder, zip_path.stem, kept) if present
+                              else "not entered"))
+    elif present:
+        row["decision"] = f"specialist: stays before {covering.card} at U = {u}"
     elif held is not None:
         row["decision"] = held
     else:
@@ -884,6 +906,31 @@ def _enter_specialist(zip_path: Path, card: Mapping[str, Any], covering: Manifes
                            + _as_lineage(kept))
     log(f"{zip_path.stem}: against {covering.card} at U = {u}: {row['decision']}")
     return row
+
+
+def _withdraw(folder: Path, name: str,
+              kept: Sequence[tuple[Path, dict[str, Any]]] = ()) -> str:
+    """Take the card ``name`` out of the manifest's cells: its zip and card leave ``folder``
+    (git keeps them) for ``lineage/`` while a manifest card descends from it, else for good;
+    ``kept`` (its parents that are not manifest cards) go to the lineage with it. What was
+    done, as text."""
+    with manifest_lock(folder):
+        _add_lineage(folder, kept)
+        entries, lineage = read_manifest(folder), read_lineage(folder)
+        sha = next(e.sha256 for e in entries if e.card == name)
+        if not any(e.sha256 == sha for e in lineage):
+            entry = LineageEntry(f"{name}-{sha[:12]}", sha)
+            entry.zip_path(folder).parent.mkdir(exist_ok=True)
+            for suffix in (".zip", ".json"):
+                atomic_write_bytes(entry.zip_path(folder).with_suffix(suffix),
+                                   (folder / f"{name}{suffix}").read_bytes())
+            lineage.append(entry)
+        write_manifest([e for e in entries if e.card != name], folder, lineage)
+        for suffix in (".zip", ".json"):
+            (folder / f"{name}{suffix}").unlink()
+        _prune_lineage(folder)
+        still = any(e.sha256 == sha for e in read_lineage(folder))
+    return "withdrawn, kept as lineage" if still else "withdrawn"
 
 
 def write_pair_table(rows: Sequence[dict[str, Any]], table: str | Path) -> None:
