@@ -2,6 +2,7 @@
 # For a cell (family, preset, k, U) the first entry that matches serves it; sha256 is the
 # zip's, so a replaced zip fails loudly instead of changing a figure. Written by
 # uavsb3.schedulers.manifest.write_manifest; tests/test_manifest.py checks it.
+# 'lineage' lists parents of those cards that serve no cell (their files are in lineage/).
 version: 1
 cards:
 - {family: mlp_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k0.5, sha256: dd8971586af549496e3e44e95804092fda712c9f52cff5d8b82a8738bfaea556}
@@ -10,7 +11,7 @@ cards:
 - {family: mlp_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k2, sha256: 30b2482f37e2d2d1354e9b1956b2d43adf98eaa988b4567967bfd1101fdfe67d}
 - {family: mlp_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k0.5, sha256: 0c602434d41c9a7569d235d58edd3cb5e59a7256eaee6c8b42516943ac2caed7}
 - {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-clustered-U12-k1, sha256: 8213dd21d50d9784161977cb934e1cb82bdf20da0b12a82414187bc8fa2ece20}
-- {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k1, sha256: dec4b0f6c2dd3a2a6818a7d4e832e9bfcd217b26e956ff8eb8fb1b37b538af4d}
+- {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k1, sha256: ce263f39f44c966213ca1129d15aafe8a55e63187d1adde38fe743cadc81c0b1}
 - {family: mlp_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k2, sha256: 10dbb3ea5e24e5529c2ad4583a79456d3547a84db96f286a689b54678d2d0a4b}
 - {family: mlp_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k0.5, sha256: a8f0fb5c899259d1f59634ef06729587870d364444671065c113004db5dc0c1c}
 - {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_exit-paper-uniform-U12-k1, sha256: ab3e791f479933980186d9304f017608b0f349c63ff5b468192d099f076cac02}
@@ -22,19 +23,21 @@ cards:
 - {family: mlp_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k2, sha256: 8ffda5c26ca8fda10a30d740fa387df0a14f1c9561636b0a53764d09280ddd05}
 - {family: dual_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k0.5, sha256: b5b4b79a03a7f06f112f6d3510cdb50944d2b77d3ecd26db5f0c17daefe538d9}
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_dagger-paper-uniform-U12-k1, sha256: 40fbbe6abcbd41766a62196ba4191eea17acad080f755117fdcc2d0eb143033c}
+- {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: [24], card: dual_dagger-paper-uniform-U24-k1, sha256: 73bbd6884e41869371c84c497dac8d7a48307538ea62849f0cbf408c9d438a31}
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k1, sha256: 5e45d679c810c9c811885baaefa37f050ea5f92288302e4498666ace1d0ef266}
 - {family: dual_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k2, sha256: 687338198ff4b38f568f127072b64f2e946a11e29a5db70fee79fcc48554d9b2}
 - {family: dual_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k0.5, sha256: 8d2406fbf8d6a11e5dcefacd26660310052840952180acb3774b4f960dce3441}
 - {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_dagger-paper-clustered-U12-k1, sha256: 4e53b61154eb5bfb7e982dac9be27ada203b16224ad489a004960c61e417aec0}
-- {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k1, sha256: 16ac75239c7b42620fa13d8e937eb2f39b5598dfd4e21116cf333415579ac385}
+- {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k1, sha256: 95d3b70c48ff32d5e18a20bc30322846c0dd7baaa7129c110a280810d4d4e7be}
 - {family: dual_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k2, sha256: 3c981ef84b759bfe7a21ffc40786b38e9ccd942d86f8fdda8e0622e66ac461aa}
 - {family: dual_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k0.5, sha256: 7ce16119aac0605579fd612f088dfb9e30c2a6e2af5138808ed009422ea28a06}
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_exit-paper-uniform-U12-k1, sha256: 90b8d13dd76e8cafb9b3543c54cfd5de70914a4ccaecce13057af549f65d8377}
+- {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: [24], card: dual_exit-paper-uniform-U24-k1, sha256: 4eef7f0b8815d3fa083430de415ea50ba61d670de029dcfe1916a9ec1d5ecd98}
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k1, sha256: f6259264a2d4a8c5eeddfec5a7fec2d0979522cf09552a0a87955eb2ad0e87b5}
 - {family: dual_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k2, sha256: 89b17db8dc1316c32dc100e06630471a8f24addc139be16750eafaecc290385b}
 - {family: dual_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k0.5, sha256: 883897f26e489bab289b695a40bc14d768c97456fb4637d9a5df7a86d80bfd1b}
 - {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_exit-paper-clustered-U12-k1, sha256: 340aa8ed26024b6b9f42d845cb0be8b23c4c042f5ce04091618ca45771037f58}
-- {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k1, sha256: 73451f796993ac19cc54a1ac0a40bc2677dc785be38b8b790c8d68a3801adc8e}
+- {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k1, sha256: d2d4d2432e83138e4bba06a0cc164fdeada24b1233db4c9058fd3c9d17c70547}
 - {family: dual_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k2, sha256: 42ff421d985ef661fa14cff751a0be4323afa4741251bf46d70fe1f181c41252}
 - {family: a2c_lstm, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-uniform-U12-k1, sha256: 00d778c500a917c6ee4d8a312be0b470c2a8c5d4a20c968dfcb54b11f8b463ce}
 - {family: a2c_lstm, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: a2c_lstm-paper-clustered-U12-k1, sha256: 0cf489f739e42e687e964cd33d58579ee5c30c9b7205ae9019343518d3bbb045}
@@ -44,3 +47,5 @@ cards:
 - {family: drqn, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: drqn-paper-clustered-U12-k0.5, sha256: b6fbddb75e6ce0b1a3d848d1c9b9bc2ccd80be0c786f80f1d8fcc7f979723c4f}
 - {family: drqn, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: drqn-paper-clustered-U12-k1, sha256: 541200ecc60110727831e7c7c2a77333bd7ad008ed00c9b7a4d6a47876daa2ba}
 - {family: drqn, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: drqn-paper-clustered-U12-k2, sha256: 0f6b91c236801ed6bd24869bee678b635b880c5e24059e7ffa817feaed8c3e18}
+lineage:
+- {card: mlp_dagger-paper-uniform-U24-k1-65b6a7c3ac9d, sha256: 65b6a7c3ac9de5f363c63b6b853a7dc0531b4f1cb20a772909d30a2f0a1ab20c}
