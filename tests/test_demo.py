@@ -45,9 +45,11 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     summary = (out / "summary.md").read_text()
     # The manifest's card of each family for the demo's cell (U = 12, k = 1), on its preset;
     # a card the manifest does not name for that cell is not in the table.
+    in_cell: dict[str, set[str]] = {}
     for preset in ("paper-uniform", "paper-clustered"):
         named = {e.card for e in read_manifest(ROOT / "policies") if e.preset == preset
                  and manifest_entry(e.family, preset, 1.0, 12, ROOT / "policies") == e}
+        in_cell[preset] = named
         assert named
         for stem in named:
             if every[stem].get("coverage") is None:  # a card still being measured is named
@@ -81,8 +83,9 @@ def test_demo_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     assert "T = 20 is shorter than the preset's T = 1000" in text
     last = text.strip().splitlines()[-1]
     assert last == capsys.readouterr().out.strip().splitlines()[-1]  # stdout ends with it too
-    best = max((s for s, c in cards.items() if c["scenario"]["preset"] == "paper-uniform"
-                and c["scenario"]["charge_kj"] == 1.0),  # the demo's k
+    # the best of the demo's cards (those serving its cell: a U = 24 specialist's coverage is
+    # another cell's)
+    best = max((s for s in in_cell["paper-uniform"] if s in cards),
                key=lambda s: cards[s]["coverage"]["mean"])
     assert last.startswith("A longer run") and f"`{best}`" in last
     card = cards[best]

@@ -130,10 +130,10 @@ def test_families_and_methods():
 
 
 def _shipped_pick(family: str, preset: str, n_uavs: int = 12) -> Path | None:
-    """The card a k = 1 cell of ``family`` should use among the shipped ones: at U = 12 the
-    U = 12 one (the specialist) where it is shipped, else the mixed-U one (U = 4-40); at
-    another U the mixed-U one, else the U = 12 one; else none."""
-    order = ("U12", "U4-40") if n_uavs == 12 else ("U4-40", "U12")
+    """The card a k = 1 cell of ``family`` should use among the shipped ones: the specialist
+    of its U where one is shipped; else at U = 12 the mixed-U one (U = 4-40); at another U
+    the mixed-U one, else the U = 12 one; else none."""
+    order = ("U12", "U4-40") if n_uavs == 12 else (f"U{n_uavs}", "U4-40", "U12")
     for name in (f"{family}-{preset}-{tag}-k1.zip" for tag in order):
         if (POLICIES / name).is_file():
             return POLICIES / name
@@ -150,15 +150,18 @@ def test_shipped_policies_each_family_finds_its_own():
                 assert FAMILIES[m].find(cfg, POLICIES, preset) == _shipped_pick(m, preset, u)
     # Without a prefix: algo, then the specialist of U, a mixed-U card covering U, U = 12,
     # then name: at U = 12 the U = 12 cards of every family of the algo tie, and a2c_lstm-…
-    # comes first by name; at U = 24 the mixed-U dual_dagger card (held by an A2CLSTM model)
-    # outranks a2c_lstm-…-U12.
+    # comes first by name; at U = 24 a U = 24 specialist held by an A2CLSTM model, else the
+    # mixed-U dual_dagger card, outranks a2c_lstm-…-U12.
     assert find_policy("a2c_lstm", _cfg(12), POLICIES, preset="paper-uniform") == \
         POLICIES / "a2c_lstm-paper-uniform-U12-k1.zip"
-    mixed = sorted(POLICIES.glob("*-paper-uniform-U4-40-k1.json"))
-    a2c_mixed = [c for c in mixed if json.loads(c.read_text())["algo"] == "a2c_lstm"]
+
+    def of_algo(pattern: str) -> list[Path]:
+        return [c.with_suffix(".zip") for c in sorted(POLICIES.glob(pattern))
+                if json.loads(c.read_text())["algo"] == "a2c_lstm"]
+
+    at_24 = of_algo("*-paper-uniform-U24-k1.json") + of_algo("*-paper-uniform-U4-40-k1.json")
     assert find_policy("a2c_lstm", _cfg(24), POLICIES, preset="paper-uniform") == (
-        a2c_mixed[0].with_suffix(".zip") if a2c_mixed
-        else POLICIES / "a2c_lstm-paper-uniform-U12-k1.zip")
+        at_24[0] if at_24 else POLICIES / "a2c_lstm-paper-uniform-U12-k1.zip")
     assert find_policy("maskable_ppo", _cfg(12), POLICIES, preset="paper-uniform") == \
         _shipped_pick("mlp_dagger", "paper-uniform")
 
