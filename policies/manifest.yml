@@ -16,7 +16,7 @@ cards:
 - {family: mlp_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k0.5, sha256: a8f0fb5c899259d1f59634ef06729587870d364444671065c113004db5dc0c1c}
 - {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_exit-paper-uniform-U12-k1, sha256: ab3e791f479933980186d9304f017608b0f349c63ff5b468192d099f076cac02}
 - {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k1, sha256: c32dfee5deb8cc654e2568f1b9e9ef87cf00be6ef416cd1d2eb148c1b773a39a}
-- {family: mlp_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k2, sha256: de429de4d629319377b5576f7a40c24adf6809b64878b205de1fba4c3e3fbdf9}
+- {family: mlp_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k2, sha256: 8e81d432f3d3784a15521cf9cf8c9b4ed1ad6bd741a40dcf7c786eb9ec68323a}
 - {family: mlp_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k0.5, sha256: c9718c941e4eb1d8a969e7d3049368569fadc87af3d94cf0d7c415030d8e183f}
 - {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_exit-paper-clustered-U12-k1, sha256: 3cf91a01df58a0627634595177abba7b71a1ef09b3b729f33f40b8d2bf77bb3f}
 - {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k1, sha256: 3c940118fbc842371bfdd55cd62767f705b0e1f4da58a3ed2733364a59ea7a8f}
