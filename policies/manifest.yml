@@ -19,7 +19,7 @@ cards:
 - {family: mlp_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k2, sha256: 8e81d432f3d3784a15521cf9cf8c9b4ed1ad6bd741a40dcf7c786eb9ec68323a}
 - {family: mlp_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k0.5, sha256: c9718c941e4eb1d8a969e7d3049368569fadc87af3d94cf0d7c415030d8e183f}
 - {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_exit-paper-clustered-U12-k1, sha256: 3cf91a01df58a0627634595177abba7b71a1ef09b3b729f33f40b8d2bf77bb3f}
-- {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k1, sha256: 3c940118fbc842371bfdd55cd62767f705b0e1f4da58a3ed2733364a59ea7a8f}
+- {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k1, sha256: 4b3ef172b447ad3bdcf506030d698d7e9b315fd4d61390b74a490eba0f6f6698}
 - {family: mlp_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k2, sha256: 8ffda5c26ca8fda10a30d740fa387df0a14f1c9561636b0a53764d09280ddd05}
 - {family: dual_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k0.5, sha256: b5b4b79a03a7f06f112f6d3510cdb50944d2b77d3ecd26db5f0c17daefe538d9}
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_dagger-paper-uniform-U12-k1, sha256: 40fbbe6abcbd41766a62196ba4191eea17acad080f755117fdcc2d0eb143033c}
