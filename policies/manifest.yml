@@ -23,7 +23,6 @@ cards:
 - {family: mlp_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k2, sha256: 8ffda5c26ca8fda10a30d740fa387df0a14f1c9561636b0a53764d09280ddd05}
 - {family: dual_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k0.5, sha256: b5b4b79a03a7f06f112f6d3510cdb50944d2b77d3ecd26db5f0c17daefe538d9}
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_dagger-paper-uniform-U12-k1, sha256: 40fbbe6abcbd41766a62196ba4191eea17acad080f755117fdcc2d0eb143033c}
-- {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: [24], card: dual_dagger-paper-uniform-U24-k1, sha256: 73bbd6884e41869371c84c497dac8d7a48307538ea62849f0cbf408c9d438a31}
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k1, sha256: 5e45d679c810c9c811885baaefa37f050ea5f92288302e4498666ace1d0ef266}
 - {family: dual_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k2, sha256: 687338198ff4b38f568f127072b64f2e946a11e29a5db70fee79fcc48554d9b2}
 - {family: dual_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k0.5, sha256: 8d2406fbf8d6a11e5dcefacd26660310052840952180acb3774b4f960dce3441}
@@ -32,7 +31,7 @@ cards:
 - {family: dual_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k2, sha256: 3c981ef84b759bfe7a21ffc40786b38e9ccd942d86f8fdda8e0622e66ac461aa}
 - {family: dual_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k0.5, sha256: 7ce16119aac0605579fd612f088dfb9e30c2a6e2af5138808ed009422ea28a06}
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_exit-paper-uniform-U12-k1, sha256: 90b8d13dd76e8cafb9b3543c54cfd5de70914a4ccaecce13057af549f65d8377}
-- {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: [24], card: dual_exit-paper-uniform-U24-k1, sha256: 4eef7f0b8815d3fa083430de415ea50ba61d670de029dcfe1916a9ec1d5ecd98}
+- {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: [24], card: dual_exit-paper-uniform-U24-k1, sha256: 3a43ed763d0580e24ad63763fb5b3a03f400686e03a8660fa0c0b6fc75c4524a}
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k1, sha256: f6259264a2d4a8c5eeddfec5a7fec2d0979522cf09552a0a87955eb2ad0e87b5}
 - {family: dual_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k2, sha256: 89b17db8dc1316c32dc100e06630471a8f24addc139be16750eafaecc290385b}
 - {family: dual_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k0.5, sha256: 883897f26e489bab289b695a40bc14d768c97456fb4637d9a5df7a86d80bfd1b}
@@ -49,3 +48,4 @@ cards:
 - {family: drqn, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: drqn-paper-clustered-U12-k2, sha256: 0f6b91c236801ed6bd24869bee678b635b880c5e24059e7ffa817feaed8c3e18}
 lineage:
 - {card: mlp_dagger-paper-uniform-U24-k1-65b6a7c3ac9d, sha256: 65b6a7c3ac9de5f363c63b6b853a7dc0531b4f1cb20a772909d30a2f0a1ab20c}
+- {card: dual_dagger-paper-uniform-U24-k1-73bbd6884e41, sha256: 73bbd6884e41869371c84c497dac8d7a48307538ea62849f0cbf408c9d438a31}
