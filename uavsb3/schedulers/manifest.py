@@ -33,7 +33,7 @@ manifest or its lineage, or lead back to the card itself; lineage that no card d
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,7 +47,7 @@ from uavsb3.schedulers.card import CardError, read_card
 
 __all__ = ["MANIFEST_FILE", "LINEAGE_DIR", "ManifestEntry", "LineageEntry", "read_manifest",
            "read_lineage", "write_manifest", "manifest_lock", "manifest_policy", "manifest_entry",
-           "manifest_problems", "unused_lineage", "parse_sizes"]
+           "manifest_problems", "unused_lineage", "card_parents", "parse_sizes"]
 
 #: The manifest's file name inside a policies folder.
 MANIFEST_FILE = "manifest.yml"
@@ -271,7 +271,8 @@ def manifest_policy(family: str, preset: str, charge_kj: float, n_uavs: int,
     return zip_path
 
 
-def _parents(card: dict[str, Any]) -> Iterator[dict[str, Any]]:
+def card_parents(card: Mapping[str, Any]) -> Iterator[dict[str, Any]]:
+    """The parent references (``name``, ``sha256``, ...) of a card's ``provenance``."""
     prov = card.get("provenance")
     if isinstance(prov, dict):
         for parent in prov.get("parents") or []:
@@ -286,7 +287,7 @@ def _ancestors(start: str, cards: dict[str, dict[str, Any]], by_sha: dict[str, s
     stack, seen = [start], set()
     while stack:
         current = stack.pop()
-        for parent in _parents(cards.get(current, {})):
+        for parent in card_parents(cards.get(current, {})):
             nxt = by_sha.get(str(parent.get("sha256")))
             if nxt == start:
                 return seen, current
@@ -360,7 +361,7 @@ def manifest_problems(policies_dir: str | Path = "policies") -> list[str]:
                                 + [(e.card, e.sha256, e.zip_path(folder)) for e in lineage],
                                 problems)
     for name, card in cards.items():
-        for parent in _parents(card):
+        for parent in card_parents(card):
             sha = str(parent.get("sha256"))
             if sha not in by_sha:
                 problems.append(f"{name}: parent {parent.get('name')!r} (sha256 {sha[:12]}...) "

@@ -72,6 +72,7 @@ from uavsb3.schedulers.manifest import (
     LINEAGE_DIR,
     LineageEntry,
     ManifestEntry,
+    card_parents,
     manifest_lock,
     parse_sizes,
     read_lineage,
@@ -730,7 +731,7 @@ def adopt(shipped: Sequence[str | Path], policies_dir: str | Path = "policies",
                    diff_vs_epg=round(vs_epg["mean"], 4), epg_ci_lo=round(vs_epg["ci_lo"], 4),
                    epg_ci_hi=round(vs_epg["ci_hi"], 4))
         known = {e.sha256 for e in [*entries, *read_lineage(folder)]}
-        missing = [p for p in _parent_refs(card) if p["sha256"] not in known]
+        missing = [p for p in card_parents(card) if p["sha256"] not in known]
         kept = _lineage_for([p["sha256"] for p in missing], built, known)
         held = (f"held: parent(s) {[p['name'] for p in missing]} not in the manifest"
                 if kept is None else None)
@@ -775,10 +776,6 @@ def _pair_fields(d: Mapping[str, float], old_cov: Sequence[float], old_sha: str
             "wilcoxon_p": float(f"{d['wilcoxon_p']:.2g}"), "old_sha256": old_sha[:12]}
 
 
-def _parent_refs(card: Mapping[str, Any]) -> list[dict[str, Any]]:
-    return list((card.get("provenance") or {}).get("parents") or [])
-
-
 def _lineage_for(missing: Sequence[str], built: Mapping[str, tuple[Path, dict[str, Any]]],
                  known: set[str]) -> list[tuple[Path, dict[str, Any]]] | None:
     """The cards among ``built`` (sha256 -> zip and card) that close a card's lineage: each
@@ -793,7 +790,7 @@ def _lineage_for(missing: Sequence[str], built: Mapping[str, tuple[Path, dict[st
         if sha not in built:
             return None
         found[sha] = built[sha]
-        todo += [str(p["sha256"]) for p in _parent_refs(built[sha][1])]
+        todo += [str(p["sha256"]) for p in card_parents(built[sha][1])]
     return list(found.values())
 
 
@@ -914,18 +911,11 @@ def _withdraw(folder: Path, name: str,
     (git keeps them) for ``lineage/`` while a manifest card descends from it, else for good;
     ``kept`` (its parents that are not manifest cards) go to the lineage with it. What was
     done, as text."""
+    own = folder / f"{name}.zip"
     with manifest_lock(folder):
-        _add_lineage(folder, kept)
-        entries, lineage = read_manifest(folder), read_lineage(folder)
-        sha = next(e.sha256 for e in entries if e.card == name)
-        if not any(e.sha256 == sha for e in lineage):
-            entry = LineageEntry(f"{name}-{sha[:12]}", sha)
-            entry.zip_path(folder).parent.mkdir(exist_ok=True)
-            for suffix in (".zip", ".json"):
-                atomic_write_bytes(entry.zip_path(folder).with_suffix(suffix),
-                                   (folder / f"{name}{suffix}").read_bytes())
-            lineage.append(entry)
-        write_manifest([e for e in entries if e.card != name], folder, lineage)
+        sha = file_sha256(own)
+        lineage = _add_lineage(folder, [*kept, (own, read_card(own))])
+        write_manifest([e for e in read_manifest(folder) if e.card != name], folder, lineage)
         for suffix in (".zip", ".json"):
             (folder / f"{name}{suffix}").unlink()
         _prune_lineage(folder)
