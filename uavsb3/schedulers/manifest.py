@@ -307,7 +307,7 @@ def _read_cards(folder: Path, named: Sequence[tuple[str, str, Path]], problems: 
         if not zip_path.is_file():
             problems.append(f"{name}: no zip {zip_path}")
             continue
-        actual = file_sha256(zip_path)
+        actual = _zip_sha256(zip_path)
         if actual != sha:
             problems.append(f"{name}: zip sha256 {actual[:12]}..., manifest {sha[:12]}...")
         try:
@@ -319,10 +319,14 @@ def _read_cards(folder: Path, named: Sequence[tuple[str, str, Path]], problems: 
     return cards, by_sha
 
 
-def unused_lineage(policies_dir: str | Path = "policies") -> list[LineageEntry]:
-    """The lineage entries that no card of the manifest descends from (by sha256)."""
+def unused_lineage(policies_dir: str | Path = "policies",
+                   entries: Sequence[ManifestEntry] | None = None,
+                   lineage: Sequence[LineageEntry] | None = None) -> list[LineageEntry]:
+    """The lineage entries that no card of the manifest descends from (by sha256).
+    ``entries`` and ``lineage`` stand for the file's (a manifest about to be written)."""
     folder = Path(policies_dir)
-    entries, lineage = read_manifest(folder), read_lineage(folder)
+    entries = read_manifest(folder) if entries is None else entries
+    lineage = read_lineage(folder) if lineage is None else lineage
     cards, by_sha = _read_cards(folder, [(e.card, e.sha256, folder / f"{e.card}.zip")
                                          for e in entries]
                                 + [(e.card, e.sha256, e.zip_path(folder)) for e in lineage], [])

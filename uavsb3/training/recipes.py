@@ -812,15 +812,15 @@ def _install(zip_path: Path, card: Mapping[str, Any], folder: Path,
         current = _add_lineage(folder, lineage or [])
         atomic_write_bytes(target, zip_path.read_bytes())
         write_card(target.with_suffix(".json"), dict(card))
-        write_manifest(edit(read_manifest(folder), file_sha256(target)), folder, current)
-        _prune_lineage(folder)
+        _write_pruned(folder, edit(read_manifest(folder), file_sha256(target)), current)
 
 
 def _add_lineage(folder: Path, cards: Sequence[tuple[Path, dict[str, Any]]]
                  ) -> list[LineageEntry]:
-    """Copy each (zip, card) into ``folder/lineage/`` as ``<name>-<sha256 head>`` and list it
-    in the manifest's lineage (one already there by sha256 is not copied again); the lineage
-    now. The caller holds the manifest's lock."""
+    """Copy each (zip, card) into ``folder/lineage/`` as ``<name>-<sha256 head>`` (one
+    already listed by sha256 is not copied again); the manifest's lineage with them, for
+    :func:`_write_pruned` to write (files first: a crash between leaves only a stray copy).
+    The caller holds the manifest's lock."""
     current = read_lineage(folder)
     for parent_zip, parent_card in cards:
         sha = file_sha256(parent_zip)
@@ -831,19 +831,15 @@ def _add_lineage(folder: Path, cards: Sequence[tuple[Path, dict[str, Any]]]
         atomic_write_bytes(entry.zip_path(folder), parent_zip.read_bytes())
         write_card(entry.zip_path(folder).with_suffix(".json"), dict(parent_card))
         current.append(entry)
-    if cards:
-        write_manifest(read_manifest(folder), folder, current)
     return current
 
 
-def _prune_lineage(folder: Path) -> None:
-    """Drop the lineage entries no manifest card descends from, and their files (git keeps
-    them); the caller holds the manifest's lock."""
-    unused = {e.card for e in unused_lineage(folder)}
-    if not unused:
-        return
-    write_manifest(read_manifest(folder), folder,
-                   [e for e in read_lineage(folder) if e.card not in unused])
+def _write_pruned(folder: Path, entries: Sequence[ManifestEntry],
+                  lineage: Sequence[LineageEntry]) -> None:
+    """Write the manifest once: ``entries`` and the ``lineage`` entries some entry descends
+    from; then delete the files of the others (git keeps them). The caller holds the lock."""
+    unused = {e.card for e in unused_lineage(folder, entries, lineage)}
+    write_manifest(entries, folder, [e for e in lineage if e.card not in unused])
     for name in unused:
         for suffix in (".zip", ".json"):
             (folder / LINEAGE_DIR / f"{name}{suffix}").unlink(missing_ok=True)
@@ -915,10 +911,9 @@ def _withdraw(folder: Path, name: str,
     with manifest_lock(folder):
         sha = file_sha256(own)
         lineage = _add_lineage(folder, [*kept, (own, read_card(own))])
-        write_manifest([e for e in read_manifest(folder) if e.card != name], folder, lineage)
-        for suffix in (".zip", ".json"):
+        _write_pruned(folder, [e for e in read_manifest(folder) if e.card != name], lineage)
+        for suffix in (".zip", ".json"):  # after the manifest stops naming them
             (folder / f"{name}{suffix}").unlink()
-        _prune_lineage(folder)
         still = any(e.sha256 == sha for e in read_lineage(folder))
     return "withdrawn, kept as lineage" if still else "withdrawn"
 
