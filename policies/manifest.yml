@@ -32,7 +32,7 @@ cards:
 - {family: dual_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k0.5, sha256: 7ce16119aac0605579fd612f088dfb9e30c2a6e2af5138808ed009422ea28a06}
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_exit-paper-uniform-U12-k1, sha256: 90b8d13dd76e8cafb9b3543c54cfd5de70914a4ccaecce13057af549f65d8377}
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: [24], card: dual_exit-paper-uniform-U24-k1, sha256: 3a43ed763d0580e24ad63763fb5b3a03f400686e03a8660fa0c0b6fc75c4524a}
-- {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k1, sha256: f6259264a2d4a8c5eeddfec5a7fec2d0979522cf09552a0a87955eb2ad0e87b5}
+- {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k1, sha256: 98a8317e6e1bc483c582a644f1daae8e1e3fc7b41c719e9a90c45d046b6a8d92}
 - {family: dual_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k2, sha256: 89b17db8dc1316c32dc100e06630471a8f24addc139be16750eafaecc290385b}
 - {family: dual_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k0.5, sha256: 883897f26e489bab289b695a40bc14d768c97456fb4637d9a5df7a86d80bfd1b}
 - {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_exit-paper-clustered-U12-k1, sha256: 340aa8ed26024b6b9f42d845cb0be8b23c4c042f5ce04091618ca45771037f58}
@@ -49,3 +49,5 @@ cards:
 lineage:
 - {card: mlp_dagger-paper-uniform-U24-k1-65b6a7c3ac9d, sha256: 65b6a7c3ac9de5f363c63b6b853a7dc0531b4f1cb20a772909d30a2f0a1ab20c}
 - {card: dual_dagger-paper-uniform-U24-k1-73bbd6884e41, sha256: 73bbd6884e41869371c84c497dac8d7a48307538ea62849f0cbf408c9d438a31}
+- {card: mlp_dagger-paper-uniform-U4-40-k1-356b712ad4fb, sha256: 356b712ad4fb0bb0591517898f799da04e513ed3643413b9b50a9cbc6512c47b}
+- {card: dual_dagger-paper-uniform-U4-40-k1-bcc802bd5f7e, sha256: bcc802bd5f7e7cc55ae809db8717d8fa04534035bec9166e9894a4964753f105}
