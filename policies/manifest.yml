@@ -9,13 +9,13 @@ cards:
 - {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-uniform-U12-k1, sha256: d8e5f8cc13efa29fc4589be421b54f49c085047364d10414de3bbbb14b6d387b}
 - {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k1, sha256: 036e0a93e8d870cb38bfdb1fb918bb3f4568d06f95dcf950162a44846b2b6a16}
 - {family: mlp_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k2, sha256: 30b2482f37e2d2d1354e9b1956b2d43adf98eaa988b4567967bfd1101fdfe67d}
-- {family: mlp_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k0.5, sha256: 0c602434d41c9a7569d235d58edd3cb5e59a7256eaee6c8b42516943ac2caed7}
+- {family: mlp_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k0.5, sha256: 85a20638f0958947bea59cf4af15d676a9056b2afd1664e091a726dea3ff0b3d}
 - {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-clustered-U12-k1, sha256: 8213dd21d50d9784161977cb934e1cb82bdf20da0b12a82414187bc8fa2ece20}
 - {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k1, sha256: ce263f39f44c966213ca1129d15aafe8a55e63187d1adde38fe743cadc81c0b1}
 - {family: mlp_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k2, sha256: 10dbb3ea5e24e5529c2ad4583a79456d3547a84db96f286a689b54678d2d0a4b}
 - {family: mlp_exit, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k0.5, sha256: a8f0fb5c899259d1f59634ef06729587870d364444671065c113004db5dc0c1c}
 - {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_exit-paper-uniform-U12-k1, sha256: ab3e791f479933980186d9304f017608b0f349c63ff5b468192d099f076cac02}
-- {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k1, sha256: c32dfee5deb8cc654e2568f1b9e9ef87cf00be6ef416cd1d2eb148c1b773a39a}
+- {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k1, sha256: 0867b7f69f5649ab1c7232cea4de4510bd8f8aba8c686ef0a30fc6954858b48d}
 - {family: mlp_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k2, sha256: 8e81d432f3d3784a15521cf9cf8c9b4ed1ad6bd741a40dcf7c786eb9ec68323a}
 - {family: mlp_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k0.5, sha256: c9718c941e4eb1d8a969e7d3049368569fadc87af3d94cf0d7c415030d8e183f}
 - {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_exit-paper-clustered-U12-k1, sha256: 3cf91a01df58a0627634595177abba7b71a1ef09b3b729f33f40b8d2bf77bb3f}
