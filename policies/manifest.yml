@@ -25,7 +25,7 @@ cards:
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_dagger-paper-uniform-U12-k1, sha256: 40fbbe6abcbd41766a62196ba4191eea17acad080f755117fdcc2d0eb143033c}
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k1, sha256: 5e45d679c810c9c811885baaefa37f050ea5f92288302e4498666ace1d0ef266}
 - {family: dual_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k2, sha256: 687338198ff4b38f568f127072b64f2e946a11e29a5db70fee79fcc48554d9b2}
-- {family: dual_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k0.5, sha256: 8d2406fbf8d6a11e5dcefacd26660310052840952180acb3774b4f960dce3441}
+- {family: dual_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k0.5, sha256: 4ac91640f34da5dae9aa5d1dfa7e698d31d65a7355780268a3af8c75b5444009}
 - {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_dagger-paper-clustered-U12-k1, sha256: 4e53b61154eb5bfb7e982dac9be27ada203b16224ad489a004960c61e417aec0}
 - {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k1, sha256: 95d3b70c48ff32d5e18a20bc30322846c0dd7baaa7129c110a280810d4d4e7be}
 - {family: dual_dagger, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k2, sha256: 3c981ef84b759bfe7a21ffc40786b38e9ccd942d86f8fdda8e0622e66ac461aa}
@@ -34,7 +34,7 @@ cards:
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: [24], card: dual_exit-paper-uniform-U24-k1, sha256: 3a43ed763d0580e24ad63763fb5b3a03f400686e03a8660fa0c0b6fc75c4524a}
 - {family: dual_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k1, sha256: 98a8317e6e1bc483c582a644f1daae8e1e3fc7b41c719e9a90c45d046b6a8d92}
 - {family: dual_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-uniform-U4-40-k2, sha256: 89b17db8dc1316c32dc100e06630471a8f24addc139be16750eafaecc290385b}
-- {family: dual_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k0.5, sha256: 883897f26e489bab289b695a40bc14d768c97456fb4637d9a5df7a86d80bfd1b}
+- {family: dual_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k0.5, sha256: 291f6deebf4144857d70c291d37fa0646bb9cdf4da434079d08b4d453fe03e1f}
 - {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_exit-paper-clustered-U12-k1, sha256: 340aa8ed26024b6b9f42d845cb0be8b23c4c042f5ce04091618ca45771037f58}
 - {family: dual_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k1, sha256: d2d4d2432e83138e4bba06a0cc164fdeada24b1233db4c9058fd3c9d17c70547}
 - {family: dual_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: dual_exit-paper-clustered-U4-40-k2, sha256: 42ff421d985ef661fa14cff751a0be4323afa4741251bf46d70fe1f181c41252}
