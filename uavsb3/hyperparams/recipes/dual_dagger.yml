@@ -17,6 +17,9 @@ cells:
         args: {student: dual, teacher: "@mlp_dagger", rounds: 3, n_envs: 24, epochs_first: 6,
                epochs: 3, epoch_samples: 288000, seed: 1, monitor_seeds: 500-507,
                set: {memory: false}, policy_set: {lstm_skip: true}}
+  - match: {preset: paper-uniform, k: 1, train_n_uavs: 4-40}  # its 10-size DAgger stages
+    from: dual_exit
+    until: dual_dagger_sizes
   - match: {train_n_uavs: 4-40}
     from: dual_exit
     until: dual_dagger
