@@ -35,6 +35,7 @@ from uavsb3.training.recipes import (
     recipe_path,
     run_recipe,
     stage_keys,
+    stale_stages,
 )
 from uavsb3.training.ship import measured_per_seed
 
@@ -164,6 +165,18 @@ def test_a_tiny_recipe_runs_resumes_and_records_provenance(tmp_path, monkeypatch
     assert final["command"].startswith("uavsb3 ship --recipe tiny")
     assert final["coverage"]["seeds"] == "9000-9001"
     load_policy(out / names[1])  # the shipped card loads
+    # Today's recipe computes the same stages; an edit is caught in the stage it changes and
+    # in every stage downstream (keys read the keys of the stages they read).
+    assert stale_stages(prov, tmp_path) == []
+    edited = tmp_path / "edited"
+    edited.mkdir()
+    (edited / "tiny.yml").write_text(TINY_RECIPE.replace("seed: 4", "seed: 5"))
+    assert stale_stages(prov, edited) == ["improve"]
+    (edited / "tiny.yml").write_text(TINY_RECIPE.replace("seed: 3", "seed: 5"))
+    assert stale_stages(prov, edited) == ["clone", "improve"]
+    (edited / "tiny.yml").write_text(TINY_RECIPE.replace("name: improve", "name: better")
+                                     .replace("ships: clone_family", ""))
+    assert stale_stages(prov, edited) == ["improve"]  # the card's stage is gone
 
     # Killed during the last stage: its folder lacks stage.json. Rerun: the first stage is
     # reused, the last runs again from its seed to the same weights.
@@ -270,12 +283,22 @@ def test_the_cost_table_lists_stages_then_shipping():
     assert rows[0]["load_1min"] == 1.5 and rows[1]["load_1min"] is None
 
 
+def test_todays_recipes_rebuild_every_manifest_card_they_made():
+    # A recipe edit that changes a stage of a shipped card's chain leaves that card made by a
+    # command that no longer makes it: rebuild it (or leave that cell alone).
+    for entry in read_manifest(ROOT / "policies"):
+        prov = read_card(ROOT / "policies" / f"{entry.card}.zip").get("provenance")
+        if prov:
+            assert stale_stages(prov) == [], entry.card
+
+
 def test_the_rebuild_status_names_every_manifest_card_and_its_command(tmp_path):
     rows = status_rows(ROOT / "policies")
     assert [r["card"] for r in rows] == [e.card for e in read_manifest(ROOT / "policies")]
     for row in rows:
         card = read_card(ROOT / "policies" / f"{row['card']}.zip")
         assert (row["by_recipe"] == "yes") == ("provenance" in card)
+        assert row["current"] == ("yes" if row["by_recipe"] == "yes" else "")
         if row["by_recipe"] == "yes":  # the command that made it: its family's, or a recipe
             recipe = card["provenance"]["recipe"]  # whose prefix stage ships this family
             assert row["command"].startswith(f"uavsb3 ship --recipe {recipe} ")

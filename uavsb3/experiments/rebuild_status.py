@@ -4,7 +4,9 @@ For every card of ``policies/manifest.yml`` (the cards the figures and the demo 
 its card names a recipe (``provenance``, written by ``uavsb3 ship --recipe``) and the one
 command that builds it from EPG (the card's own where a recipe made it, else the command that
 would, :func:`uavsb3.training.recipes.recipe_command`), with the wall time of its stages when
-a recipe made it. Read from the cards alone, so any checkout regenerates it.
+a recipe made it, and whether today's recipe still computes the stages that made it (the
+same stage keys: the command rebuilds the same weights). Read from the cards and the recipe
+files, so any checkout regenerates it.
 
     python -m uavsb3.experiments.rebuild_status --out results/rebuild_status
 """
@@ -20,11 +22,12 @@ from typing import Any
 from uavsb3.core.io import atomic_write_csv, atomic_write_text
 from uavsb3.schedulers.card import read_card
 from uavsb3.schedulers.manifest import ManifestEntry, read_lineage, read_manifest
-from uavsb3.training.recipes import RecipeCell, recipe_command
+from uavsb3.training.recipes import RecipeCell, recipe_command, stale_stages
 
 __all__ = ["status_rows", "write_status_table", "main"]
 
-COLUMNS = ["family", "preset", "k", "sizes", "card", "by_recipe", "stages_s", "command"]
+COLUMNS = ["family", "preset", "k", "sizes", "card", "by_recipe", "current", "stages_s",
+           "command"]
 
 
 def _cell(entry: ManifestEntry) -> RecipeCell:
@@ -48,11 +51,19 @@ def status_rows(policies_dir: str | Path = "policies") -> list[dict[str, Any]]:
                      "sizes": (f"{entry.sizes[0]}-{entry.sizes[-1]}" if entry.is_range
                                else " ".join(map(str, entry.sizes))),
                      "card": entry.card, "by_recipe": "yes" if made else "no",
+                     "current": _current(prov) if made else "",
                      "stages_s": (round(sum(float(s.get("wall_s") or 0) for s in stages), 1)
                                   if made else ""),
                      "command": card["command"] if made
                      else recipe_command(entry.family, _cell(entry))})
     return rows
+
+
+def _current(provenance: dict[str, Any]) -> str:
+    """``yes`` when today's recipe computes the card's stages again (same keys), else the
+    stages it would compute differently."""
+    stale = stale_stages(provenance)
+    return "yes" if not stale else "no: " + " ".join(stale)
 
 
 def write_status_table(rows: list[dict[str, Any]], out: str | Path,
@@ -62,18 +73,24 @@ def write_status_table(rows: list[dict[str, Any]], out: str | Path,
     out = Path(out)
     atomic_write_csv(out.with_suffix(".csv"), rows, COLUMNS)
     made = sum(r["by_recipe"] == "yes" for r in rows)
+    current = sum(r["current"] == "yes" for r in rows)
     lines = ["# The manifest's cards and the recipe command of each", "",
              "Written by `python -m uavsb3.experiments.rebuild_status --out "
              "results/rebuild_status` from `policies/manifest.yml` and the cards. `by recipe`: "
              "the card was made by the command shown (`uavsb3 ship --recipe ...`, from EPG, its "
              "parents by sha256 in the card); `no`: a card made by hand before the recipes, "
              "and the command that would rebuild it. `stages s`: the wall seconds of the "
-             "stages that made it (this machine, 2 cores, under the load they ran with).", "",
-             f"{made} of {len(rows)} cards are made by their recipe command.", "",
-             "| family | preset | k | U | card | by recipe | stages s | command |",
-             "|---|---|---:|---|---|---|---:|---|"]
+             "stages that made it (this machine, 2 cores, under the load they ran with). "
+             "`current`: today's recipe file computes the same stages (by key: kind, "
+             "arguments, cell and the keys of the stages read), so the command rebuilds the "
+             "same weights; `no`: the stages it would compute differently.", "",
+             f"{made} of {len(rows)} cards are made by their recipe command; {current} of "
+             "those are rebuilt by today's recipe.", "",
+             "| family | preset | k | U | card | by recipe | current | stages s | command |",
+             "|---|---|---:|---|---|---|---|---:|---|"]
     lines += [f"| {r['family']} | {r['preset']} | {r['k']:g} | {r['sizes']} | `{r['card']}` | "
-              f"{r['by_recipe']} | {r['stages_s']} | `{r['command']}` |" for r in rows]
+              f"{r['by_recipe']} | {r['current']} | {r['stages_s']} | `{r['command']}` |"
+              for r in rows]
     if lineage:
         lines += ["", f"Lineage: {len(lineage)} parent card(s) of these that serve no cell, in "
                   "`policies/lineage/` (made by the command of the card they lead to): "

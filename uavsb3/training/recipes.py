@@ -96,8 +96,8 @@ from uavsb3.training.ship import (
 from uavsb3.training.warm_start import DaggerSettings
 
 __all__ = ["FAMILIES", "RecipeCell", "Stage", "recipe_path", "load_recipe", "cell_stages",
-           "stage_keys", "run_recipe", "run_recipe_cells", "recipe_command", "STAGE_KINDS", "adopt",
-           "NOT_WORSE"]
+           "stage_keys", "stale_stages", "run_recipe", "run_recipe_cells", "recipe_command",
+           "STAGE_KINDS", "adopt", "NOT_WORSE"]
 
 #: The learned families that have a recipe file.
 FAMILIES: tuple[str, ...] = ("mlp_dagger", "mlp_exit", "dual_dagger", "dual_exit", "drqn",
@@ -166,6 +166,15 @@ class RecipeCell:
             return self.train_n_uavs is not None and tuple(self.train_n_uavs) == (
                 want[0], want[-1])
         return "n_uavs" in match or self.train_n_uavs is None
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> RecipeCell:
+        """The cell of :meth:`as_dict` (a card's ``provenance.cell``)."""
+        span = data.get("train_n_uavs")
+        sizes = None if span is None else parse_sizes(span, "cell.train_n_uavs")
+        return cls(data["preset"], data["k"], n_uavs=data.get("n_uavs"),
+                   train_n_uavs=None if sizes is None else (sizes[0], sizes[-1]),
+                   scenario=data.get("scenario") or {})
 
     def as_dict(self) -> dict[str, Any]:
         out = {"preset": self.preset, "k": self.charge_kj, "n_uavs": self.n_uavs,
@@ -292,6 +301,25 @@ def stage_keys(stages: Sequence[Stage], cell: RecipeCell) -> dict[str, str]:
                                     "args": dict(stage.args), "cell": cell.as_dict(),
                                     "reads": {r: keys[s] for r, s in stage.refs().items()}})
     return keys
+
+
+def stale_stages(provenance: Mapping[str, Any],
+                 recipes_dir: str | Path | None = None) -> list[str]:
+    """The stages of a card's chain (its ``provenance``) that today's recipe would not compute
+    again: a stage whose key differs, or that the recipe's cell no longer has. ``[]``: the
+    command the card names rebuilds the same stages (by key), so the same weights."""
+    cell = RecipeCell.from_dict(provenance["cell"])
+    try:
+        stages = cell_stages(str(provenance["recipe"]), cell, recipes_dir)
+    except ValueError:
+        return [str(s["stage"]) for s in provenance.get("stages") or []]
+    keys = stage_keys(stages, cell)
+    by_name = {s.name: s for s in stages}
+    made = {str(s["stage"]): s["key"] for s in provenance.get("stages") or []}
+    chain = (_chain(by_name[provenance["stage"]], by_name)
+             if provenance.get("stage") in by_name else [n for n in made if n in keys])
+    today = {n: keys[n] for n in chain}
+    return sorted(n for n in {*made, *today} if made.get(n) != today.get(n))
 
 
 # ------------------------------------------------------------------------------ stage runs
