@@ -863,14 +863,17 @@ def _add_lineage(folder: Path, cards: Sequence[tuple[Path, dict[str, Any]]]
 
 
 def _write_pruned(folder: Path, entries: Sequence[ManifestEntry],
-                  lineage: Sequence[LineageEntry]) -> None:
+                  lineage: Sequence[LineageEntry]) -> list[LineageEntry]:
     """Write the manifest once: ``entries`` and the ``lineage`` entries some entry descends
-    from; then delete the files of the others (git keeps them). The caller holds the lock."""
+    from (returned); then delete the files of the others (git keeps them). The caller holds
+    the lock."""
     unused = {e.card for e in unused_lineage(folder, entries, lineage)}
-    write_manifest(entries, folder, [e for e in lineage if e.card not in unused])
+    kept = [e for e in lineage if e.card not in unused]
+    write_manifest(entries, folder, kept)
     for name in unused:
         for suffix in (".zip", ".json"):
             (folder / LINEAGE_DIR / f"{name}{suffix}").unlink(missing_ok=True)
+    return kept
 
 
 def _covering_entry(entries: Sequence[ManifestEntry], name: str,
@@ -939,10 +942,11 @@ def _withdraw(folder: Path, name: str,
     with manifest_lock(folder):
         sha = file_sha256(own)
         lineage = _add_lineage(folder, [*kept, (own, read_card(own))])
-        _write_pruned(folder, [e for e in read_manifest(folder) if e.card != name], lineage)
+        lineage = _write_pruned(folder, [e for e in read_manifest(folder) if e.card != name],
+                                lineage)
         for suffix in (".zip", ".json"):  # after the manifest stops naming them
             (folder / f"{name}{suffix}").unlink()
-        still = any(e.sha256 == sha for e in read_lineage(folder))
+        still = any(e.sha256 == sha for e in lineage)
     return "withdrawn, kept as lineage" if still else "withdrawn"
 
 
