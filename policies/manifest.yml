@@ -17,7 +17,7 @@ cards:
 - {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_exit-paper-uniform-U12-k1, sha256: ab3e791f479933980186d9304f017608b0f349c63ff5b468192d099f076cac02}
 - {family: mlp_exit, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k1, sha256: 0867b7f69f5649ab1c7232cea4de4510bd8f8aba8c686ef0a30fc6954858b48d}
 - {family: mlp_exit, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-uniform-U4-40-k2, sha256: 8e81d432f3d3784a15521cf9cf8c9b4ed1ad6bd741a40dcf7c786eb9ec68323a}
-- {family: mlp_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k0.5, sha256: c9718c941e4eb1d8a969e7d3049368569fadc87af3d94cf0d7c415030d8e183f}
+- {family: mlp_exit, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k0.5, sha256: 5ee58b1dbf6d38634becf2c916b40c8a2556b7563968dd0ae7359d5a599bcc7f}
 - {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_exit-paper-clustered-U12-k1, sha256: 3cf91a01df58a0627634595177abba7b71a1ef09b3b729f33f40b8d2bf77bb3f}
 - {family: mlp_exit, preset: paper-clustered, k: 1.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k1, sha256: 4b3ef172b447ad3bdcf506030d698d7e9b315fd4d61390b74a490eba0f6f6698}
 - {family: mlp_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k2, sha256: 8ffda5c26ca8fda10a30d740fa387df0a14f1c9561636b0a53764d09280ddd05}
