@@ -23,7 +23,7 @@ cards:
 - {family: mlp_exit, preset: paper-clustered, k: 2.0, n_uavs: 4-40, card: mlp_exit-paper-clustered-U4-40-k2, sha256: 8ffda5c26ca8fda10a30d740fa387df0a14f1c9561636b0a53764d09280ddd05}
 - {family: dual_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k0.5, sha256: b5b4b79a03a7f06f112f6d3510cdb50944d2b77d3ecd26db5f0c17daefe538d9}
 - {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: dual_dagger-paper-uniform-U12-k1, sha256: 40fbbe6abcbd41766a62196ba4191eea17acad080f755117fdcc2d0eb143033c}
-- {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k1, sha256: 5e45d679c810c9c811885baaefa37f050ea5f92288302e4498666ace1d0ef266}
+- {family: dual_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k1, sha256: 3a0a2ce417e4c16934caf1f773a0eb4c0ba33eebb3f13bc400597fe7e5b83576}
 - {family: dual_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: dual_dagger-paper-uniform-U4-40-k2, sha256: 687338198ff4b38f568f127072b64f2e946a11e29a5db70fee79fcc48554d9b2}
 - {family: dual_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: dual_dagger-paper-clustered-U4-40-k0.5, sha256: 4ac91640f34da5dae9aa5d1dfa7e698d31d65a7355780268a3af8c75b5444009}
 - {family: dual_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: dual_dagger-paper-clustered-U12-k1, sha256: 4e53b61154eb5bfb7e982dac9be27ada203b16224ad489a004960c61e417aec0}
@@ -51,3 +51,4 @@ lineage:
 - {card: dual_dagger-paper-uniform-U24-k1-73bbd6884e41, sha256: 73bbd6884e41869371c84c497dac8d7a48307538ea62849f0cbf408c9d438a31}
 - {card: mlp_dagger-paper-uniform-U4-40-k1-356b712ad4fb, sha256: 356b712ad4fb0bb0591517898f799da04e513ed3643413b9b50a9cbc6512c47b}
 - {card: dual_dagger-paper-uniform-U4-40-k1-bcc802bd5f7e, sha256: bcc802bd5f7e7cc55ae809db8717d8fa04534035bec9166e9894a4964753f105}
+- {card: mlp_dagger-paper-uniform-U4-40-k1-54a6f7fcd2b9, sha256: 54a6f7fcd2b9e5c09fa500c108468d818d17bceaf18a1345847da6246b84ff28}
