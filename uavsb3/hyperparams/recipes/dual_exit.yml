@@ -113,19 +113,20 @@ cells:
                set: {iterations: 3, teacher_fields: 2, student_fields: 2,
                      epoch_samples: 192000, epochs: 10, update: advantage, kl_coef: 3.0,
                      seed: 9, n_uavs: [4, 12, 24, 40], max_improved: 2}}
-  # uniform k = 1: two DAgger chains. Expert iteration starts from the 6-field students of
-  # the other mixed-U cells (its dual_exit and mlp_exit beat the hand-made cards, paired on
-  # 9000-9039 on 2026-12-25), but those students themselves trailed this cell's hand-made
-  # ones at U = 24 (mlp -0.0240, dual -0.0292), which had 2 fields of each of 10 sizes for 4
-  # rounds: the DAgger cards come from that stage and its distillation (ships), the 6-field
-  # stages keep their keys and ship nothing.
+  # uniform k = 1: expert iteration starts from the 6-field students of the other mixed-U
+  # cells (its dual_exit and mlp_exit beat the hand-made cards, paired on 9000-9039 on
+  # 2026-12-25), but those students themselves trailed this cell's hand-made ones at U = 24
+  # (mlp -0.0240, dual -0.0292), which had 2 fields of each of 10 sizes for 4 rounds. That
+  # stage (mlp_dagger_sizes, the hand-made command) distils into the dual_dagger card
+  # (adopted 2026-12-25); as the mlp_dagger card it lost at U = 24 (-0.0083 [-0.0161,
+  # -0.0006]), so the mlp_dagger card comes from the same stage with 4 fields of each size a
+  # round (mlp_dagger_sizes4). The other stages keep their keys and ship nothing.
   - match: {preset: paper-uniform, k: 1, train_n_uavs: 4-40}
     stages:
       - {<<: *mlp_dagger_mixed, ships: null}
       - {<<: *dual_dagger_mixed, ships: null}
       - name: mlp_dagger_sizes
         kind: imitate
-        ships: mlp_dagger
         args: {student: mlp, teacher: epg, rounds: 4, n_envs: 2, epochs_first: 6, epochs: 4,
                epoch_samples: 0, seed: 1, monitor_seeds: 500-503,
                train_n_uavs: [4, 8, 12, 16, 20, 24, 28, 32, 36, 40]}
@@ -135,6 +136,12 @@ cells:
         args: {student: dual, teacher: "@mlp_dagger_sizes", rounds: 3, n_envs: 2,
                epochs_first: 6, epochs: 3, epoch_samples: 288000, seed: 1,
                monitor_seeds: 500-507, set: {memory: false}, policy_set: {lstm_skip: true},
+               train_n_uavs: [4, 8, 12, 16, 20, 24, 28, 32, 36, 40]}
+      - name: mlp_dagger_sizes4
+        kind: imitate
+        ships: mlp_dagger
+        args: {student: mlp, teacher: epg, rounds: 4, n_envs: 4, epochs_first: 6, epochs: 4,
+               epoch_samples: 0, seed: 1, monitor_seeds: 500-503,
                train_n_uavs: [4, 8, 12, 16, 20, 24, 28, 32, 36, 40]}
       - *exit_mixed
   - match: {preset: paper-uniform, train_n_uavs: 4-40}

@@ -6,7 +6,7 @@ description: DAgger from EPG into the MLP student
 cells:
   - match: {preset: paper-uniform, k: 1, train_n_uavs: 4-40}  # its 10-size DAgger stage
     from: dual_exit
-    until: mlp_dagger_sizes
+    until: mlp_dagger_sizes4
   - match: {train_n_uavs: 4-40}
     from: dual_exit
     until: mlp_dagger
