@@ -7,7 +7,7 @@ version: 1
 cards:
 - {family: mlp_dagger, preset: paper-uniform, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k0.5, sha256: dd8971586af549496e3e44e95804092fda712c9f52cff5d8b82a8738bfaea556}
 - {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-uniform-U12-k1, sha256: d8e5f8cc13efa29fc4589be421b54f49c085047364d10414de3bbbb14b6d387b}
-- {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k1, sha256: 036e0a93e8d870cb38bfdb1fb918bb3f4568d06f95dcf950162a44846b2b6a16}
+- {family: mlp_dagger, preset: paper-uniform, k: 1.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k1, sha256: 5fb1de55f8f69d215c377ce579b57342774bf67e8ff40cfb32a6b6cac580935b}
 - {family: mlp_dagger, preset: paper-uniform, k: 2.0, n_uavs: 4-40, card: mlp_dagger-paper-uniform-U4-40-k2, sha256: 30b2482f37e2d2d1354e9b1956b2d43adf98eaa988b4567967bfd1101fdfe67d}
 - {family: mlp_dagger, preset: paper-clustered, k: 0.5, n_uavs: 4-40, card: mlp_dagger-paper-clustered-U4-40-k0.5, sha256: 85a20638f0958947bea59cf4af15d676a9056b2afd1664e091a726dea3ff0b3d}
 - {family: mlp_dagger, preset: paper-clustered, k: 1.0, n_uavs: [12], card: mlp_dagger-paper-clustered-U12-k1, sha256: 8213dd21d50d9784161977cb934e1cb82bdf20da0b12a82414187bc8fa2ece20}
