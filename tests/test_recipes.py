@@ -283,6 +283,23 @@ def test_the_cost_table_lists_stages_then_shipping():
     assert rows[0]["load_1min"] == 1.5 and rows[1]["load_1min"] is None
 
 
+@pytest.mark.parametrize(("family", "last_only", "runs"), [
+    ("dual_dagger", False, ["mlp_dagger_sizes", "dual_dagger_sizes"]),
+    ("mlp_dagger", True, ["mlp_dagger_sizes4"]),
+    ("mlp_dagger", False, ["mlp_dagger_sizes", "dual_dagger_sizes", "mlp_dagger_sizes4"]),
+    ("mlp_exit", True, ["mlp_dagger", "mlp_exit"]),
+    ("dual_exit", False, ["mlp_dagger", "dual_dagger", "mlp_dagger_sizes", "dual_dagger_sizes",
+                          "mlp_dagger_sizes4", "exit"]),
+])
+def test_a_command_runs_only_the_stages_its_cards_are_built_from(family, last_only, runs):
+    # The uniform k = 1 mixed-U cell has two DAgger chains: a prefix recipe takes in stages
+    # of the other chain, which its cards are not built from.
+    cell = RecipeCell("paper-uniform", 1.0, n_uavs=None, train_n_uavs=(4, 40))
+    stages = cell_stages(family, cell)
+    needed = recipes_module._needed(stages, {s.name: s for s in stages}, last_only)
+    assert [s.name for s in needed] == runs
+
+
 def test_todays_recipes_rebuild_every_manifest_card_they_made():
     # A recipe edit that changes a stage of a shipped card's chain leaves that card made by a
     # command that no longer makes it: rebuild it (or leave that cell alone).

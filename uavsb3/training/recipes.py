@@ -15,8 +15,10 @@ student is the ``mlp_dagger`` card and the first stage of ``dual_exit``). A cell
 ``{from: <family>, until: <stage>}``: the stages of that recipe's matching cell up to and
 including ``until`` (so ``mlp_dagger`` is a prefix of ``dual_exit``, and both build it once).
 
-:func:`run_recipe` runs a cell's stages in ``runs_root/<cell>/<stage>-<key>/`` (one folder a
-cell, whichever family's command runs: a prefix recipe finds the stages another built). A
+:func:`run_recipe` runs the stages of a cell that the cards it ships are built from (a prefix
+recipe may take in stages of another chain of the cell; those are not run) in
+``runs_root/<cell>/<stage>-<key>/`` (one folder a cell, whichever family's command runs: a
+prefix recipe finds the stages another built). A
 stage's key is the sha256 of its kind, arguments, cell and the sha256 of every policy it reads,
 so a stage is reused only when it would compute the same thing. A stage that finished wrote
 ``stage.json`` (its key, its policy's sha256, its wall time); one killed part-way is removed and
@@ -484,6 +486,16 @@ def _chain(stage: Stage, by_name: dict[str, Stage]) -> list[str]:
     return [s for s in by_name if s in need]
 
 
+def _needed(stages: Sequence[Stage], by_name: dict[str, Stage], last_only: bool
+            ) -> list[Stage]:
+    """The stages a command runs: those the cards it ships are built from (the last stage's
+    chain, and each shipping stage's unless ``last_only``). A prefix recipe (``from``/``until``)
+    may take in stages of another chain of the cell; they are not run for it."""
+    roots = [s for s in stages if s is stages[-1] or (s.ships and not last_only)]
+    need = {name for root in roots for name in _chain(root, by_name)}
+    return [s for s in stages if s.name in need]
+
+
 def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/recipes",
                out: str | Path | None = None, eval_seeds: Sequence[int] = EVAL_SEEDS,
                size_n_uavs: Sequence[int] = (), size_seeds: Sequence[int] = SIZE_SEEDS,
@@ -509,6 +521,7 @@ def run_recipe(family: str, cell: RecipeCell, *, runs_root: str | Path = "runs/r
     stages = cell_stages(family, cell, recipes_dir)
     keys = stage_keys(stages, cell)
     by_name = {s.name: s for s in stages}
+    stages = _needed(stages, by_name, last_only)
     root = Path(runs_root) / cell.label
     out = Path(out) if out is not None else root / "shipped"
     command = command or recipe_command(family, cell)
