@@ -896,13 +896,12 @@ def _covering_entry(entries: Sequence[ManifestEntry], name: str,
     cell = (card.get("provenance") or {}).get("cell") or {}
     if cell.get("n_uavs") is None or cell.get("preset") is None or cell.get("k") is None:
         return None
-    label = RecipeCell(cell["preset"], float(cell["k"]), n_uavs=int(cell["n_uavs"])).label
-    if not name.endswith(f"-{label}"):
+    spec = RecipeCell.from_dict(cell)
+    if not name.endswith(f"-{spec.label}"):
         return None
-    family = name[: -len(label) - 1]
+    family = name[: -len(spec.label) - 1]
     return next((e for e in entries
-                 if e.serves(family, cell["preset"], float(cell["k"]), int(cell["n_uavs"]))),
-                None)
+                 if e.serves(family, spec.preset, spec.charge_kj, int(spec.n_uavs))), None)
 
 
 def _enter_specialist(zip_path: Path, card: Mapping[str, Any], covering: ManifestEntry,
